@@ -1,0 +1,22 @@
+//! Errors of the engine layer.
+
+use thiserror::Error;
+
+/// Why the engine refused an input or stopped a run.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum EngineError {
+    /// A value given to the engine is out of its physical range; the message names it.
+    #[error("invalid input: {0}")]
+    InvalidInput(String),
+    /// The run became numerically unstable and was stopped.
+    #[error("unstable at step {step} (t = {time_s:.6e} s), body {body}: {cause}")]
+    Unstable {
+        step: u64,
+        time_s: f64,
+        body: usize,
+        cause: String,
+    },
+    /// The run was cancelled from outside (through the cancel flag).
+    #[error("cancelled at step {step}")]
+    Cancelled { step: u64 },
+}

@@ -1,0 +1,239 @@
+//! Broad phase: Verlet neighbour lists with a skin, built from a uniform cell grid.
+//!
+//! The lists hold every sphere pair (of different bodies) and every sphere-wall pair closer than
+//! the skin, with the tangential history of each contact. They are rebuilt only when some sphere
+//! (or wall) has moved far enough that a pair outside the lists could touch. Lists are sorted by
+//! key, so their order, and with it the order of force accumulation, does not depend on the
+//! number of threads.
+
+use nalgebra::Vector3;
+use rayon::prelude::*;
+
+use super::body::Spheres;
+use super::wall::Wall;
+
+/// A sphere-sphere pair of the neighbour list (`a < b`) with its tangential history [m].
+#[derive(Debug, Clone, Copy)]
+pub struct SpherePair {
+    pub a: u32,
+    pub b: u32,
+    pub xi: Vector3<f64>,
+}
+
+/// A sphere-wall pair of the neighbour list with its tangential history [m].
+#[derive(Debug, Clone, Copy)]
+pub struct WallPair {
+    pub sphere: u32,
+    pub wall: u32,
+    pub xi: Vector3<f64>,
+}
+
+/// Neighbour lists and the positions they were built at.
+#[derive(Debug, Clone, Default)]
+pub struct NeighborList {
+    pub pairs: Vec<SpherePair>,
+    pub wall_pairs: Vec<WallPair>,
+    /// Skin distance [m]: pairs closer than r_a + r_b + skin are listed.
+    pub skin: f64,
+    /// Number of builds so far.
+    pub builds: u64,
+    reference: Vec<Vector3<f64>>,
+    wall_reference: Vec<Vector3<f64>>,
+}
+
+impl NeighborList {
+    /// An empty list with skin `skin` [m].
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            ..Self::default()
+        }
+    }
+
+    /// True when a sphere moved more than skin/2, or a sphere and a wall together more than the
+    /// skin, since the last build (or nothing was built yet).
+    pub fn needs_rebuild(&self, spheres: &Spheres, walls: &[Wall]) -> bool {
+        if self.reference.len() != spheres.len() || self.wall_reference.len() != walls.len() {
+            return true;
+        }
+        let max_sphere2 = spheres
+            .position
+            .par_iter()
+            .with_min_len(4096)
+            .zip(self.reference.par_iter())
+            .map(|(p, r)| (p - r).norm_squared())
+            .reduce(|| 0.0, f64::max);
+        let max_sphere = max_sphere2.sqrt();
+        let max_wall = walls
+            .iter()
+            .zip(&self.wall_reference)
+            .map(|(w, r)| (w.offset - r).norm())
+            .fold(0.0, f64::max);
+        2.0 * max_sphere > self.skin || max_sphere + max_wall > self.skin
+    }
+
+    /// Rebuilds both lists, carrying the tangential history of pairs that stay listed.
+    pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall]) {
+        let mut pairs = candidate_pairs(spheres, self.skin);
+        carry_history(&self.pairs, &mut pairs, |p| (p.a, p.b), |p| &mut p.xi, |p| p.xi);
+        self.pairs = pairs;
+
+        let skin = self.skin;
+        let mut wall_pairs: Vec<WallPair> = (0..spheres.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .flat_map_iter(|s| {
+                let p = spheres.position[s];
+                let reach = spheres.radius[s] + skin;
+                walls.iter().enumerate().filter_map(move |(w, wall)| {
+                    (wall.probe(&p).distance < reach).then_some(WallPair {
+                        sphere: s as u32,
+                        wall: w as u32,
+                        xi: Vector3::zeros(),
+                    })
+                })
+            })
+            .collect();
+        carry_history(
+            &self.wall_pairs,
+            &mut wall_pairs,
+            |p| (p.sphere, p.wall),
+            |p| &mut p.xi,
+            |p| p.xi,
+        );
+        self.wall_pairs = wall_pairs;
+
+        self.reference.clone_from(&spheres.position);
+        self.wall_reference = walls.iter().map(|w| w.offset).collect();
+        self.builds += 1;
+    }
+}
+
+/// Copies the history of entries of `old` into the entries of `new` with the same key (both
+/// sorted by key).
+fn carry_history<T>(
+    old: &[T],
+    new: &mut [T],
+    key: impl Fn(&T) -> (u32, u32),
+    xi_mut: impl Fn(&mut T) -> &mut Vector3<f64>,
+    xi: impl Fn(&T) -> Vector3<f64>,
+) {
+    let mut i = 0;
+    for entry in new.iter_mut() {
+        let k = key(entry);
+        while i < old.len() && key(&old[i]) < k {
+            i += 1;
+        }
+        if i < old.len() && key(&old[i]) == k {
+            *xi_mut(entry) = xi(&old[i]);
+        }
+    }
+}
+
+/// All pairs of spheres of different bodies closer than r_a + r_b + skin, sorted by (a, b).
+fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
+    let n = spheres.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    let r_max = spheres.radius.iter().copied().fold(0.0, f64::max);
+    let mut lo = Vector3::repeat(f64::INFINITY);
+    let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+    for p in &spheres.position {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    // Cells at least as wide as the longest reach; grown if the box is sparse and huge.
+    let mut cell = 2.0 * r_max + skin;
+    let max_cells = (4 * n).max(4096) as f64;
+    loop {
+        let cells: f64 = (0..3)
+            .map(|k| ((hi[k] - lo[k]) / cell).floor() + 1.0)
+            .product();
+        if cells <= max_cells {
+            break;
+        }
+        cell *= 1.5;
+    }
+    let dims: [usize; 3] =
+        std::array::from_fn(|k| ((hi[k] - lo[k]) / cell).floor() as usize + 1);
+    let cell_of = |p: &Vector3<f64>| -> [usize; 3] {
+        std::array::from_fn(|k| (((p[k] - lo[k]) / cell) as usize).min(dims[k] - 1))
+    };
+    let flat = |c: [usize; 3]| c[0] + dims[0] * (c[1] + dims[1] * c[2]);
+    let n_cells = dims[0] * dims[1] * dims[2];
+
+    // Counting sort of spheres by cell.
+    let cell_index: Vec<usize> = spheres.position.iter().map(|p| flat(cell_of(p))).collect();
+    let mut start = vec![0usize; n_cells + 1];
+    for &c in &cell_index {
+        start[c + 1] += 1;
+    }
+    for c in 0..n_cells {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; n];
+    for (s, &c) in cell_index.iter().enumerate() {
+        sorted[fill[c]] = s as u32;
+        fill[c] += 1;
+    }
+
+    let mut pairs: Vec<SpherePair> = (0..n_cells)
+        .into_par_iter()
+        .with_min_len(256)
+        .flat_map_iter(|c| {
+            let cx = c % dims[0];
+            let cy = (c / dims[0]) % dims[1];
+            let cz = c / (dims[0] * dims[1]);
+            let mut found = Vec::new();
+            let members = &sorted[start[c]..start[c + 1]];
+            if members.is_empty() {
+                return found.into_iter();
+            }
+            for dz in -1i64..=1 {
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let (x, y, z) = (cx as i64 + dx, cy as i64 + dy, cz as i64 + dz);
+                        if x < 0
+                            || y < 0
+                            || z < 0
+                            || x >= dims[0] as i64
+                            || y >= dims[1] as i64
+                            || z >= dims[2] as i64
+                        {
+                            continue;
+                        }
+                        let other = flat([x as usize, y as usize, z as usize]);
+                        if other < c {
+                            continue;
+                        }
+                        let others = &sorted[start[other]..start[other + 1]];
+                        for (ii, &i) in members.iter().enumerate() {
+                            let candidates = if other == c { &others[ii + 1..] } else { others };
+                            for &j in candidates {
+                                let (i, j) = (i as usize, j as usize);
+                                if spheres.body[i] == spheres.body[j] {
+                                    continue;
+                                }
+                                let reach = spheres.radius[i] + spheres.radius[j] + skin;
+                                if (spheres.position[i] - spheres.position[j]).norm_squared()
+                                    < reach * reach
+                                {
+                                    found.push(SpherePair {
+                                        a: i.min(j) as u32,
+                                        b: i.max(j) as u32,
+                                        xi: Vector3::zeros(),
+                                    });
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            found.into_iter()
+        })
+        .collect();
+    pairs.par_sort_unstable_by_key(|p| (p.a, p.b));
+    pairs
+}

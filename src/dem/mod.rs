@@ -1,0 +1,26 @@
+//! The in-process DEM engine: rigid clumps of spheres with Hertz-Mindlin contacts.
+//!
+//! Pure computation: no I/O, no HTTP, SQL or async runtime. SI units throughout.
+
+mod body;
+mod clump;
+mod contact;
+mod damping;
+mod error;
+mod grid;
+mod integrator;
+mod material;
+mod wall;
+mod world;
+
+pub use body::{Bodies, Spheres};
+pub use clump::{ClumpTemplate, DEFAULT_MASS_RESOLUTION, MassProperties, Sphere};
+pub use contact::{ContactState, hertz_mindlin};
+pub use damping::{
+    closed_form_damping_ratio, damping_ratio_for_restitution, restitution_for_damping_ratio,
+};
+pub use error::EngineError;
+pub use integrator::rotate_free;
+pub use material::{ContactPair, HERTZ_DURATION_FACTOR, Material, rayleigh_time};
+pub use wall::{Wall, WallProbe, WallShape};
+pub use world::{PhaseTimes, TimeStepEstimate, World, WorldConfig};

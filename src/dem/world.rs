@@ -1,0 +1,789 @@
+//! The simulation: bodies, walls, neighbour lists, forces and the time loop.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use nalgebra::{UnitQuaternion, Vector3};
+use rayon::prelude::*;
+
+use super::body::{Bodies, Spheres};
+use super::clump::ClumpTemplate;
+use super::contact::{ContactState, hertz_mindlin};
+use super::error::EngineError;
+use super::grid::NeighborList;
+use super::integrator::rotate_free;
+use super::material::{ContactPair, Material, rayleigh_time};
+use super::wall::Wall;
+
+/// Settings of a [`World`] that are not physical properties of the materials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorldConfig {
+    /// Gravitational acceleration [m/s^2].
+    pub gravity: Vector3<f64>,
+    /// Verlet skin as a fraction of the largest sphere radius [-].
+    pub skin_fraction: f64,
+    /// An overlap beyond this fraction of the smaller radius stops the run [-].
+    pub max_overlap_fraction: f64,
+    /// Steps between two checks of the energy balance (0: never).
+    pub energy_check_interval: u64,
+    /// The run stops when the mechanical energy exceeds its initial value plus the work of
+    /// moving walls by more than this fraction of the energy scale (peak kinetic plus elastic
+    /// energy plus m g r_max) [-].
+    pub energy_tolerance: f64,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            skin_fraction: 0.25,
+            max_overlap_fraction: 0.25,
+            energy_check_interval: 500,
+            energy_tolerance: 0.05,
+        }
+    }
+}
+
+/// How the time step was chosen: dt = fraction * min(Rayleigh time, Hertz contact time).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct TimeStepEstimate {
+    /// Rayleigh time of the smallest sphere [s].
+    pub rayleigh_s: f64,
+    /// Shortest undamped Hertz contact time at `impact_speed_m_s`, over sphere-sphere (with
+    /// clump masses) and sphere-wall contacts [s].
+    pub hertz_s: f64,
+    /// Impact speed the Hertz time was computed for [m/s].
+    pub impact_speed_m_s: f64,
+    /// Safety fraction [-].
+    pub fraction: f64,
+    /// The time step [s].
+    pub dt_s: f64,
+}
+
+/// Wall-clock time spent per phase of the step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Neighbour-list checks and rebuilds.
+    pub broad_phase: Duration,
+    /// Sphere-sphere contact forces and their accumulation.
+    pub contacts: Duration,
+    /// Sphere-wall contact forces.
+    pub walls: Duration,
+    /// Kicks, drifts and sphere placement.
+    pub integration: Duration,
+}
+
+/// Result of one contact evaluation, kept until the forces are summed in list order.
+#[derive(Debug, Clone, Copy, Default)]
+struct ContactForce {
+    /// Force on the second solid [N]; zero when not touching.
+    force: Vector3<f64>,
+    /// Contact point [m].
+    point: Vector3<f64>,
+    /// Elastic energy stored [J].
+    energy: f64,
+    touching: bool,
+}
+
+/// A DEM world of rigid clumps of one particle material, and walls.
+pub struct World {
+    config: WorldConfig,
+    material: Material,
+    particle_pair: ContactPair,
+    bodies: Bodies,
+    spheres: Spheres,
+    walls: Vec<Wall>,
+    wall_pairs: Vec<ContactPair>,
+    neighbors: NeighborList,
+    dt: f64,
+    time: f64,
+    step: u64,
+    sphere_out: Vec<ContactForce>,
+    wall_out: Vec<ContactForce>,
+    wall_force: Vec<Vector3<f64>>,
+    contact_energy: f64,
+    wall_work: f64,
+    energy_reference: Option<f64>,
+    energy_scale_peak: f64,
+    forces_ready: bool,
+    times: PhaseTimes,
+    cancel: Option<Arc<AtomicBool>>,
+}
+
+impl World {
+    /// An empty world whose particles are of `material`, with particle-particle friction
+    /// coefficient `friction` and restitution `restitution`.
+    pub fn new(
+        material: Material,
+        friction: f64,
+        restitution: f64,
+        config: WorldConfig,
+    ) -> Result<Self, EngineError> {
+        material.validate("material")?;
+        let particle_pair = ContactPair::new(&material, &material, friction, restitution)?;
+        Ok(Self {
+            config,
+            material,
+            particle_pair,
+            bodies: Bodies::default(),
+            spheres: Spheres::default(),
+            walls: Vec::new(),
+            wall_pairs: Vec::new(),
+            neighbors: NeighborList::new(0.0),
+            dt: 0.0,
+            time: 0.0,
+            step: 0,
+            sphere_out: Vec::new(),
+            wall_out: Vec::new(),
+            wall_force: Vec::new(),
+            contact_energy: 0.0,
+            wall_work: 0.0,
+            energy_reference: None,
+            energy_scale_peak: 0.0,
+            forces_ready: false,
+            times: PhaseTimes::default(),
+            cancel: None,
+        })
+    }
+
+    /// Adds a wall; particle-wall contacts use the wall's friction and the particles'
+    /// restitution. Returns its index.
+    pub fn add_wall(&mut self, wall: Wall) -> Result<usize, EngineError> {
+        wall.material.validate("wall.material")?;
+        let pair = ContactPair::new(
+            &self.material,
+            &wall.material,
+            wall.friction,
+            self.particle_pair.restitution,
+        )?;
+        self.walls.push(wall);
+        self.wall_pairs.push(pair);
+        self.wall_force.push(Vector3::zeros());
+        self.invalidate();
+        Ok(self.walls.len() - 1)
+    }
+
+    /// Adds a rigid body made from `template` scaled by `scale`, with its centre of mass at
+    /// `position` [m], orientation `orientation` (template principal frame to world), velocity
+    /// [m/s] and angular velocity [rad/s]. `template_id` is kept for output. Returns its index.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_body(
+        &mut self,
+        template: &ClumpTemplate,
+        template_id: u32,
+        scale: f64,
+        position: Vector3<f64>,
+        orientation: UnitQuaternion<f64>,
+        velocity: Vector3<f64>,
+        angular_velocity: Vector3<f64>,
+    ) -> usize {
+        let density = self.material.density;
+        let mass = density * template.mass.volume * scale.powi(3);
+        let inertia = template.mass.principal_moments * density * scale.powi(5);
+        let body_omega = orientation.inverse_transform_vector(&angular_velocity);
+        let angular_momentum = orientation.transform_vector(&body_omega.component_mul(&inertia));
+        let b = &mut self.bodies;
+        let index = b.len();
+        b.position.push(position);
+        b.velocity.push(velocity);
+        b.orientation.push(orientation);
+        b.angular_momentum.push(angular_momentum);
+        b.angular_velocity.push(Bodies::omega_from(
+            &orientation,
+            &inertia,
+            &angular_momentum,
+        ));
+        b.mass.push(mass);
+        b.inertia.push(inertia);
+        b.force.push(Vector3::zeros());
+        b.torque.push(Vector3::zeros());
+        b.first_sphere.push(self.spheres.len() as u32);
+        b.sphere_count.push(template.spheres.len() as u32);
+        b.template.push(template_id);
+        b.scale.push(scale);
+        for s in &template.spheres {
+            let local = s.centre * scale;
+            self.spheres.local.push(local);
+            self.spheres.position.push(position + orientation * local);
+            self.spheres.radius.push(s.radius * scale);
+            self.spheres.body.push(index as u32);
+        }
+        self.invalidate();
+        index
+    }
+
+    fn invalidate(&mut self) {
+        self.forces_ready = false;
+        self.energy_reference = None;
+        let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
+        let skin = self.config.skin_fraction * r_max;
+        if skin != self.neighbors.skin {
+            self.neighbors = NeighborList::new(skin);
+        }
+    }
+
+    /// Sets the time step [s].
+    pub fn set_time_step(&mut self, dt: f64) -> Result<(), EngineError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(EngineError::InvalidInput(format!(
+                "time step: must be a positive number of seconds, got {dt}"
+            )));
+        }
+        self.dt = dt;
+        Ok(())
+    }
+
+    /// Chooses and sets the time step: `fraction` times the smaller of the Rayleigh time of the
+    /// smallest sphere and the shortest Hertz contact time at `impact_speed` [m/s] (identical
+    /// bodies colliding, and bodies hitting each wall, with the bodies' clump masses).
+    pub fn auto_time_step(
+        &mut self,
+        impact_speed: f64,
+        fraction: f64,
+    ) -> Result<TimeStepEstimate, EngineError> {
+        if self.bodies.is_empty() {
+            return Err(EngineError::InvalidInput(
+                "time step: the world has no body yet".to_string(),
+            ));
+        }
+        if !(impact_speed.is_finite() && impact_speed > 0.0) {
+            return Err(EngineError::InvalidInput(format!(
+                "impact speed: must be positive, got {impact_speed}"
+            )));
+        }
+        if !(fraction.is_finite() && fraction > 0.0 && fraction <= 1.0) {
+            return Err(EngineError::InvalidInput(format!(
+                "time step fraction: must lie in (0, 1], got {fraction}"
+            )));
+        }
+        let r_min = self.spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
+        let rayleigh = rayleigh_time(&self.material, r_min);
+        let mut hertz = f64::INFINITY;
+        for b in 0..self.bodies.len() {
+            let first = self.bodies.first_sphere[b] as usize;
+            let count = self.bodies.sphere_count[b] as usize;
+            let r = self.spheres.radius[first..first + count]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
+            let m = self.bodies.mass[b];
+            hertz = hertz.min(self.particle_pair.hertz_contact_time(
+                r / 2.0,
+                m / 2.0,
+                impact_speed,
+            ));
+            for pair in &self.wall_pairs {
+                hertz = hertz.min(pair.hertz_contact_time(r, m, impact_speed));
+            }
+        }
+        let dt = fraction * rayleigh.min(hertz);
+        self.set_time_step(dt)?;
+        Ok(TimeStepEstimate {
+            rayleigh_s: rayleigh,
+            hertz_s: hertz,
+            impact_speed_m_s: impact_speed,
+            fraction,
+            dt_s: dt,
+        })
+    }
+
+    /// A flag that, once set, makes the next step return [`EngineError::Cancelled`].
+    pub fn set_cancel_flag(&mut self, flag: Arc<AtomicBool>) {
+        self.cancel = Some(flag);
+    }
+
+    /// Advances `steps` steps.
+    pub fn run(&mut self, steps: u64) -> Result<(), EngineError> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Advances one velocity-Verlet step (NO_SQUISH for rotations).
+    pub fn step(&mut self) -> Result<(), EngineError> {
+        if self.dt <= 0.0 {
+            return Err(EngineError::InvalidInput(
+                "time step: not set (call set_time_step or auto_time_step)".to_string(),
+            ));
+        }
+        if let Some(flag) = &self.cancel
+            && flag.load(Ordering::Relaxed)
+        {
+            return Err(EngineError::Cancelled { step: self.step });
+        }
+        if !self.forces_ready {
+            self.refresh_neighbors(true);
+            self.compute_forces()?;
+            self.forces_ready = true;
+        }
+        if self.energy_reference.is_none() {
+            self.energy_reference = Some(self.mechanical_energy());
+            self.wall_work = 0.0;
+            self.energy_scale_peak = 0.0;
+        }
+
+        let t0 = Instant::now();
+        self.kick_and_drift()?;
+        for wall in &mut self.walls {
+            wall.advance(self.dt);
+        }
+        self.time += self.dt;
+        self.step += 1;
+        let t1 = Instant::now();
+        self.times.integration += t1 - t0;
+
+        self.refresh_neighbors(false);
+        self.compute_forces()?;
+
+        let t2 = Instant::now();
+        self.kick();
+        self.times.integration += t2.elapsed();
+
+        let interval = self.config.energy_check_interval;
+        if interval > 0 && self.step.is_multiple_of(interval) {
+            self.check_energy()?;
+        }
+        Ok(())
+    }
+
+    fn refresh_neighbors(&mut self, force: bool) {
+        let t = Instant::now();
+        if force || self.neighbors.needs_rebuild(&self.spheres, &self.walls) {
+            self.neighbors.rebuild(&self.spheres, &self.walls);
+        }
+        self.times.broad_phase += t.elapsed();
+    }
+
+    /// First half kick, drift and rotation of every body, then placement of its spheres.
+    fn kick_and_drift(&mut self) -> Result<(), EngineError> {
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let b = &mut self.bodies;
+        let spheres_only = &b.sphere_count;
+        b.position
+            .par_iter_mut()
+            .zip(b.velocity.par_iter_mut())
+            .zip(b.orientation.par_iter_mut())
+            .zip(b.angular_momentum.par_iter_mut())
+            .zip(b.angular_velocity.par_iter_mut())
+            .zip(
+                b.force
+                    .par_iter()
+                    .zip(b.torque.par_iter())
+                    .zip(b.mass.par_iter())
+                    .zip(b.inertia.par_iter())
+                    .zip(spheres_only.par_iter()),
+            )
+            .with_min_len(512)
+            .for_each(|(((((x, v), q), l), w), ((((f, t), m), i), count))| {
+                *v += f * (half / m);
+                *x += *v * dt;
+                *l += t * half;
+                if *count == 1 {
+                    // A sphere's orientation is not observable: skip the rotation.
+                    *w = *l / i.x;
+                } else {
+                    *l = rotate_free(q, l, i, dt);
+                    *w = Bodies::omega_from(q, i, l);
+                }
+            });
+        if let Some(bad) = b
+            .position
+            .par_iter()
+            .zip(b.velocity.par_iter())
+            .zip(b.angular_momentum.par_iter())
+            .position_first(|((x, v), l)| {
+                !(x.iter().all(|c| c.is_finite())
+                    && v.iter().all(|c| c.is_finite())
+                    && l.iter().all(|c| c.is_finite()))
+            })
+        {
+            return Err(self.unstable(bad, "position or velocity is not finite".to_string()));
+        }
+        let bodies = &self.bodies;
+        self.spheres
+            .position
+            .par_iter_mut()
+            .zip(self.spheres.local.par_iter())
+            .zip(self.spheres.body.par_iter())
+            .with_min_len(1024)
+            .for_each(|((p, local), &body)| {
+                let body = body as usize;
+                *p = if bodies.sphere_count[body] == 1 {
+                    bodies.position[body]
+                } else {
+                    bodies.position[body] + bodies.orientation[body] * local
+                };
+            });
+        Ok(())
+    }
+
+    /// Second half kick.
+    fn kick(&mut self) {
+        let half = 0.5 * self.dt;
+        let b = &mut self.bodies;
+        b.velocity
+            .par_iter_mut()
+            .zip(b.angular_momentum.par_iter_mut())
+            .zip(b.angular_velocity.par_iter_mut())
+            .zip(
+                b.force
+                    .par_iter()
+                    .zip(b.torque.par_iter())
+                    .zip(b.mass.par_iter())
+                    .zip(b.inertia.par_iter())
+                    .zip(b.orientation.par_iter())
+                    .zip(b.sphere_count.par_iter()),
+            )
+            .with_min_len(512)
+            .for_each(|(((v, l), w), (((((f, t), m), i), q), count))| {
+                *v += f * (half / m);
+                *l += t * half;
+                *w = if *count == 1 {
+                    *l / i.x
+                } else {
+                    Bodies::omega_from(q, i, l)
+                };
+            });
+    }
+
+    fn unstable(&self, body: usize, cause: String) -> EngineError {
+        EngineError::Unstable {
+            step: self.step,
+            time_s: self.time,
+            body,
+            cause,
+        }
+    }
+
+    /// Gravity and all contact forces and torques of the current configuration.
+    fn compute_forces(&mut self) -> Result<(), EngineError> {
+        let t0 = Instant::now();
+        let dt = self.dt;
+        let g = self.config.gravity;
+        let overlap_limit = self.config.max_overlap_fraction;
+        let bodies = &self.bodies;
+        let spheres = &self.spheres;
+        let pair = &self.particle_pair;
+        let too_deep = AtomicBool::new(false);
+
+        self.sphere_out
+            .resize(self.neighbors.pairs.len(), ContactForce::default());
+        self.neighbors
+            .pairs
+            .par_iter_mut()
+            .zip(self.sphere_out.par_iter_mut())
+            .with_min_len(1024)
+            .for_each(|(p, out)| {
+                let (a, b) = (p.a as usize, p.b as usize);
+                let (ra, rb) = (spheres.radius[a], spheres.radius[b]);
+                let d = spheres.position[b] - spheres.position[a];
+                let dist2 = d.norm_squared();
+                let reach = ra + rb;
+                if dist2 >= reach * reach {
+                    p.xi = Vector3::zeros();
+                    out.touching = false;
+                    return;
+                }
+                let dist = dist2.sqrt();
+                let overlap = reach - dist;
+                if overlap > overlap_limit * ra.min(rb) {
+                    too_deep.store(true, Ordering::Relaxed);
+                }
+                let normal = if dist > 0.0 { d / dist } else { Vector3::z() };
+                let point = spheres.position[a] + normal * (ra - 0.5 * overlap);
+                let (ba, bb) = (spheres.body[a] as usize, spheres.body[b] as usize);
+                let va = bodies.velocity[ba]
+                    + bodies.angular_velocity[ba].cross(&(point - bodies.position[ba]));
+                let vb = bodies.velocity[bb]
+                    + bodies.angular_velocity[bb].cross(&(point - bodies.position[bb]));
+                let (ma, mb) = (bodies.mass[ba], bodies.mass[bb]);
+                let state = ContactState {
+                    overlap,
+                    normal,
+                    relative_velocity: vb - va,
+                    r_star: ra * rb / reach,
+                    m_star: ma * mb / (ma + mb),
+                };
+                let (force, energy) = hertz_mindlin(pair, &state, &mut p.xi, dt);
+                *out = ContactForce {
+                    force,
+                    point,
+                    energy,
+                    touching: true,
+                };
+            });
+        let t1 = Instant::now();
+
+        let walls = &self.walls;
+        let wall_pairs = &self.wall_pairs;
+        self.wall_out
+            .resize(self.neighbors.wall_pairs.len(), ContactForce::default());
+        self.neighbors
+            .wall_pairs
+            .par_iter_mut()
+            .zip(self.wall_out.par_iter_mut())
+            .with_min_len(1024)
+            .for_each(|(p, out)| {
+                let s = p.sphere as usize;
+                let wall = &walls[p.wall as usize];
+                let r = spheres.radius[s];
+                let probe = wall.probe(&spheres.position[s]);
+                if probe.distance >= r {
+                    p.xi = Vector3::zeros();
+                    out.touching = false;
+                    return;
+                }
+                let overlap = r - probe.distance;
+                if overlap > overlap_limit * r {
+                    too_deep.store(true, Ordering::Relaxed);
+                }
+                let point = spheres.position[s] - probe.normal * (r - 0.5 * overlap);
+                let body = spheres.body[s] as usize;
+                let v = bodies.velocity[body]
+                    + bodies.angular_velocity[body].cross(&(point - bodies.position[body]));
+                let state = ContactState {
+                    overlap,
+                    normal: probe.normal,
+                    relative_velocity: v - wall.velocity,
+                    r_star: r,
+                    m_star: bodies.mass[body],
+                };
+                let (force, energy) =
+                    hertz_mindlin(&wall_pairs[p.wall as usize], &state, &mut p.xi, dt);
+                *out = ContactForce {
+                    force,
+                    point,
+                    energy,
+                    touching: true,
+                };
+            });
+        let t2 = Instant::now();
+
+        // Sum in list order, so the result does not depend on the thread count.
+        let b = &mut self.bodies;
+        for ((f, t), m) in b.force.iter_mut().zip(b.torque.iter_mut()).zip(&b.mass) {
+            *f = g * *m;
+            *t = Vector3::zeros();
+        }
+        let mut energy = 0.0;
+        for (p, out) in self.neighbors.pairs.iter().zip(&self.sphere_out) {
+            if !out.touching {
+                continue;
+            }
+            let ba = spheres.body[p.a as usize] as usize;
+            let bb = spheres.body[p.b as usize] as usize;
+            b.force[bb] += out.force;
+            b.torque[bb] += (out.point - b.position[bb]).cross(&out.force);
+            b.force[ba] -= out.force;
+            b.torque[ba] -= (out.point - b.position[ba]).cross(&out.force);
+            energy += out.energy;
+        }
+        let t3 = Instant::now();
+        for f in &mut self.wall_force {
+            *f = Vector3::zeros();
+        }
+        let mut wall_power = 0.0;
+        for (p, out) in self.neighbors.wall_pairs.iter().zip(&self.wall_out) {
+            if !out.touching {
+                continue;
+            }
+            let body = spheres.body[p.sphere as usize] as usize;
+            b.force[body] += out.force;
+            b.torque[body] += (out.point - b.position[body]).cross(&out.force);
+            self.wall_force[p.wall as usize] -= out.force;
+            wall_power += out.force.dot(&self.walls[p.wall as usize].velocity);
+            energy += out.energy;
+        }
+        self.contact_energy = energy;
+        self.wall_work += wall_power * dt;
+        let t4 = Instant::now();
+        self.times.contacts += (t1 - t0) + (t3 - t2);
+        self.times.walls += (t2 - t1) + (t4 - t3);
+
+        if too_deep.load(Ordering::Relaxed) {
+            return Err(self.deepest_overlap_error());
+        }
+        Ok(())
+    }
+
+    /// The first (in list order) contact whose overlap exceeds the limit, as an error.
+    fn deepest_overlap_error(&self) -> EngineError {
+        let limit = self.config.max_overlap_fraction;
+        let s = &self.spheres;
+        for p in &self.neighbors.pairs {
+            let (a, b) = (p.a as usize, p.b as usize);
+            let overlap = s.radius[a] + s.radius[b] - (s.position[b] - s.position[a]).norm();
+            let r = s.radius[a].min(s.radius[b]);
+            if overlap > limit * r {
+                return self.unstable(
+                    s.body[a] as usize,
+                    format!(
+                        "overlap {:.3e} m with body {} is {:.1}% of the radius (limit {:.1}%)",
+                        overlap,
+                        s.body[b],
+                        100.0 * overlap / r,
+                        100.0 * limit
+                    ),
+                );
+            }
+        }
+        for p in &self.neighbors.wall_pairs {
+            let sp = p.sphere as usize;
+            let r = s.radius[sp];
+            let overlap = r - self.walls[p.wall as usize].probe(&s.position[sp]).distance;
+            if overlap > limit * r {
+                return self.unstable(
+                    s.body[sp] as usize,
+                    format!(
+                        "overlap {:.3e} m with wall {} is {:.1}% of the radius (limit {:.1}%)",
+                        overlap,
+                        p.wall,
+                        100.0 * overlap / r,
+                        100.0 * limit
+                    ),
+                );
+            }
+        }
+        self.unstable(0, "overlap beyond the limit".to_string())
+    }
+
+    fn check_energy(&mut self) -> Result<(), EngineError> {
+        let Some(reference) = self.energy_reference else {
+            return Ok(());
+        };
+        let kinetic = self.kinetic_energy();
+        let g = self.config.gravity.norm();
+        let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
+        let total_mass: f64 = self.bodies.mass.iter().sum();
+        self.energy_scale_peak = self
+            .energy_scale_peak
+            .max(kinetic + self.contact_energy + total_mass * g * r_max);
+        let excess = self.mechanical_energy() - reference - self.wall_work;
+        if excess > self.config.energy_tolerance * self.energy_scale_peak {
+            let fastest = (0..self.bodies.len())
+                .max_by(|&a, &b| {
+                    self.bodies
+                        .kinetic_energy(a)
+                        .total_cmp(&self.bodies.kinetic_energy(b))
+                })
+                .unwrap_or(0);
+            return Err(self.unstable(
+                fastest,
+                format!(
+                    "energy grew by {excess:.3e} J without work done (scale {:.3e} J); \
+                     the time step is probably too large",
+                    self.energy_scale_peak
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Kinetic energy of all bodies [J].
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.bodies.len())
+            .map(|b| self.bodies.kinetic_energy(b))
+            .sum()
+    }
+
+    /// Kinetic plus gravitational plus elastic contact energy [J] (gravity zero at the origin).
+    pub fn mechanical_energy(&self) -> f64 {
+        let g = self.config.gravity;
+        let potential: f64 = (0..self.bodies.len())
+            .map(|b| -self.bodies.mass[b] * g.dot(&self.bodies.position[b]))
+            .sum();
+        self.kinetic_energy() + potential + self.contact_energy
+    }
+
+    /// Bodies (read-only).
+    pub fn bodies(&self) -> &Bodies {
+        &self.bodies
+    }
+
+    /// Spheres (read-only).
+    pub fn spheres(&self) -> &Spheres {
+        &self.spheres
+    }
+
+    /// Walls (read-only).
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// Sets the prescribed velocity of wall `w` [m/s].
+    pub fn set_wall_velocity(&mut self, w: usize, velocity: Vector3<f64>) {
+        self.walls[w].velocity = velocity;
+    }
+
+    /// Force exerted by the particles on wall `w` in the last step [N].
+    pub fn wall_force(&self, w: usize) -> Vector3<f64> {
+        self.wall_force[w]
+    }
+
+    /// Contact pair properties of particle-particle contacts.
+    pub fn particle_pair(&self) -> &ContactPair {
+        &self.particle_pair
+    }
+
+    /// Contact pair properties of contacts with wall `w`.
+    pub fn wall_pair(&self, w: usize) -> &ContactPair {
+        &self.wall_pairs[w]
+    }
+
+    /// Number of touching sphere-sphere and sphere-wall contacts in the last step.
+    pub fn contact_count(&self) -> (usize, usize) {
+        (
+            self.sphere_out.iter().filter(|c| c.touching).count(),
+            self.wall_out.iter().filter(|c| c.touching).count(),
+        )
+    }
+
+    /// Elastic energy stored in all contacts [J].
+    pub fn contact_energy(&self) -> f64 {
+        self.contact_energy
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps done.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Time step [s].
+    pub fn time_step(&self) -> f64 {
+        self.dt
+    }
+
+    /// Wall-clock time spent per phase so far.
+    pub fn phase_times(&self) -> PhaseTimes {
+        self.times
+    }
+
+    /// Neighbour-list rebuilds so far.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.neighbors.builds
+    }
+
+    /// Sets the state of body `b`: velocity [m/s] and angular velocity [rad/s].
+    pub fn set_body_velocity(
+        &mut self,
+        b: usize,
+        velocity: Vector3<f64>,
+        angular_velocity: Vector3<f64>,
+    ) {
+        let bodies = &mut self.bodies;
+        bodies.velocity[b] = velocity;
+        let q = bodies.orientation[b];
+        let body_omega = q.inverse_transform_vector(&angular_velocity);
+        bodies.angular_momentum[b] = q.transform_vector(&body_omega.component_mul(&bodies.inertia[b]));
+        bodies.angular_velocity[b] = angular_velocity;
+        self.energy_reference = None;
+    }
+}

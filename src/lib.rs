@@ -1,0 +1,2 @@
+//! repose: calibration of DEM contact parameters for natural gravels.
+pub mod dem;
