@@ -1,2 +1,9 @@
 //! repose: calibration of DEM contact parameters for natural gravels.
+//!
+//! `dem` is the engine (pure computation); `verify` and `bench` drive it for the analytic
+//! benchmark suite and the performance benchmarks; `cli` is the command line.
+
+pub mod bench;
+pub mod cli;
 pub mod dem;
+pub mod verify;

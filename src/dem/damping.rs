@@ -25,8 +25,14 @@ pub fn restitution_for_damping_ratio(b: f64) -> f64 {
     let (mut s, mut v) = (0.0_f64, 1.0_f64);
     for _ in 0..20_000_000 {
         let (k1s, k1v) = (v, accel(s, v));
-        let (k2s, k2v) = (v + 0.5 * h * k1v, accel(s + 0.5 * h * k1s, v + 0.5 * h * k1v));
-        let (k3s, k3v) = (v + 0.5 * h * k2v, accel(s + 0.5 * h * k2s, v + 0.5 * h * k2v));
+        let (k2s, k2v) = (
+            v + 0.5 * h * k1v,
+            accel(s + 0.5 * h * k1s, v + 0.5 * h * k1v),
+        );
+        let (k3s, k3v) = (
+            v + 0.5 * h * k2v,
+            accel(s + 0.5 * h * k2s, v + 0.5 * h * k2v),
+        );
         let (k4s, k4v) = (v + h * k3v, accel(s + h * k3s, v + h * k3v));
         let s_next = s + h / 6.0 * (k1s + 2.0 * k2s + 2.0 * k3s + k4s);
         let v_next = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);

@@ -75,7 +75,13 @@ impl NeighborList {
     /// Rebuilds both lists, carrying the tangential history of pairs that stay listed.
     pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall]) {
         let mut pairs = candidate_pairs(spheres, self.skin);
-        carry_history(&self.pairs, &mut pairs, |p| (p.a, p.b), |p| &mut p.xi, |p| p.xi);
+        carry_history(
+            &self.pairs,
+            &mut pairs,
+            |p| (p.a, p.b),
+            |p| &mut p.xi,
+            |p| p.xi,
+        );
         self.pairs = pairs;
 
         let skin = self.skin;
@@ -155,8 +161,7 @@ fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
         }
         cell *= 1.5;
     }
-    let dims: [usize; 3] =
-        std::array::from_fn(|k| ((hi[k] - lo[k]) / cell).floor() as usize + 1);
+    let dims: [usize; 3] = std::array::from_fn(|k| ((hi[k] - lo[k]) / cell).floor() as usize + 1);
     let cell_of = |p: &Vector3<f64>| -> [usize; 3] {
         std::array::from_fn(|k| (((p[k] - lo[k]) / cell) as usize).min(dims[k] - 1))
     };
@@ -210,7 +215,11 @@ fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
                         }
                         let others = &sorted[start[other]..start[other + 1]];
                         for (ii, &i) in members.iter().enumerate() {
-                            let candidates = if other == c { &others[ii + 1..] } else { others };
+                            let candidates = if other == c {
+                                &others[ii + 1..]
+                            } else {
+                                others
+                            };
                             for &j in candidates {
                                 let (i, j) = (i as usize, j as usize);
                                 if spheres.body[i] == spheres.body[j] {

@@ -89,10 +89,7 @@ impl Wall {
                     let q = Vector3::new(b.x + d.x * s, b.y + d.y * s, b.z + z);
                     (q, Vector3::new(-d.x / rho, -d.y / rho, 0.0))
                 } else {
-                    (
-                        Vector3::new(b.x + radius, b.y, b.z + z),
-                        -Vector3::x(),
-                    )
+                    (Vector3::new(b.x + radius, b.y, b.z + z), -Vector3::x())
                 }
             }
         }

@@ -257,7 +257,12 @@ impl World {
                 "time step fraction: must lie in (0, 1], got {fraction}"
             )));
         }
-        let r_min = self.spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
+        let r_min = self
+            .spheres
+            .radius
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         let rayleigh = rayleigh_time(&self.material, r_min);
         let mut hertz = f64::INFINITY;
         for b in 0..self.bodies.len() {
@@ -782,7 +787,8 @@ impl World {
         bodies.velocity[b] = velocity;
         let q = bodies.orientation[b];
         let body_omega = q.inverse_transform_vector(&angular_velocity);
-        bodies.angular_momentum[b] = q.transform_vector(&body_omega.component_mul(&bodies.inertia[b]));
+        bodies.angular_momentum[b] =
+            q.transform_vector(&body_omega.component_mul(&bodies.inertia[b]));
         bodies.angular_velocity[b] = angular_velocity;
         self.energy_reference = None;
     }

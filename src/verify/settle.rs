@@ -1,0 +1,153 @@
+//! A box of spheres settling under gravity: it must come to rest without residual overlaps
+//! beyond 1% of a radius, and the floor must carry the weight (static equilibrium).
+
+use nalgebra::{UnitQuaternion, Vector3};
+use serde::Serialize;
+
+use super::Check;
+use crate::dem::{ClumpTemplate, EngineError, Material, Wall, WallShape, World, WorldConfig};
+
+/// The pile is at rest when its kinetic energy is below this fraction of its peak. It does not
+/// decay to zero: Hertz-Mindlin has no rolling or twisting resistance, so a few caged spheres
+/// of the bottom layer ("rattlers") keep rolling and spinning about the floor normal (measured:
+/// the plateau is 1.3e-5 of the peak from 0.7 s to 3 s, carried by two spheres spinning at
+/// 30 rad/s about the vertical).
+pub const REST_KINETIC_RATIO: f64 = 1e-4;
+
+/// What the settling run measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct SettleReport {
+    pub spheres: usize,
+    pub steps: u64,
+    /// Largest sphere-sphere or sphere-wall overlap at rest / radius [-].
+    pub max_overlap_fraction: f64,
+    /// Kinetic energy at the end / kinetic energy at its peak [-].
+    pub final_to_peak_kinetic: f64,
+    /// Vertical force on the floor / total weight [-].
+    pub floor_force_to_weight: f64,
+}
+
+impl SettleReport {
+    /// Overlap under 1% of the radius, kinetic energy decayed by [`REST_KINETIC_RATIO`], floor
+    /// force within 0.5%.
+    pub fn checks(&self) -> Vec<Check> {
+        let name = "box of spheres settling";
+        let n = self.spheres;
+        vec![
+            Check::new(
+                name,
+                format!("max overlap / radius at rest ({n} spheres)"),
+                self.max_overlap_fraction,
+                0.0,
+                0.01,
+            ),
+            Check::new(
+                name,
+                "final / peak kinetic energy",
+                self.final_to_peak_kinetic,
+                0.0,
+                REST_KINETIC_RATIO,
+            ),
+            Check::new(
+                name,
+                "floor force / weight",
+                self.floor_force_to_weight,
+                1.0,
+                0.005,
+            ),
+        ]
+    }
+}
+
+/// Settles `n` spheres (radii 4-6 mm, deterministic) dropped from a loose lattice (11 x 11
+/// per layer) into a square box until the kinetic energy has decayed (see
+/// [`REST_KINETIC_RATIO`]). The side walls
+/// are frictionless so that the floor carries the whole weight (with friction they would carry
+/// part of it, the Janssen effect).
+pub fn settle_box(n: usize) -> Result<SettleReport, EngineError> {
+    let material = Material {
+        density: 2650.0,
+        youngs_pa: 1e8,
+        poisson: 0.25,
+    };
+    let mut world = World::new(material, 0.3, 0.2, WorldConfig::default())?;
+    let pitch = 0.0124;
+    let per_side = 11;
+    let half = 0.5 * pitch * per_side as f64;
+    let planes = [
+        (Vector3::zeros(), Vector3::z()),
+        (Vector3::new(-half, 0.0, 0.0), Vector3::x()),
+        (Vector3::new(half, 0.0, 0.0), -Vector3::x()),
+        (Vector3::new(0.0, -half, 0.0), Vector3::y()),
+        (Vector3::new(0.0, half, 0.0), -Vector3::y()),
+    ];
+    for (k, (point, normal)) in planes.into_iter().enumerate() {
+        let friction = if k == 0 { 0.3 } else { 0.0 };
+        world.add_wall(Wall::fixed(
+            WallShape::Plane { point, normal },
+            material,
+            friction,
+        ))?;
+    }
+    let id = UnitQuaternion::identity();
+    for k in 0..n {
+        let (i, j, l) = (
+            k % per_side,
+            (k / per_side) % per_side,
+            k / (per_side * per_side),
+        );
+        // A fixed low-discrepancy sequence of radii in [4, 6] mm and small jitters.
+        let u = (k as f64 * 0.618_033_988_749_895).fract();
+        let radius = 0.004 + 0.002 * u;
+        let jitter = 0.0002 * ((k as f64 * 0.754_877_666).fract() - 0.5);
+        let position = Vector3::new(
+            -half + pitch * (i as f64 + 0.5) + jitter,
+            -half + pitch * (j as f64 + 0.5) - jitter,
+            pitch * (l as f64 + 0.5),
+        );
+        let template = ClumpTemplate::sphere(radius)?;
+        world.add_body(
+            &template,
+            0,
+            1.0,
+            position,
+            id,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
+    }
+    world.auto_time_step(1.0, 0.2)?;
+    let dt = world.time_step();
+    let mut peak = 0.0_f64;
+    let mut kinetic = 0.0;
+    let max_steps = (3.0 / dt) as u64;
+    while world.steps() < max_steps {
+        world.run(100)?;
+        kinetic = world.kinetic_energy();
+        peak = peak.max(kinetic);
+        if world.time() > 0.3 && kinetic < REST_KINETIC_RATIO * peak {
+            break;
+        }
+    }
+    let weight: f64 = world.bodies().mass.iter().sum::<f64>() * 9.81;
+    let spheres = world.spheres();
+    let mut max_overlap = 0.0_f64;
+    for a in 0..spheres.len() {
+        for wall in world.walls() {
+            let d = spheres.radius[a] - wall.probe(&spheres.position[a]).distance;
+            max_overlap = max_overlap.max(d / spheres.radius[a]);
+        }
+        for b in a + 1..spheres.len() {
+            let d = spheres.radius[a] + spheres.radius[b]
+                - (spheres.position[a] - spheres.position[b]).norm();
+            max_overlap = max_overlap.max(d / spheres.radius[a].min(spheres.radius[b]));
+        }
+    }
+    Ok(SettleReport {
+        spheres: n,
+        steps: world.steps(),
+        max_overlap_fraction: max_overlap,
+        final_to_peak_kinetic: kinetic / peak,
+        floor_force_to_weight: -world.wall_force(0).z / weight,
+    })
+}
