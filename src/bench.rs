@@ -146,10 +146,83 @@ fn time_scene(
     })
 }
 
-/// Runs both scenes on 1 and 2 threads: (a) 20,000 spheres, (b) 2,000 clumps of 10 spheres.
+/// The tetrahedral 4-sphere clump of the LAMMPS reference deck: radius 2 mm, centres at
+/// (+-s, +-s, +-s) with an even number of minus signs, s = 0.002 / (2 sqrt 2) m.
+pub fn tetrahedral_clump() -> Result<ClumpTemplate, EngineError> {
+    let s = 0.002 / (2.0 * 2f64.sqrt());
+    let corners = [
+        (1.0, 1.0, 1.0),
+        (1.0, -1.0, -1.0),
+        (-1.0, 1.0, -1.0),
+        (-1.0, -1.0, 1.0),
+    ];
+    let spheres: Vec<Sphere> = corners
+        .iter()
+        .map(|&(x, y, z)| Sphere {
+            centre: Vector3::new(x, y, z) * s,
+            radius: 0.002,
+        })
+        .collect();
+    ClumpTemplate::new(&spheres)
+}
+
+/// The scene of the LAMMPS reference (`benches/lammps/settle_clumps.in`): 25 x 20 x 10
+/// tetrahedral clumps on a 7 mm lattice in a box with floor and side walls, E = 1e7 Pa,
+/// nu = 0.25, e = 0.9, mu = 0.5, dt = 0.2 Rayleigh times, settling under gravity.
+pub fn lammps_column() -> Result<World, EngineError> {
+    let clump = tetrahedral_clump()?;
+    let mut world = World::new(BENCH_MATERIAL, 0.5, 0.9, WorldConfig::default())?;
+    let a = 0.007;
+    let (lx, ly) = (25.0 * a, 20.0 * a);
+    let planes = [
+        (Vector3::zeros(), Vector3::z()),
+        (Vector3::zeros(), Vector3::x()),
+        (Vector3::new(lx, 0.0, 0.0), -Vector3::x()),
+        (Vector3::zeros(), Vector3::y()),
+        (Vector3::new(0.0, ly, 0.0), -Vector3::y()),
+    ];
+    for (point, normal) in planes {
+        world.add_wall(Wall::fixed(
+            WallShape::Plane { point, normal },
+            BENCH_MATERIAL,
+            0.5,
+        ))?;
+    }
+    for k in 0..5000 {
+        let (i, j, l) = (k % 25, (k / 25) % 20, k / 500);
+        let position = Vector3::new(
+            a * (i as f64 + 0.5),
+            a * (j as f64 + 0.5),
+            a * (l as f64 + 0.5),
+        );
+        let q = UnitQuaternion::from_euler_angles(k as f64, 0.7 * k as f64, 1.3 * k as f64);
+        world.add_body(
+            &clump,
+            0,
+            1.0,
+            position,
+            q,
+            Vector3::zeros(),
+            Vector3::zeros(),
+        );
+    }
+    let estimate = world.auto_time_step(1.0, 0.2)?;
+    world.set_time_step(0.2 * estimate.rayleigh_s)?;
+    Ok(world)
+}
+
+/// Runs the scenes on 1 and 2 threads: (a) 20,000 spheres, (b) 2,000 clumps of 10 spheres,
+/// (c) the LAMMPS reference column of 5,000 tetrahedral clumps.
 pub fn engine(steps: u64) -> Result<Vec<EngineTiming>, EngineError> {
     let mut out = Vec::new();
     for threads in [1, 2] {
+        let mut column = lammps_column()?;
+        out.push(time_scene(
+            "LAMMPS column, 5,000 x 4-sphere clumps",
+            &mut column,
+            threads,
+            steps,
+        )?);
         let sphere = ClumpTemplate::sphere(0.002)?;
         let mut pile = lattice_pile(&sphere, 25, 25, 32, 0.0042)?;
         out.push(time_scene("20,000 spheres", &mut pile, threads, steps)?);

@@ -1,6 +1,6 @@
 //! Rigid bodies (clumps) and their component spheres, stored as structures of arrays.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 /// State of all rigid bodies. Index `b` addresses body `b` in every array.
 #[derive(Debug, Clone, Default)]
@@ -11,6 +11,8 @@ pub struct Bodies {
     pub velocity: Vec<Vector3<f64>>,
     /// Orientation: rotation from the body's principal frame to the world frame.
     pub orientation: Vec<UnitQuaternion<f64>>,
+    /// The same rotation as a matrix (cheaper to apply to each sphere).
+    pub rotation: Vec<Matrix3<f64>>,
     /// Angular momentum about the centre of mass, world frame [kg m^2/s].
     pub angular_momentum: Vec<Vector3<f64>>,
     /// Angular velocity, world frame [rad/s] (derived from the angular momentum).
@@ -19,6 +21,10 @@ pub struct Bodies {
     pub mass: Vec<f64>,
     /// Principal moments of inertia [kg m^2].
     pub inertia: Vec<Vector3<f64>>,
+    /// Their inverses [1/(kg m^2)], and the inverse mass [1/kg] (multiplied, not divided, in
+    /// the time loop).
+    pub inv_inertia: Vec<Vector3<f64>>,
+    pub inv_mass: Vec<f64>,
     /// Total force of the current step [N].
     pub force: Vec<Vector3<f64>>,
     /// Total torque about the centre of mass of the current step [N m].
@@ -49,15 +55,15 @@ impl Bodies {
             + 0.5 * self.angular_momentum[b].dot(&self.angular_velocity[b])
     }
 
-    /// Angular velocity [rad/s] from angular momentum, for principal moments `inertia` and
-    /// orientation `q`: omega = R I^-1 R^T L.
+    /// Angular velocity [rad/s] from angular momentum, for inverse principal moments
+    /// `inv_inertia` and rotation `r` (body to world): omega = R I^-1 R^T L.
+    #[inline]
     pub fn omega_from(
-        q: &UnitQuaternion<f64>,
-        inertia: &Vector3<f64>,
+        r: &Matrix3<f64>,
+        inv_inertia: &Vector3<f64>,
         angular_momentum: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let body = q.inverse_transform_vector(angular_momentum);
-        q.transform_vector(&body.component_div(inertia))
+        r * (r.tr_mul(angular_momentum)).component_mul(inv_inertia)
     }
 }
 

@@ -30,15 +30,15 @@ pub struct ContactState {
     pub m_star: f64,
 }
 
-/// Force on the second solid [N] (the first receives its opposite) and the elastic energy
-/// stored in the contact [J], from `state`, updating the tangential history `xi` [m] over `dt`.
+/// Force on the second solid [N] (the first receives its opposite) from `state`, updating the
+/// tangential history `xi` [m] over `dt`.
 #[inline]
 pub fn hertz_mindlin(
     pair: &ContactPair,
     state: &ContactState,
     xi: &mut Vector3<f64>,
     dt: f64,
-) -> (Vector3<f64>, f64) {
+) -> Vector3<f64> {
     let n = state.normal;
     let delta = state.overlap;
     let root = (state.r_star * delta).sqrt();
@@ -47,7 +47,9 @@ pub fn hertz_mindlin(
 
     let s_n = 2.0 * pair.e_star * root;
     let elastic_n = 2.0 / 3.0 * s_n * delta;
-    let gamma_n = TSUJI * pair.damping * (s_n * state.m_star).sqrt();
+    // gamma = 2 sqrt(5/6) B sqrt(S m*): sqrt(root m*) is shared by both directions.
+    let damping_root = TSUJI * pair.damping * (root * state.m_star).sqrt();
+    let gamma_n = damping_root * (2.0 * pair.e_star).sqrt();
     // v_n < 0 while approaching: the damping then adds to the repulsion.
     let f_n = (elastic_n - gamma_n * v_n).max(0.0);
 
@@ -63,7 +65,7 @@ pub fn hertz_mindlin(
     *xi += v_t * dt;
 
     let k_t = 8.0 * pair.g_star * root;
-    let gamma_t = TSUJI * pair.damping * (k_t * state.m_star).sqrt();
+    let gamma_t = damping_root * (8.0 * pair.g_star).sqrt();
     let mut f_t = -(*xi * k_t) - v_t * gamma_t;
     let f_t_max = pair.friction * f_n;
     let f_t_len2 = f_t.norm_squared();
@@ -71,6 +73,13 @@ pub fn hertz_mindlin(
         f_t *= f_t_max / f_t_len2.sqrt();
         *xi = -(f_t + v_t * gamma_t) / k_t;
     }
-    let energy = 0.4 * elastic_n * delta + 0.5 * k_t * xi.norm_squared();
-    (n * f_n + f_t, energy)
+    n * f_n + f_t
+}
+
+/// Elastic energy stored in a contact [J]: the Hertz potential 8/15 E* sqrt(R*) delta^(5/2)
+/// plus the tangential spring's 1/2 k_t |xi|^2.
+pub fn stored_energy(pair: &ContactPair, r_star: f64, overlap: f64, xi: &Vector3<f64>) -> f64 {
+    let root = (r_star * overlap).sqrt();
+    8.0 / 15.0 * pair.e_star * root * overlap * overlap
+        + 4.0 * pair.g_star * root * xi.norm_squared()
 }

@@ -12,11 +12,14 @@ use rayon::prelude::*;
 use super::body::Spheres;
 use super::wall::Wall;
 
-/// A sphere-sphere pair of the neighbour list (`a < b`) with its tangential history [m].
+/// A sphere-sphere pair of the neighbour list (`a < b`), their bodies, and the pair's
+/// tangential history [m].
 #[derive(Debug, Clone, Copy)]
 pub struct SpherePair {
     pub a: u32,
     pub b: u32,
+    pub body_a: u32,
+    pub body_b: u32,
     pub xi: Vector3<f64>,
 }
 
@@ -37,8 +40,55 @@ pub struct NeighborList {
     pub skin: f64,
     /// Number of builds so far.
     pub builds: u64,
+    /// Offsets of each body's pairs as first sphere: the list is sorted by first sphere and a
+    /// body's spheres are contiguous, so they form one range, `first_starts[b]..[b + 1]`.
+    pub first_starts: Vec<u32>,
+    /// For each body, the pairs in which it owns the second sphere.
+    pub second: Incidence,
+    /// Offsets of each body's wall pairs (sorted by sphere, so contiguous per body).
+    pub wall_starts: Vec<u32>,
     reference: Vec<Vector3<f64>>,
     wall_reference: Vec<Vector3<f64>>,
+}
+
+/// Offsets of the runs of entries owned by each body, from the owner of each entry (when owners
+/// are nondecreasing, body b owns entries `starts[b]..starts[b + 1]`).
+fn range_starts(bodies: usize, owners: impl Iterator<Item = usize>) -> Vec<u32> {
+    let mut starts = vec![0u32; bodies + 1];
+    for b in owners {
+        starts[b + 1] += 1;
+    }
+    for b in 0..bodies {
+        starts[b + 1] += starts[b];
+    }
+    starts
+}
+
+/// A compressed map from each body to a list of entry indices, in increasing order.
+#[derive(Debug, Clone, Default)]
+pub struct Incidence {
+    start: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl Incidence {
+    /// From the owner body of each entry, in entry order.
+    fn build(bodies: usize, owners: impl Iterator<Item = usize> + Clone) -> Self {
+        let start = range_starts(bodies, owners.clone());
+        let mut fill: Vec<u32> = start[..bodies].to_vec();
+        let mut entries = vec![0u32; start[bodies] as usize];
+        for (e, b) in owners.enumerate() {
+            entries[fill[b] as usize] = e as u32;
+            fill[b] += 1;
+        }
+        Self { start, entries }
+    }
+
+    /// Entries of body `b`, increasing.
+    #[inline]
+    pub fn of(&self, b: usize) -> &[u32] {
+        &self.entries[self.start[b] as usize..self.start[b + 1] as usize]
+    }
 }
 
 impl NeighborList {
@@ -50,30 +100,28 @@ impl NeighborList {
         }
     }
 
+    /// Sphere positions at the last build (empty before the first).
+    pub fn reference(&self) -> &[Vector3<f64>] {
+        &self.reference
+    }
+
     /// True when a sphere moved more than skin/2, or a sphere and a wall together more than the
-    /// skin, since the last build (or nothing was built yet).
-    pub fn needs_rebuild(&self, spheres: &Spheres, walls: &[Wall]) -> bool {
-        if self.reference.len() != spheres.len() || self.wall_reference.len() != walls.len() {
+    /// skin, since the last build (or nothing was built yet, or the scene changed size).
+    /// `max_displacement` is the largest sphere displacement since the build [m].
+    pub fn needs_rebuild(&self, max_displacement: f64, spheres: usize, walls: &[Wall]) -> bool {
+        if self.reference.len() != spheres || self.wall_reference.len() != walls.len() {
             return true;
         }
-        let max_sphere2 = spheres
-            .position
-            .par_iter()
-            .with_min_len(4096)
-            .zip(self.reference.par_iter())
-            .map(|(p, r)| (p - r).norm_squared())
-            .reduce(|| 0.0, f64::max);
-        let max_sphere = max_sphere2.sqrt();
         let max_wall = walls
             .iter()
             .zip(&self.wall_reference)
             .map(|(w, r)| (w.offset - r).norm())
             .fold(0.0, f64::max);
-        2.0 * max_sphere > self.skin || max_sphere + max_wall > self.skin
+        2.0 * max_displacement > self.skin || max_displacement + max_wall > self.skin
     }
 
     /// Rebuilds both lists, carrying the tangential history of pairs that stay listed.
-    pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall]) {
+    pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize) {
         let mut pairs = candidate_pairs(spheres, self.skin);
         carry_history(
             &self.pairs,
@@ -109,6 +157,14 @@ impl NeighborList {
         );
         self.wall_pairs = wall_pairs;
 
+        self.first_starts = range_starts(bodies, self.pairs.iter().map(|p| p.body_a as usize));
+        self.second = Incidence::build(bodies, self.pairs.iter().map(|p| p.body_b as usize));
+        self.wall_starts = range_starts(
+            bodies,
+            self.wall_pairs
+                .iter()
+                .map(|p| spheres.body[p.sphere as usize] as usize),
+        );
         self.reference.clone_from(&spheres.position);
         self.wall_reference = walls.iter().map(|w| w.offset).collect();
         self.builds += 1;
@@ -229,9 +285,12 @@ fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
                                 if (spheres.position[i] - spheres.position[j]).norm_squared()
                                     < reach * reach
                                 {
+                                    let (a, b) = (i.min(j), i.max(j));
                                     found.push(SpherePair {
-                                        a: i.min(j) as u32,
-                                        b: i.max(j) as u32,
+                                        a: a as u32,
+                                        b: b as u32,
+                                        body_a: spheres.body[a],
+                                        body_b: spheres.body[b],
                                         xi: Vector3::zeros(),
                                     });
                                 }

@@ -7,6 +7,7 @@ mod clump;
 mod contact;
 mod damping;
 mod error;
+mod forces;
 mod grid;
 mod integrator;
 mod material;
@@ -15,7 +16,7 @@ mod world;
 
 pub use body::{Bodies, Spheres};
 pub use clump::{ClumpTemplate, DEFAULT_MASS_RESOLUTION, MassProperties, Sphere};
-pub use contact::{ContactState, hertz_mindlin};
+pub use contact::{ContactState, hertz_mindlin, stored_energy};
 pub use damping::{
     closed_form_damping_ratio, damping_ratio_for_restitution, restitution_for_damping_ratio,
 };

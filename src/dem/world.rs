@@ -9,8 +9,9 @@ use rayon::prelude::*;
 
 use super::body::{Bodies, Spheres};
 use super::clump::ClumpTemplate;
-use super::contact::{ContactState, hertz_mindlin};
+use super::contact::stored_energy;
 use super::error::EngineError;
+use super::forces::{self, BodyHot, ContactBuffers, ForceInputs, SphereHot};
 use super::grid::NeighborList;
 use super::integrator::rotate_free;
 use super::material::{ContactPair, Material, rayleigh_time};
@@ -74,18 +75,6 @@ pub struct PhaseTimes {
     pub integration: Duration,
 }
 
-/// Result of one contact evaluation, kept until the forces are summed in list order.
-#[derive(Debug, Clone, Copy, Default)]
-struct ContactForce {
-    /// Force on the second solid [N]; zero when not touching.
-    force: Vector3<f64>,
-    /// Contact point [m].
-    point: Vector3<f64>,
-    /// Elastic energy stored [J].
-    energy: f64,
-    touching: bool,
-}
-
 /// A DEM world of rigid clumps of one particle material, and walls.
 pub struct World {
     config: WorldConfig,
@@ -99,10 +88,12 @@ pub struct World {
     dt: f64,
     time: f64,
     step: u64,
-    sphere_out: Vec<ContactForce>,
-    wall_out: Vec<ContactForce>,
+    buffers: ContactBuffers,
+    sphere_hot: Vec<SphereHot>,
+    body_hot: Vec<BodyHot>,
     wall_force: Vec<Vector3<f64>>,
-    contact_energy: f64,
+    touching: (usize, usize),
+    max_displacement: f64,
     wall_work: f64,
     energy_reference: Option<f64>,
     energy_scale_peak: f64,
@@ -134,10 +125,12 @@ impl World {
             dt: 0.0,
             time: 0.0,
             step: 0,
-            sphere_out: Vec::new(),
-            wall_out: Vec::new(),
+            buffers: ContactBuffers::default(),
+            sphere_hot: Vec::new(),
+            body_hot: Vec::new(),
             wall_force: Vec::new(),
-            contact_energy: 0.0,
+            touching: (0, 0),
+            max_displacement: 0.0,
             wall_work: 0.0,
             energy_reference: None,
             energy_scale_peak: 0.0,
@@ -189,13 +182,18 @@ impl World {
         b.velocity.push(velocity);
         b.orientation.push(orientation);
         b.angular_momentum.push(angular_momentum);
+        let inv_inertia = inertia.map(|i| 1.0 / i);
+        let rotation = orientation.to_rotation_matrix().into_inner();
         b.angular_velocity.push(Bodies::omega_from(
-            &orientation,
-            &inertia,
+            &rotation,
+            &inv_inertia,
             &angular_momentum,
         ));
+        b.rotation.push(rotation);
         b.mass.push(mass);
+        b.inv_mass.push(1.0 / mass);
         b.inertia.push(inertia);
+        b.inv_inertia.push(inv_inertia);
         b.force.push(Vector3::zeros());
         b.torque.push(Vector3::zeros());
         b.first_sphere.push(self.spheres.len() as u32);
@@ -213,14 +211,10 @@ impl World {
         index
     }
 
+    /// Marks forces, lists and the energy reference stale after the scene changed.
     fn invalidate(&mut self) {
         self.forces_ready = false;
         self.energy_reference = None;
-        let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
-        let skin = self.config.skin_fraction * r_max;
-        if skin != self.neighbors.skin {
-            self.neighbors = NeighborList::new(skin);
-        }
     }
 
     /// Sets the time step [s].
@@ -298,12 +292,15 @@ impl World {
         self.cancel = Some(flag);
     }
 
-    /// Advances `steps` steps.
+    /// Advances `steps` steps. The loop runs on a worker of the current rayon pool, so the
+    /// parallel loops inside each step do not each pay a cross-thread hand-off.
     pub fn run(&mut self, steps: u64) -> Result<(), EngineError> {
-        for _ in 0..steps {
-            self.step()?;
-        }
-        Ok(())
+        rayon::scope(|_| {
+            for _ in 0..steps {
+                self.step()?;
+            }
+            Ok(())
+        })
     }
 
     /// Advances one velocity-Verlet step (NO_SQUISH for rotations).
@@ -319,6 +316,13 @@ impl World {
             return Err(EngineError::Cancelled { step: self.step });
         }
         if !self.forces_ready {
+            self.pack_bodies();
+            self.place_spheres();
+            let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
+            let skin = self.config.skin_fraction * r_max;
+            if skin != self.neighbors.skin {
+                self.neighbors = NeighborList::new(skin);
+            }
             self.refresh_neighbors(true);
             self.compute_forces()?;
             self.forces_ready = true;
@@ -355,8 +359,14 @@ impl World {
 
     fn refresh_neighbors(&mut self, force: bool) {
         let t = Instant::now();
-        if force || self.neighbors.needs_rebuild(&self.spheres, &self.walls) {
-            self.neighbors.rebuild(&self.spheres, &self.walls);
+        if force
+            || self
+                .neighbors
+                .needs_rebuild(self.max_displacement, self.spheres.len(), &self.walls)
+        {
+            self.neighbors
+                .rebuild(&self.spheres, &self.walls, self.bodies.len());
+            self.max_displacement = 0.0;
         }
         self.times.broad_phase += t.elapsed();
     }
@@ -366,63 +376,113 @@ impl World {
         let dt = self.dt;
         let half = 0.5 * dt;
         let b = &mut self.bodies;
-        let spheres_only = &b.sphere_count;
+        self.body_hot.resize(b.len(), BodyHot::default());
+        let not_finite = AtomicBool::new(false);
         b.position
             .par_iter_mut()
             .zip(b.velocity.par_iter_mut())
-            .zip(b.orientation.par_iter_mut())
+            .zip(b.orientation.par_iter_mut().zip(b.rotation.par_iter_mut()))
             .zip(b.angular_momentum.par_iter_mut())
             .zip(b.angular_velocity.par_iter_mut())
+            .zip(self.body_hot.par_iter_mut())
             .zip(
                 b.force
                     .par_iter()
                     .zip(b.torque.par_iter())
-                    .zip(b.mass.par_iter())
-                    .zip(b.inertia.par_iter())
-                    .zip(spheres_only.par_iter()),
+                    .zip(b.inv_mass.par_iter().zip(b.mass.par_iter()))
+                    .zip(b.inv_inertia.par_iter())
+                    .zip(b.sphere_count.par_iter()),
             )
             .with_min_len(512)
-            .for_each(|(((((x, v), q), l), w), ((((f, t), m), i), count))| {
-                *v += f * (half / m);
-                *x += *v * dt;
-                *l += t * half;
-                if *count == 1 {
-                    // A sphere's orientation is not observable: skip the rotation.
-                    *w = *l / i.x;
-                } else {
-                    *l = rotate_free(q, l, i, dt);
-                    *w = Bodies::omega_from(q, i, l);
-                }
-            });
-        if let Some(bad) = b
-            .position
-            .par_iter()
-            .zip(b.velocity.par_iter())
-            .zip(b.angular_momentum.par_iter())
-            .position_first(|((x, v), l)| {
-                !(x.iter().all(|c| c.is_finite())
-                    && v.iter().all(|c| c.is_finite())
-                    && l.iter().all(|c| c.is_finite()))
-            })
-        {
+            .for_each(
+                |((((((x, v), (q, r)), l), w), hot), ((((f, t), (inv_m, m)), inv_i), count))| {
+                    *v += f * (half * inv_m);
+                    *x += *v * dt;
+                    *l += t * half;
+                    if *count == 1 {
+                        // A sphere's orientation is not observable: skip the rotation.
+                        *w = *l * inv_i.x;
+                    } else {
+                        (*r, *l, *w) = rotate_free(q, l, inv_i, dt);
+                    }
+                    if !(x
+                        .iter()
+                        .chain(v.iter())
+                        .chain(l.iter())
+                        .all(|c| c.is_finite()))
+                    {
+                        not_finite.store(true, Ordering::Relaxed);
+                    }
+                    *hot = BodyHot {
+                        position: *x,
+                        velocity: *v,
+                        angular_velocity: *w,
+                        mass: *m,
+                    };
+                },
+            );
+        if not_finite.load(Ordering::Relaxed) {
+            let bad = (0..b.len())
+                .find(|&i| {
+                    !(b.position[i].iter())
+                        .chain(b.velocity[i].iter())
+                        .chain(b.angular_momentum[i].iter())
+                        .all(|c| c.is_finite())
+                })
+                .unwrap_or(0);
             return Err(self.unstable(bad, "position or velocity is not finite".to_string()));
         }
+        self.place_spheres();
+        Ok(())
+    }
+
+    /// Refreshes the packed body records the contact kernels read (the time loop does it
+    /// inside the drift).
+    fn pack_bodies(&mut self) {
+        let b = &self.bodies;
+        self.body_hot = (0..b.len())
+            .map(|i| BodyHot {
+                position: b.position[i],
+                velocity: b.velocity[i],
+                angular_velocity: b.angular_velocity[i],
+                mass: b.mass[i],
+            })
+            .collect();
+    }
+
+    /// Puts every sphere where its body now is, refreshes the packed sphere records the contact
+    /// kernels read, and records the largest sphere displacement since the last list build.
+    fn place_spheres(&mut self) {
         let bodies = &self.bodies;
-        self.spheres
+        let reference = self.neighbors.reference();
+        self.sphere_hot
+            .resize(self.spheres.len(), SphereHot::default());
+        let placed = self
+            .spheres
             .position
             .par_iter_mut()
+            .zip(self.sphere_hot.par_iter_mut())
             .zip(self.spheres.local.par_iter())
-            .zip(self.spheres.body.par_iter())
+            .zip(
+                self.spheres
+                    .body
+                    .par_iter()
+                    .zip(self.spheres.radius.par_iter()),
+            )
+            .enumerate()
             .with_min_len(1024)
-            .for_each(|((p, local), &body)| {
+            .map(|(s, (((p, hot), local), (&body, &radius)))| {
                 let body = body as usize;
                 *p = if bodies.sphere_count[body] == 1 {
                     bodies.position[body]
                 } else {
-                    bodies.position[body] + bodies.orientation[body] * local
+                    bodies.position[body] + bodies.rotation[body] * local
                 };
-            });
-        Ok(())
+                *hot = SphereHot { centre: *p, radius };
+                reference.get(s).map_or(0.0, |r| (*p - r).norm_squared())
+            })
+            .reduce(|| 0.0, f64::max);
+        self.max_displacement = placed.sqrt();
     }
 
     /// Second half kick.
@@ -437,19 +497,19 @@ impl World {
                 b.force
                     .par_iter()
                     .zip(b.torque.par_iter())
-                    .zip(b.mass.par_iter())
-                    .zip(b.inertia.par_iter())
-                    .zip(b.orientation.par_iter())
+                    .zip(b.inv_mass.par_iter())
+                    .zip(b.inv_inertia.par_iter())
+                    .zip(b.rotation.par_iter())
                     .zip(b.sphere_count.par_iter()),
             )
             .with_min_len(512)
-            .for_each(|(((v, l), w), (((((f, t), m), i), q), count))| {
-                *v += f * (half / m);
+            .for_each(|(((v, l), w), (((((f, t), inv_m), inv_i), r), count))| {
+                *v += f * (half * inv_m);
                 *l += t * half;
                 *w = if *count == 1 {
-                    *l / i.x
+                    *l * inv_i.x
                 } else {
-                    Bodies::omega_from(q, i, l)
+                    Bodies::omega_from(r, inv_i, l)
                 };
             });
     }
@@ -466,149 +526,66 @@ impl World {
     /// Gravity and all contact forces and torques of the current configuration.
     fn compute_forces(&mut self) -> Result<(), EngineError> {
         let t0 = Instant::now();
-        let dt = self.dt;
-        let g = self.config.gravity;
-        let overlap_limit = self.config.max_overlap_fraction;
-        let bodies = &self.bodies;
-        let spheres = &self.spheres;
-        let pair = &self.particle_pair;
-        let too_deep = AtomicBool::new(false);
-
-        self.sphere_out
-            .resize(self.neighbors.pairs.len(), ContactForce::default());
-        self.neighbors
-            .pairs
-            .par_iter_mut()
-            .zip(self.sphere_out.par_iter_mut())
-            .with_min_len(1024)
-            .for_each(|(p, out)| {
-                let (a, b) = (p.a as usize, p.b as usize);
-                let (ra, rb) = (spheres.radius[a], spheres.radius[b]);
-                let d = spheres.position[b] - spheres.position[a];
-                let dist2 = d.norm_squared();
-                let reach = ra + rb;
-                if dist2 >= reach * reach {
-                    p.xi = Vector3::zeros();
-                    out.touching = false;
-                    return;
-                }
-                let dist = dist2.sqrt();
-                let overlap = reach - dist;
-                if overlap > overlap_limit * ra.min(rb) {
-                    too_deep.store(true, Ordering::Relaxed);
-                }
-                let normal = if dist > 0.0 { d / dist } else { Vector3::z() };
-                let point = spheres.position[a] + normal * (ra - 0.5 * overlap);
-                let (ba, bb) = (spheres.body[a] as usize, spheres.body[b] as usize);
-                let va = bodies.velocity[ba]
-                    + bodies.angular_velocity[ba].cross(&(point - bodies.position[ba]));
-                let vb = bodies.velocity[bb]
-                    + bodies.angular_velocity[bb].cross(&(point - bodies.position[bb]));
-                let (ma, mb) = (bodies.mass[ba], bodies.mass[bb]);
-                let state = ContactState {
-                    overlap,
-                    normal,
-                    relative_velocity: vb - va,
-                    r_star: ra * rb / reach,
-                    m_star: ma * mb / (ma + mb),
-                };
-                let (force, energy) = hertz_mindlin(pair, &state, &mut p.xi, dt);
-                *out = ContactForce {
-                    force,
-                    point,
-                    energy,
-                    touching: true,
-                };
-            });
-        let t1 = Instant::now();
-
-        let walls = &self.walls;
-        let wall_pairs = &self.wall_pairs;
-        self.wall_out
-            .resize(self.neighbors.wall_pairs.len(), ContactForce::default());
-        self.neighbors
-            .wall_pairs
-            .par_iter_mut()
-            .zip(self.wall_out.par_iter_mut())
-            .with_min_len(1024)
-            .for_each(|(p, out)| {
-                let s = p.sphere as usize;
-                let wall = &walls[p.wall as usize];
-                let r = spheres.radius[s];
-                let probe = wall.probe(&spheres.position[s]);
-                if probe.distance >= r {
-                    p.xi = Vector3::zeros();
-                    out.touching = false;
-                    return;
-                }
-                let overlap = r - probe.distance;
-                if overlap > overlap_limit * r {
-                    too_deep.store(true, Ordering::Relaxed);
-                }
-                let point = spheres.position[s] - probe.normal * (r - 0.5 * overlap);
-                let body = spheres.body[s] as usize;
-                let v = bodies.velocity[body]
-                    + bodies.angular_velocity[body].cross(&(point - bodies.position[body]));
-                let state = ContactState {
-                    overlap,
-                    normal: probe.normal,
-                    relative_velocity: v - wall.velocity,
-                    r_star: r,
-                    m_star: bodies.mass[body],
-                };
-                let (force, energy) =
-                    hertz_mindlin(&wall_pairs[p.wall as usize], &state, &mut p.xi, dt);
-                *out = ContactForce {
-                    force,
-                    point,
-                    energy,
-                    touching: true,
-                };
-            });
-        let t2 = Instant::now();
-
-        // Sum in list order, so the result does not depend on the thread count.
+        let inputs = ForceInputs {
+            spheres: &self.sphere_hot,
+            sphere_body: &self.spheres.body,
+            bodies: &self.body_hot,
+            particle_pair: &self.particle_pair,
+            walls: &self.walls,
+            wall_pairs: &self.wall_pairs,
+            gravity: self.config.gravity,
+            dt: self.dt,
+            overlap_limit: self.config.max_overlap_fraction,
+        };
         let b = &mut self.bodies;
-        for ((f, t), m) in b.force.iter_mut().zip(b.torque.iter_mut()).zip(&b.mass) {
-            *f = g * *m;
-            *t = Vector3::zeros();
-        }
-        let mut energy = 0.0;
-        for (p, out) in self.neighbors.pairs.iter().zip(&self.sphere_out) {
-            if !out.touching {
-                continue;
-            }
-            let ba = spheres.body[p.a as usize] as usize;
-            let bb = spheres.body[p.b as usize] as usize;
-            b.force[bb] += out.force;
-            b.torque[bb] += (out.point - b.position[bb]).cross(&out.force);
-            b.force[ba] -= out.force;
-            b.torque[ba] -= (out.point - b.position[ba]).cross(&out.force);
-            energy += out.energy;
-        }
+        let mut too_deep = forces::first_sphere_pass(
+            &inputs,
+            &mut self.neighbors,
+            &mut self.buffers,
+            &mut b.force,
+            &mut b.torque,
+        );
+        let t1 = Instant::now();
+        too_deep |= forces::wall_pass(&inputs, &mut self.neighbors, &mut self.buffers);
+        let t2 = Instant::now();
+        forces::second_pass(
+            &inputs,
+            &self.neighbors,
+            &self.buffers,
+            &mut b.force,
+            &mut b.torque,
+        );
         let t3 = Instant::now();
+
         for f in &mut self.wall_force {
             *f = Vector3::zeros();
         }
         let mut wall_power = 0.0;
-        for (p, out) in self.neighbors.wall_pairs.iter().zip(&self.wall_out) {
-            if !out.touching {
-                continue;
+        let mut wall_touching = 0;
+        for ((p, out), &touching) in self
+            .neighbors
+            .wall_pairs
+            .iter()
+            .zip(&self.buffers.wall_out)
+            .zip(&self.buffers.wall_touching)
+        {
+            if touching {
+                let w = p.wall as usize;
+                self.wall_force[w] -= out.force;
+                wall_power += out.force.dot(&self.walls[w].velocity);
+                wall_touching += 1;
             }
-            let body = spheres.body[p.sphere as usize] as usize;
-            b.force[body] += out.force;
-            b.torque[body] += (out.point - b.position[body]).cross(&out.force);
-            self.wall_force[p.wall as usize] -= out.force;
-            wall_power += out.force.dot(&self.walls[p.wall as usize].velocity);
-            energy += out.energy;
         }
-        self.contact_energy = energy;
-        self.wall_work += wall_power * dt;
+        self.wall_work += wall_power * self.dt;
+        self.touching = (
+            self.buffers.sphere_touching.iter().filter(|&&t| t).count(),
+            wall_touching,
+        );
         let t4 = Instant::now();
         self.times.contacts += (t1 - t0) + (t3 - t2);
         self.times.walls += (t2 - t1) + (t4 - t3);
 
-        if too_deep.load(Ordering::Relaxed) {
+        if too_deep {
             return Err(self.deepest_overlap_error());
         }
         Ok(())
@@ -665,7 +642,7 @@ impl World {
         let total_mass: f64 = self.bodies.mass.iter().sum();
         self.energy_scale_peak = self
             .energy_scale_peak
-            .max(kinetic + self.contact_energy + total_mass * g * r_max);
+            .max(kinetic + self.contact_energy() + total_mass * g * r_max);
         let excess = self.mechanical_energy() - reference - self.wall_work;
         if excess > self.config.energy_tolerance * self.energy_scale_peak {
             let fastest = (0..self.bodies.len())
@@ -700,7 +677,7 @@ impl World {
         let potential: f64 = (0..self.bodies.len())
             .map(|b| -self.bodies.mass[b] * g.dot(&self.bodies.position[b]))
             .sum();
-        self.kinetic_energy() + potential + self.contact_energy
+        self.kinetic_energy() + potential + self.contact_energy()
     }
 
     /// Bodies (read-only).
@@ -740,15 +717,41 @@ impl World {
 
     /// Number of touching sphere-sphere and sphere-wall contacts in the last step.
     pub fn contact_count(&self) -> (usize, usize) {
-        (
-            self.sphere_out.iter().filter(|c| c.touching).count(),
-            self.wall_out.iter().filter(|c| c.touching).count(),
-        )
+        self.touching
     }
 
     /// Elastic energy stored in all contacts [J].
     pub fn contact_energy(&self) -> f64 {
-        self.contact_energy
+        let s = &self.spheres;
+        let spheres: f64 = self
+            .neighbors
+            .pairs
+            .iter()
+            .zip(&self.buffers.sphere_touching)
+            .filter(|&(_, &t)| t)
+            .map(|(p, _)| {
+                let (a, b) = (p.a as usize, p.b as usize);
+                let reach = s.radius[a] + s.radius[b];
+                let overlap = reach - (s.position[b] - s.position[a]).norm();
+                let r_star = s.radius[a] * s.radius[b] / reach;
+                stored_energy(&self.particle_pair, r_star, overlap.max(0.0), &p.xi)
+            })
+            .sum();
+        let walls: f64 = self
+            .neighbors
+            .wall_pairs
+            .iter()
+            .zip(&self.buffers.wall_touching)
+            .filter(|&(_, &t)| t)
+            .map(|(p, _)| {
+                let sp = p.sphere as usize;
+                let w = p.wall as usize;
+                let r = s.radius[sp];
+                let overlap = r - self.walls[w].probe(&s.position[sp]).distance;
+                stored_energy(&self.wall_pairs[w], r, overlap.max(0.0), &p.xi)
+            })
+            .sum();
+        spheres + walls
     }
 
     /// Simulated time [s].
@@ -771,6 +774,11 @@ impl World {
         self.times
     }
 
+    /// Entries of the sphere-sphere and sphere-wall neighbour lists.
+    pub fn neighbor_list_len(&self) -> (usize, usize) {
+        (self.neighbors.pairs.len(), self.neighbors.wall_pairs.len())
+    }
+
     /// Neighbour-list rebuilds so far.
     pub fn neighbor_builds(&self) -> u64 {
         self.neighbors.builds
@@ -790,6 +798,6 @@ impl World {
         bodies.angular_momentum[b] =
             q.transform_vector(&body_omega.component_mul(&bodies.inertia[b]));
         bodies.angular_velocity[b] = angular_velocity;
-        self.energy_reference = None;
+        self.invalidate();
     }
 }
