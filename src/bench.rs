@@ -6,9 +6,7 @@ use std::time::Instant;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 
-use crate::dem::{
-    ClumpTemplate, EngineError, Material, Sphere, Wall, WallShape, World, WorldConfig,
-};
+use crate::dem::{ClumpTemplate, EngineError, Material, Sphere, World, WorldConfig, open_box};
 
 /// Timing of one scene on one thread count.
 #[derive(Debug, Clone, Serialize)]
@@ -50,19 +48,8 @@ pub fn lattice_pile(
 ) -> Result<World, EngineError> {
     let mut world = World::new(BENCH_MATERIAL, 0.5, 0.9, WorldConfig::default())?;
     let (hx, hy) = (0.5 * nx as f64 * pitch, 0.5 * ny as f64 * pitch);
-    let planes = [
-        (Vector3::zeros(), Vector3::z()),
-        (Vector3::new(-hx, 0.0, 0.0), Vector3::x()),
-        (Vector3::new(hx, 0.0, 0.0), -Vector3::x()),
-        (Vector3::new(0.0, -hy, 0.0), Vector3::y()),
-        (Vector3::new(0.0, hy, 0.0), -Vector3::y()),
-    ];
-    for (point, normal) in planes {
-        world.add_wall(Wall::fixed(
-            WallShape::Plane { point, normal },
-            BENCH_MATERIAL,
-            0.5,
-        ))?;
+    for wall in open_box((-hx, hx), (-hy, hy), BENCH_MATERIAL, 0.5, 0.5) {
+        world.add_wall(wall)?;
     }
     for k in 0..nx * ny * layers {
         let (i, j, l) = (k % nx, (k / nx) % ny, k / (nx * ny));
@@ -173,20 +160,8 @@ pub fn lammps_column() -> Result<World, EngineError> {
     let clump = tetrahedral_clump()?;
     let mut world = World::new(BENCH_MATERIAL, 0.5, 0.9, WorldConfig::default())?;
     let a = 0.007;
-    let (lx, ly) = (25.0 * a, 20.0 * a);
-    let planes = [
-        (Vector3::zeros(), Vector3::z()),
-        (Vector3::zeros(), Vector3::x()),
-        (Vector3::new(lx, 0.0, 0.0), -Vector3::x()),
-        (Vector3::zeros(), Vector3::y()),
-        (Vector3::new(0.0, ly, 0.0), -Vector3::y()),
-    ];
-    for (point, normal) in planes {
-        world.add_wall(Wall::fixed(
-            WallShape::Plane { point, normal },
-            BENCH_MATERIAL,
-            0.5,
-        ))?;
+    for wall in open_box((0.0, 25.0 * a), (0.0, 20.0 * a), BENCH_MATERIAL, 0.5, 0.5) {
+        world.add_wall(wall)?;
     }
     for k in 0..5000 {
         let (i, j, l) = (k % 25, (k / 25) % 20, k / 500);

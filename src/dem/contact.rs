@@ -12,9 +12,6 @@ use nalgebra::Vector3;
 
 use super::material::ContactPair;
 
-/// 2 sqrt(5/6), the factor of the Tsuji damping coefficient.
-const TSUJI: f64 = 1.825_741_858_350_553_8;
-
 /// Geometry and kinematics of one sphere-sphere or sphere-wall contact, as the law needs them.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactState {
@@ -32,7 +29,7 @@ pub struct ContactState {
 
 /// Force on the second solid [N] (the first receives its opposite) from `state`, updating the
 /// tangential history `xi` [m] over `dt`.
-#[inline]
+#[inline(always)]
 pub fn hertz_mindlin(
     pair: &ContactPair,
     state: &ContactState,
@@ -48,8 +45,8 @@ pub fn hertz_mindlin(
     let s_n = 2.0 * pair.e_star * root;
     let elastic_n = 2.0 / 3.0 * s_n * delta;
     // gamma = 2 sqrt(5/6) B sqrt(S m*): sqrt(root m*) is shared by both directions.
-    let damping_root = TSUJI * pair.damping * (root * state.m_star).sqrt();
-    let gamma_n = damping_root * (2.0 * pair.e_star).sqrt();
+    let damping_root = (root * state.m_star).sqrt();
+    let gamma_n = damping_root * pair.damping_normal;
     // v_n < 0 while approaching: the damping then adds to the repulsion.
     let f_n = (elastic_n - gamma_n * v_n).max(0.0);
 
@@ -65,7 +62,7 @@ pub fn hertz_mindlin(
     *xi += v_t * dt;
 
     let k_t = 8.0 * pair.g_star * root;
-    let gamma_t = damping_root * (8.0 * pair.g_star).sqrt();
+    let gamma_t = damping_root * pair.damping_tangential;
     let mut f_t = -(*xi * k_t) - v_t * gamma_t;
     let f_t_max = pair.friction * f_n;
     let f_t_len2 = f_t.norm_squared();

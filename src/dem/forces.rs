@@ -70,7 +70,8 @@ struct Chunk<'a> {
     force: &'a mut [Vector3<f64>],
     torque: &'a mut [Vector3<f64>],
     first_pair: usize,
-    pairs: &'a mut [SpherePair],
+    pairs: &'a [SpherePair],
+    history: &'a mut [Vector3<f64>],
     out: &'a mut [ContactForce],
     touching: &'a mut [bool],
 }
@@ -82,7 +83,8 @@ impl<'a> Chunk<'a> {
         let p = first_starts[mid] as usize - self.first_pair;
         let (f1, f2) = self.force.split_at_mut(b);
         let (t1, t2) = self.torque.split_at_mut(b);
-        let (p1, p2) = self.pairs.split_at_mut(p);
+        let (p1, p2) = self.pairs.split_at(p);
+        let (h1, h2) = self.history.split_at_mut(p);
         let (o1, o2) = self.out.split_at_mut(p);
         let (c1, c2) = self.touching.split_at_mut(p);
         (
@@ -92,6 +94,7 @@ impl<'a> Chunk<'a> {
                 torque: t1,
                 first_pair: self.first_pair,
                 pairs: p1,
+                history: h1,
                 out: o1,
                 touching: c1,
             },
@@ -101,6 +104,7 @@ impl<'a> Chunk<'a> {
                 torque: t2,
                 first_pair: self.first_pair + p,
                 pairs: p2,
+                history: h2,
                 out: o2,
                 touching: c2,
             },
@@ -130,7 +134,8 @@ pub(super) fn first_sphere_pass(
         force,
         torque,
         first_pair: 0,
-        pairs: &mut lists.pairs,
+        pairs: &lists.pairs,
+        history: &mut lists.pair_history,
         out: &mut buffers.sphere_out,
         touching: &mut buffers.sphere_touching,
     };
@@ -149,13 +154,14 @@ pub(super) fn wall_pass(
     buffers.wall_touching.resize(n_walls, false);
     lists
         .wall_pairs
-        .par_iter_mut()
+        .par_iter()
+        .zip(lists.wall_history.par_iter_mut())
         .zip(buffers.wall_out.par_iter_mut())
         .zip(buffers.wall_touching.par_iter_mut())
         .with_min_len(1024)
-        .map(|((p, out), touching)| {
+        .map(|(((p, xi), out), touching)| {
             let mut deep = false;
-            if let Some(c) = wall_pair(inputs, p, touching, &mut deep) {
+            if let Some(c) = wall_pair(inputs, p, xi, touching, &mut deep) {
                 *out = c;
             }
             deep
@@ -224,12 +230,12 @@ fn first_pass(
         let lo = first_starts[b] as usize - chunk.first_pair;
         let hi = first_starts[b + 1] as usize - chunk.first_pair;
         for k in lo..hi {
-            if let Some(c) = sphere_pair(
-                inputs,
-                &mut chunk.pairs[k],
+            let (p, xi, touching) = (
+                &chunk.pairs[k],
+                &mut chunk.history[k],
                 &mut chunk.touching[k],
-                &mut deep,
-            ) {
+            );
+            if let Some(c) = sphere_pair(inputs, p, xi, touching, &mut deep) {
                 f -= c.force;
                 t -= (c.point - body.position).cross(&c.force);
                 chunk.out[k] = c;
@@ -248,7 +254,8 @@ fn first_pass(
 #[inline]
 fn sphere_pair(
     inputs: &ForceInputs,
-    p: &mut SpherePair,
+    p: &SpherePair,
+    xi: &mut Vector3<f64>,
     touching: &mut bool,
     deep: &mut bool,
 ) -> Option<ContactForce> {
@@ -258,7 +265,7 @@ fn sphere_pair(
     let reach = sa.radius + sb.radius;
     if dist2 >= reach * reach {
         if *touching {
-            p.xi = Vector3::zeros();
+            *xi = Vector3::zeros();
             *touching = false;
         }
         return None;
@@ -286,7 +293,7 @@ fn sphere_pair(
         r_star: sa.radius * sb.radius / reach,
         m_star: ba.mass * bb.mass / (ba.mass + bb.mass),
     };
-    let force = hertz_mindlin(inputs.particle_pair, &state, &mut p.xi, inputs.dt);
+    let force = hertz_mindlin(inputs.particle_pair, &state, xi, inputs.dt);
     Some(ContactForce { force, point })
 }
 
@@ -294,7 +301,8 @@ fn sphere_pair(
 #[inline]
 fn wall_pair(
     inputs: &ForceInputs,
-    p: &mut WallPair,
+    p: &WallPair,
+    xi: &mut Vector3<f64>,
     touching: &mut bool,
     deep: &mut bool,
 ) -> Option<ContactForce> {
@@ -304,7 +312,7 @@ fn wall_pair(
     let probe = wall.probe(&sphere.centre);
     if probe.distance >= r {
         if *touching {
-            p.xi = Vector3::zeros();
+            *xi = Vector3::zeros();
             *touching = false;
         }
         return None;
@@ -322,11 +330,6 @@ fn wall_pair(
         r_star: r,
         m_star: body.mass,
     };
-    let force = hertz_mindlin(
-        &inputs.wall_pairs[p.wall as usize],
-        &state,
-        &mut p.xi,
-        inputs.dt,
-    );
+    let force = hertz_mindlin(&inputs.wall_pairs[p.wall as usize], &state, xi, inputs.dt);
     Some(ContactForce { force, point })
 }

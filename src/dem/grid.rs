@@ -12,30 +12,32 @@ use rayon::prelude::*;
 use super::body::Spheres;
 use super::wall::Wall;
 
-/// A sphere-sphere pair of the neighbour list (`a < b`), their bodies, and the pair's
-/// tangential history [m].
-#[derive(Debug, Clone, Copy)]
+/// A sphere-sphere pair of the neighbour list (`a < b`) and their bodies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SpherePair {
     pub a: u32,
     pub b: u32,
     pub body_a: u32,
     pub body_b: u32,
-    pub xi: Vector3<f64>,
 }
 
-/// A sphere-wall pair of the neighbour list with its tangential history [m].
-#[derive(Debug, Clone, Copy)]
+/// A sphere-wall pair of the neighbour list.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct WallPair {
     pub sphere: u32,
     pub wall: u32,
-    pub xi: Vector3<f64>,
 }
 
 /// Neighbour lists and the positions they were built at.
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList {
     pub pairs: Vec<SpherePair>,
+    /// Tangential history xi [m] of each sphere pair (kept apart from the keys, which every
+    /// step scans, while the history is touched only by pairs in contact).
+    pub pair_history: Vec<Vector3<f64>>,
     pub wall_pairs: Vec<WallPair>,
+    /// Tangential history of each wall pair [m].
+    pub wall_history: Vec<Vector3<f64>>,
     /// Skin distance [m]: pairs closer than r_a + r_b + skin are listed.
     pub skin: f64,
     /// Number of builds so far.
@@ -122,18 +124,12 @@ impl NeighborList {
 
     /// Rebuilds both lists, carrying the tangential history of pairs that stay listed.
     pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize) {
-        let mut pairs = candidate_pairs(spheres, self.skin);
-        carry_history(
-            &self.pairs,
-            &mut pairs,
-            |p| (p.a, p.b),
-            |p| &mut p.xi,
-            |p| p.xi,
-        );
+        let pairs = candidate_pairs(spheres, self.skin);
+        self.pair_history = carry_history(&self.pairs, &self.pair_history, &pairs, |p| (p.a, p.b));
         self.pairs = pairs;
 
         let skin = self.skin;
-        let mut wall_pairs: Vec<WallPair> = (0..spheres.len())
+        let wall_pairs: Vec<WallPair> = (0..spheres.len())
             .into_par_iter()
             .with_min_len(1024)
             .flat_map_iter(|s| {
@@ -143,18 +139,13 @@ impl NeighborList {
                     (wall.probe(&p).distance < reach).then_some(WallPair {
                         sphere: s as u32,
                         wall: w as u32,
-                        xi: Vector3::zeros(),
                     })
                 })
             })
             .collect();
-        carry_history(
-            &self.wall_pairs,
-            &mut wall_pairs,
-            |p| (p.sphere, p.wall),
-            |p| &mut p.xi,
-            |p| p.xi,
-        );
+        self.wall_history = carry_history(&self.wall_pairs, &self.wall_history, &wall_pairs, |p| {
+            (p.sphere, p.wall)
+        });
         self.wall_pairs = wall_pairs;
 
         self.first_starts = range_starts(bodies, self.pairs.iter().map(|p| p.body_a as usize));
@@ -171,25 +162,28 @@ impl NeighborList {
     }
 }
 
-/// Copies the history of entries of `old` into the entries of `new` with the same key (both
-/// sorted by key).
+/// The history for the entries of `new`: that of the entry of `old` with the same key, or zero
+/// (both lists sorted by key).
 fn carry_history<T>(
     old: &[T],
-    new: &mut [T],
+    old_history: &[Vector3<f64>],
+    new: &[T],
     key: impl Fn(&T) -> (u32, u32),
-    xi_mut: impl Fn(&mut T) -> &mut Vector3<f64>,
-    xi: impl Fn(&T) -> Vector3<f64>,
-) {
+) -> Vec<Vector3<f64>> {
     let mut i = 0;
-    for entry in new.iter_mut() {
-        let k = key(entry);
-        while i < old.len() && key(&old[i]) < k {
-            i += 1;
-        }
-        if i < old.len() && key(&old[i]) == k {
-            *xi_mut(entry) = xi(&old[i]);
-        }
-    }
+    new.iter()
+        .map(|entry| {
+            let k = key(entry);
+            while i < old.len() && key(&old[i]) < k {
+                i += 1;
+            }
+            if i < old.len() && key(&old[i]) == k {
+                old_history[i]
+            } else {
+                Vector3::zeros()
+            }
+        })
+        .collect()
 }
 
 /// All pairs of spheres of different bodies closer than r_a + r_b + skin, sorted by (a, b).
@@ -240,68 +234,59 @@ fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
         fill[c] += 1;
     }
 
-    let mut pairs: Vec<SpherePair> = (0..n_cells)
+    // Sphere-major: each sphere lists its partners of higher index from the 27 cells around it,
+    // sorted, so the concatenation (in sphere order) is sorted by (a, b) without a global sort.
+    let cell_coords = |c: usize| {
+        [
+            c % dims[0],
+            (c / dims[0]) % dims[1],
+            c / (dims[0] * dims[1]),
+        ]
+    };
+    (0..n)
         .into_par_iter()
-        .with_min_len(256)
-        .flat_map_iter(|c| {
-            let cx = c % dims[0];
-            let cy = (c / dims[0]) % dims[1];
-            let cz = c / (dims[0] * dims[1]);
-            let mut found = Vec::new();
-            let members = &sorted[start[c]..start[c + 1]];
-            if members.is_empty() {
-                return found.into_iter();
-            }
-            for dz in -1i64..=1 {
-                for dy in -1i64..=1 {
-                    for dx in -1i64..=1 {
-                        let (x, y, z) = (cx as i64 + dx, cy as i64 + dy, cz as i64 + dz);
-                        if x < 0
-                            || y < 0
-                            || z < 0
-                            || x >= dims[0] as i64
-                            || y >= dims[1] as i64
-                            || z >= dims[2] as i64
-                        {
+        .with_min_len(512)
+        .fold_with(Vec::new(), |mut found: Vec<SpherePair>, i| {
+            let home = cell_coords(cell_index[i]);
+            let first = found.len();
+            let (pi, ri, bi) = (spheres.position[i], spheres.radius[i], spheres.body[i]);
+            for dz in 0..3 {
+                let z = home[2] + dz;
+                if z == 0 || z > dims[2] {
+                    continue;
+                }
+                for dy in 0..3 {
+                    let y = home[1] + dy;
+                    if y == 0 || y > dims[1] {
+                        continue;
+                    }
+                    for dx in 0..3 {
+                        let x = home[0] + dx;
+                        if x == 0 || x > dims[0] {
                             continue;
                         }
-                        let other = flat([x as usize, y as usize, z as usize]);
-                        if other < c {
-                            continue;
-                        }
-                        let others = &sorted[start[other]..start[other + 1]];
-                        for (ii, &i) in members.iter().enumerate() {
-                            let candidates = if other == c {
-                                &others[ii + 1..]
-                            } else {
-                                others
-                            };
-                            for &j in candidates {
-                                let (i, j) = (i as usize, j as usize);
-                                if spheres.body[i] == spheres.body[j] {
-                                    continue;
-                                }
-                                let reach = spheres.radius[i] + spheres.radius[j] + skin;
-                                if (spheres.position[i] - spheres.position[j]).norm_squared()
-                                    < reach * reach
-                                {
-                                    let (a, b) = (i.min(j), i.max(j));
-                                    found.push(SpherePair {
-                                        a: a as u32,
-                                        b: b as u32,
-                                        body_a: spheres.body[a],
-                                        body_b: spheres.body[b],
-                                        xi: Vector3::zeros(),
-                                    });
-                                }
+                        let c = flat([x - 1, y - 1, z - 1]);
+                        for &j in &sorted[start[c]..start[c + 1]] {
+                            let j = j as usize;
+                            if j <= i || spheres.body[j] == bi {
+                                continue;
+                            }
+                            let reach = ri + spheres.radius[j] + skin;
+                            if (spheres.position[j] - pi).norm_squared() < reach * reach {
+                                found.push(SpherePair {
+                                    a: i as u32,
+                                    b: j as u32,
+                                    body_a: bi,
+                                    body_b: spheres.body[j],
+                                });
                             }
                         }
                     }
                 }
             }
-            found.into_iter()
+            found[first..].sort_unstable_by_key(|p| p.b);
+            found
         })
-        .collect();
-    pairs.par_sort_unstable_by_key(|p| (p.a, p.b));
-    pairs
+        .collect::<Vec<Vec<SpherePair>>>()
+        .concat()
 }

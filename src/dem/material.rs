@@ -55,7 +55,14 @@ pub struct ContactPair {
     /// gamma = 2 sqrt(5/6) B sqrt(S m*), with S = 2 E* sqrt(R* delta) (normal) or
     /// 8 G* sqrt(R* delta) (tangential). See [`damping_ratio_for_restitution`].
     pub damping: f64,
+    /// 2 sqrt(5/6) B sqrt(2 E*) and 2 sqrt(5/6) B sqrt(8 G*): the damping coefficients divided
+    /// by sqrt(m* sqrt(R* delta)), precomputed for the time loop.
+    pub damping_normal: f64,
+    pub damping_tangential: f64,
 }
+
+/// 2 sqrt(5/6), the factor of the Tsuji damping coefficient.
+const TSUJI: f64 = 1.825_741_858_350_553_8;
 
 impl ContactPair {
     /// Pair properties for solids `a` and `b` with friction coefficient `friction` and
@@ -78,12 +85,17 @@ impl ContactPair {
         }
         let inv_e = |m: &Material| (1.0 - m.poisson * m.poisson) / m.youngs_pa;
         let inv_g = |m: &Material| 2.0 * (2.0 - m.poisson) * (1.0 + m.poisson) / m.youngs_pa;
+        let e_star = 1.0 / (inv_e(a) + inv_e(b));
+        let g_star = 1.0 / (inv_g(a) + inv_g(b));
+        let damping = damping_ratio_for_restitution(restitution);
         Ok(Self {
-            e_star: 1.0 / (inv_e(a) + inv_e(b)),
-            g_star: 1.0 / (inv_g(a) + inv_g(b)),
+            e_star,
+            g_star,
             friction,
             restitution,
-            damping: damping_ratio_for_restitution(restitution),
+            damping,
+            damping_normal: TSUJI * damping * (2.0 * e_star).sqrt(),
+            damping_tangential: TSUJI * damping * (8.0 * g_star).sqrt(),
         })
     }
 

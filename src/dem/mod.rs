@@ -23,5 +23,5 @@ pub use damping::{
 pub use error::EngineError;
 pub use integrator::rotate_free;
 pub use material::{ContactPair, HERTZ_DURATION_FACTOR, Material, rayleigh_time};
-pub use wall::{Wall, WallProbe, WallShape};
+pub use wall::{Wall, WallProbe, WallShape, open_box};
 pub use world::{PhaseTimes, TimeStepEstimate, World, WorldConfig};

@@ -126,6 +126,28 @@ impl Wall {
     }
 }
 
+/// The five fixed planes of a box open at the top: the floor z = 0 (friction
+/// `floor_friction`) and the sides x = x0, x1 and y = y0, y1 (friction `side_friction`), all
+/// facing inwards [m].
+pub fn open_box(
+    x: (f64, f64),
+    y: (f64, f64),
+    material: Material,
+    floor_friction: f64,
+    side_friction: f64,
+) -> [Wall; 5] {
+    let plane = |point: Vector3<f64>, normal: Vector3<f64>, friction: f64| {
+        Wall::fixed(WallShape::Plane { point, normal }, material, friction)
+    };
+    [
+        plane(Vector3::zeros(), Vector3::z(), floor_friction),
+        plane(Vector3::new(x.0, 0.0, 0.0), Vector3::x(), side_friction),
+        plane(Vector3::new(x.1, 0.0, 0.0), -Vector3::x(), side_friction),
+        plane(Vector3::new(0.0, y.0, 0.0), Vector3::y(), side_friction),
+        plane(Vector3::new(0.0, y.1, 0.0), -Vector3::y(), side_friction),
+    ]
+}
+
 /// Result of [`Wall::probe`].
 #[derive(Debug, Clone, Copy)]
 pub struct WallProbe {

@@ -727,28 +727,30 @@ impl World {
             .neighbors
             .pairs
             .iter()
+            .zip(&self.neighbors.pair_history)
             .zip(&self.buffers.sphere_touching)
             .filter(|&(_, &t)| t)
-            .map(|(p, _)| {
+            .map(|((p, xi), _)| {
                 let (a, b) = (p.a as usize, p.b as usize);
                 let reach = s.radius[a] + s.radius[b];
                 let overlap = reach - (s.position[b] - s.position[a]).norm();
                 let r_star = s.radius[a] * s.radius[b] / reach;
-                stored_energy(&self.particle_pair, r_star, overlap.max(0.0), &p.xi)
+                stored_energy(&self.particle_pair, r_star, overlap.max(0.0), xi)
             })
             .sum();
         let walls: f64 = self
             .neighbors
             .wall_pairs
             .iter()
+            .zip(&self.neighbors.wall_history)
             .zip(&self.buffers.wall_touching)
             .filter(|&(_, &t)| t)
-            .map(|(p, _)| {
+            .map(|((p, xi), _)| {
                 let sp = p.sphere as usize;
                 let w = p.wall as usize;
                 let r = s.radius[sp];
                 let overlap = r - self.walls[w].probe(&s.position[sp]).distance;
-                stored_energy(&self.wall_pairs[w], r, overlap.max(0.0), &p.xi)
+                stored_energy(&self.wall_pairs[w], r, overlap.max(0.0), xi)
             })
             .sum();
         spheres + walls

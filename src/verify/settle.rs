@@ -5,7 +5,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use super::Check;
-use crate::dem::{ClumpTemplate, EngineError, Material, Wall, WallShape, World, WorldConfig};
+use crate::dem::{ClumpTemplate, EngineError, Material, World, WorldConfig, open_box};
 
 /// The pile is at rest when its kinetic energy is below this fraction of its peak. It does not
 /// decay to zero: Hertz-Mindlin has no rolling or twisting resistance, so a few caged spheres
@@ -74,20 +74,8 @@ pub fn settle_box(n: usize) -> Result<SettleReport, EngineError> {
     let pitch = 0.0124;
     let per_side = 11;
     let half = 0.5 * pitch * per_side as f64;
-    let planes = [
-        (Vector3::zeros(), Vector3::z()),
-        (Vector3::new(-half, 0.0, 0.0), Vector3::x()),
-        (Vector3::new(half, 0.0, 0.0), -Vector3::x()),
-        (Vector3::new(0.0, -half, 0.0), Vector3::y()),
-        (Vector3::new(0.0, half, 0.0), -Vector3::y()),
-    ];
-    for (k, (point, normal)) in planes.into_iter().enumerate() {
-        let friction = if k == 0 { 0.3 } else { 0.0 };
-        world.add_wall(Wall::fixed(
-            WallShape::Plane { point, normal },
-            material,
-            friction,
-        ))?;
+    for wall in open_box((-half, half), (-half, half), material, 0.3, 0.0) {
+        world.add_wall(wall)?;
     }
     let id = UnitQuaternion::identity();
     for k in 0..n {
