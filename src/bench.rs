@@ -93,6 +93,7 @@ fn time_scene(
     name: &str,
     world: &mut World,
     threads: usize,
+    warmup: u64,
     steps: u64,
 ) -> Result<EngineTiming, EngineError> {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -100,7 +101,7 @@ fn time_scene(
         .build()
         .map_err(|e| EngineError::InvalidInput(format!("thread pool: {e}")))?;
     pool.install(|| {
-        world.run(steps)?;
+        world.run(warmup)?;
         let before = world.phase_times();
         let builds = world.neighbor_builds();
         let mut contacts = 0usize;
@@ -186,30 +187,54 @@ pub fn lammps_column() -> Result<World, EngineError> {
     Ok(world)
 }
 
-/// Runs the scenes on 1 and 2 threads: (a) 20,000 spheres, (b) 2,000 clumps of 10 spheres,
-/// (c) the LAMMPS reference column of 5,000 tetrahedral clumps.
-pub fn engine(steps: u64) -> Result<Vec<EngineTiming>, EngineError> {
+/// The benchmark scenes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BenchScene {
+    /// The LAMMPS reference column: 5,000 tetrahedral 4-sphere clumps.
+    Lammps,
+    /// A dense pile of 20,000 spheres.
+    Spheres,
+    /// 2,000 clumps of 10 spheres.
+    Clumps,
+}
+
+impl BenchScene {
+    fn name(self) -> &'static str {
+        match self {
+            Self::Lammps => "LAMMPS column, 5,000 x 4-sphere clumps",
+            Self::Spheres => "20,000 spheres",
+            Self::Clumps => "2,000 clumps x 10 spheres",
+        }
+    }
+
+    fn build(self) -> Result<World, EngineError> {
+        match self {
+            Self::Lammps => lammps_column(),
+            Self::Spheres => lattice_pile(&ClumpTemplate::sphere(0.002)?, 25, 25, 32, 0.0042),
+            Self::Clumps => {
+                let clump = ten_sphere_clump()?;
+                let pitch = 2.05 * clump.bounding_radius();
+                lattice_pile(&clump, 10, 10, 20, pitch)
+            }
+        }
+    }
+}
+
+/// Times each of `scenes` on each of `threads` thread counts: `warmup` untimed steps from the
+/// initial lattice (the piles fall and settle), then `steps` timed ones.
+pub fn engine(
+    scenes: &[BenchScene],
+    threads: &[usize],
+    warmup: u64,
+    steps: u64,
+) -> Result<Vec<EngineTiming>, EngineError> {
     let mut out = Vec::new();
-    for threads in [1, 2] {
-        let mut column = lammps_column()?;
-        out.push(time_scene(
-            "LAMMPS column, 5,000 x 4-sphere clumps",
-            &mut column,
-            threads,
-            steps,
-        )?);
-        let sphere = ClumpTemplate::sphere(0.002)?;
-        let mut pile = lattice_pile(&sphere, 25, 25, 32, 0.0042)?;
-        out.push(time_scene("20,000 spheres", &mut pile, threads, steps)?);
-        let clump = ten_sphere_clump()?;
-        let pitch = 2.05 * clump.bounding_radius();
-        let mut clumps = lattice_pile(&clump, 10, 10, 20, pitch)?;
-        out.push(time_scene(
-            "2,000 clumps x 10 spheres",
-            &mut clumps,
-            threads,
-            steps,
-        )?);
+    for &scene in scenes {
+        for &t in threads {
+            let mut world = scene.build()?;
+            out.push(time_scene(scene.name(), &mut world, t, warmup, steps)?);
+        }
     }
     Ok(out)
 }

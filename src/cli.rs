@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use crate::bench;
+use crate::bench::{self, BenchScene};
 use crate::verify::{self, ImpactSetup, ImpactTarget};
 
 /// repose: calibration of DEM contact parameters for natural gravels.
@@ -36,9 +36,18 @@ pub enum Command {
 pub enum BenchCommand {
     /// Sphere-steps per second of the engine on 1 and 2 threads, with a per-phase breakdown.
     Engine {
-        /// Steps measured per scene (after a warm-up of the same length).
-        #[arg(long, default_value_t = 2000)]
+        /// Untimed steps from the initial lattice before timing (as the LAMMPS deck: 1000).
+        #[arg(long, default_value_t = 1000)]
+        warmup: u64,
+        /// Timed steps per scene (as the LAMMPS deck: 20000).
+        #[arg(long, default_value_t = 20000)]
         steps: u64,
+        /// Scenes to run (default: all).
+        #[arg(long, value_enum, value_delimiter = ',')]
+        scene: Vec<BenchScene>,
+        /// Thread counts to run.
+        #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
+        threads: Vec<usize>,
         /// Print JSON instead of Markdown.
         #[arg(long)]
         json: bool,
@@ -85,9 +94,21 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Verify { json } => run_verify(json),
         Command::Impact(args) => run_impact(&args),
         Command::Bench {
-            which: BenchCommand::Engine { steps, json },
+            which:
+                BenchCommand::Engine {
+                    warmup,
+                    steps,
+                    scene,
+                    threads,
+                    json,
+                },
         } => {
-            let report = match bench::engine(steps) {
+            let scenes = if scene.is_empty() {
+                vec![BenchScene::Lammps, BenchScene::Spheres, BenchScene::Clumps]
+            } else {
+                scene
+            };
+            let report = match bench::engine(&scenes, &threads, warmup, steps) {
                 Ok(r) => r,
                 Err(e) => {
                     eprintln!("bench: {e}");

@@ -6,6 +6,7 @@ mod body;
 mod clump;
 mod contact;
 mod damping;
+mod drift;
 mod error;
 mod forces;
 mod grid;

@@ -10,10 +10,10 @@ use rayon::prelude::*;
 use super::body::{Bodies, Spheres};
 use super::clump::ClumpTemplate;
 use super::contact::stored_energy;
+use super::drift::{DriftChunk, DriftInputs, drift};
 use super::error::EngineError;
 use super::forces::{self, BodyHot, ContactBuffers, ForceInputs, SphereHot};
 use super::grid::NeighborList;
-use super::integrator::rotate_free;
 use super::material::{ContactPair, Material, rayleigh_time};
 use super::wall::Wall;
 
@@ -316,8 +316,8 @@ impl World {
             return Err(EngineError::Cancelled { step: self.step });
         }
         if !self.forces_ready {
-            self.pack_bodies();
-            self.place_spheres();
+            // A drift over no time places the spheres and packs the kernels' records.
+            self.kick_and_drift(0.0)?;
             let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
             let skin = self.config.skin_fraction * r_max;
             if skin != self.neighbors.skin {
@@ -334,7 +334,7 @@ impl World {
         }
 
         let t0 = Instant::now();
-        self.kick_and_drift()?;
+        self.kick_and_drift(self.dt)?;
         for wall in &mut self.walls {
             wall.advance(self.dt);
         }
@@ -372,117 +372,43 @@ impl World {
     }
 
     /// First half kick, drift and rotation of every body, then placement of its spheres.
-    fn kick_and_drift(&mut self) -> Result<(), EngineError> {
-        let dt = self.dt;
-        let half = 0.5 * dt;
+    fn kick_and_drift(&mut self, dt: f64) -> Result<(), EngineError> {
         let b = &mut self.bodies;
         self.body_hot.resize(b.len(), BodyHot::default());
-        let not_finite = AtomicBool::new(false);
-        b.position
-            .par_iter_mut()
-            .zip(b.velocity.par_iter_mut())
-            .zip(b.orientation.par_iter_mut().zip(b.rotation.par_iter_mut()))
-            .zip(b.angular_momentum.par_iter_mut())
-            .zip(b.angular_velocity.par_iter_mut())
-            .zip(self.body_hot.par_iter_mut())
-            .zip(
-                b.force
-                    .par_iter()
-                    .zip(b.torque.par_iter())
-                    .zip(b.inv_mass.par_iter().zip(b.mass.par_iter()))
-                    .zip(b.inv_inertia.par_iter())
-                    .zip(b.sphere_count.par_iter()),
-            )
-            .with_min_len(512)
-            .for_each(
-                |((((((x, v), (q, r)), l), w), hot), ((((f, t), (inv_m, m)), inv_i), count))| {
-                    *v += f * (half * inv_m);
-                    *x += *v * dt;
-                    *l += t * half;
-                    if *count == 1 {
-                        // A sphere's orientation is not observable: skip the rotation.
-                        *w = *l * inv_i.x;
-                    } else {
-                        (*r, *l, *w) = rotate_free(q, l, inv_i, dt);
-                    }
-                    if !(x
-                        .iter()
-                        .chain(v.iter())
-                        .chain(l.iter())
-                        .all(|c| c.is_finite()))
-                    {
-                        not_finite.store(true, Ordering::Relaxed);
-                    }
-                    *hot = BodyHot {
-                        position: *x,
-                        velocity: *v,
-                        angular_velocity: *w,
-                        mass: *m,
-                    };
-                },
-            );
-        if not_finite.load(Ordering::Relaxed) {
-            let bad = (0..b.len())
-                .find(|&i| {
-                    !(b.position[i].iter())
-                        .chain(b.velocity[i].iter())
-                        .chain(b.angular_momentum[i].iter())
-                        .all(|c| c.is_finite())
-                })
-                .unwrap_or(0);
-            return Err(self.unstable(bad, "position or velocity is not finite".to_string()));
-        }
-        self.place_spheres();
-        Ok(())
-    }
-
-    /// Refreshes the packed body records the contact kernels read (the time loop does it
-    /// inside the drift).
-    fn pack_bodies(&mut self) {
-        let b = &self.bodies;
-        self.body_hot = (0..b.len())
-            .map(|i| BodyHot {
-                position: b.position[i],
-                velocity: b.velocity[i],
-                angular_velocity: b.angular_velocity[i],
-                mass: b.mass[i],
-            })
-            .collect();
-    }
-
-    /// Puts every sphere where its body now is, refreshes the packed sphere records the contact
-    /// kernels read, and records the largest sphere displacement since the last list build.
-    fn place_spheres(&mut self) {
-        let bodies = &self.bodies;
-        let reference = self.neighbors.reference();
         self.sphere_hot
             .resize(self.spheres.len(), SphereHot::default());
-        let placed = self
-            .spheres
-            .position
-            .par_iter_mut()
-            .zip(self.sphere_hot.par_iter_mut())
-            .zip(self.spheres.local.par_iter())
-            .zip(
-                self.spheres
-                    .body
-                    .par_iter()
-                    .zip(self.spheres.radius.par_iter()),
-            )
-            .enumerate()
-            .with_min_len(1024)
-            .map(|(s, (((p, hot), local), (&body, &radius)))| {
-                let body = body as usize;
-                *p = if bodies.sphere_count[body] == 1 {
-                    bodies.position[body]
-                } else {
-                    bodies.position[body] + bodies.rotation[body] * local
-                };
-                *hot = SphereHot { centre: *p, radius };
-                reference.get(s).map_or(0.0, |r| (*p - r).norm_squared())
-            })
-            .reduce(|| 0.0, f64::max);
-        self.max_displacement = placed.sqrt();
+        let inputs = DriftInputs {
+            dt,
+            mass: &b.mass,
+            inv_mass: &b.inv_mass,
+            inv_inertia: &b.inv_inertia,
+            force: &b.force,
+            torque: &b.torque,
+            first_sphere: &b.first_sphere,
+            sphere_count: &b.sphere_count,
+            local: &self.spheres.local,
+            radius: &self.spheres.radius,
+            reference: self.neighbors.reference(),
+        };
+        let chunk = DriftChunk {
+            first_body: 0,
+            position: &mut b.position,
+            velocity: &mut b.velocity,
+            orientation: &mut b.orientation,
+            rotation: &mut b.rotation,
+            angular_momentum: &mut b.angular_momentum,
+            angular_velocity: &mut b.angular_velocity,
+            body_hot: &mut self.body_hot,
+            first_sphere: 0,
+            sphere_position: &mut self.spheres.position,
+            sphere_hot: &mut self.sphere_hot,
+        };
+        let report = drift(&inputs, chunk);
+        if let Some(bad) = report.not_finite {
+            return Err(self.unstable(bad, "position or velocity is not finite".to_string()));
+        }
+        self.max_displacement = report.max_displacement2.sqrt();
+        Ok(())
     }
 
     /// Second half kick.

@@ -1,0 +1,176 @@
+//! The first half of a velocity-Verlet step, fused per body: half kick, drift, free rotation
+//! (NO_SQUISH), then placement of the body's own spheres. One pass over the bodies and their
+//! (contiguous) spheres, split recursively across threads.
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+use super::forces::{BodyHot, SphereHot};
+use super::integrator::rotate_free;
+
+/// Read-only inputs of the drift.
+pub(super) struct DriftInputs<'a> {
+    pub dt: f64,
+    pub mass: &'a [f64],
+    pub inv_mass: &'a [f64],
+    pub inv_inertia: &'a [Vector3<f64>],
+    pub force: &'a [Vector3<f64>],
+    pub torque: &'a [Vector3<f64>],
+    pub first_sphere: &'a [u32],
+    pub sphere_count: &'a [u32],
+    pub local: &'a [Vector3<f64>],
+    pub radius: &'a [f64],
+    /// Sphere positions at the last neighbour-list build (empty before the first).
+    pub reference: &'a [Vector3<f64>],
+}
+
+/// The mutable state of a run of consecutive bodies and of their spheres.
+pub(super) struct DriftChunk<'a> {
+    pub first_body: usize,
+    pub position: &'a mut [Vector3<f64>],
+    pub velocity: &'a mut [Vector3<f64>],
+    pub orientation: &'a mut [UnitQuaternion<f64>],
+    pub rotation: &'a mut [Matrix3<f64>],
+    pub angular_momentum: &'a mut [Vector3<f64>],
+    pub angular_velocity: &'a mut [Vector3<f64>],
+    pub body_hot: &'a mut [BodyHot],
+    pub first_sphere: usize,
+    pub sphere_position: &'a mut [Vector3<f64>],
+    pub sphere_hot: &'a mut [SphereHot],
+}
+
+/// What the drift found: the largest squared sphere displacement since the last list build
+/// [m^2], and the first body whose state is not finite.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct DriftReport {
+    pub max_displacement2: f64,
+    pub not_finite: Option<usize>,
+}
+
+impl DriftReport {
+    fn merge(self, other: Self) -> Self {
+        Self {
+            max_displacement2: self.max_displacement2.max(other.max_displacement2),
+            not_finite: self.not_finite.or(other.not_finite),
+        }
+    }
+}
+
+/// Bodies per task below which a chunk is not split further.
+const GRAIN: usize = 256;
+
+impl<'a> DriftChunk<'a> {
+    fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// Splits before body `mid` (absolute index); its spheres start at `sphere_mid`.
+    fn split(self, mid: usize, sphere_mid: usize) -> (Self, Self) {
+        let b = mid - self.first_body;
+        let s = sphere_mid - self.first_sphere;
+        let (x1, x2) = self.position.split_at_mut(b);
+        let (v1, v2) = self.velocity.split_at_mut(b);
+        let (q1, q2) = self.orientation.split_at_mut(b);
+        let (r1, r2) = self.rotation.split_at_mut(b);
+        let (l1, l2) = self.angular_momentum.split_at_mut(b);
+        let (w1, w2) = self.angular_velocity.split_at_mut(b);
+        let (h1, h2) = self.body_hot.split_at_mut(b);
+        let (p1, p2) = self.sphere_position.split_at_mut(s);
+        let (sh1, sh2) = self.sphere_hot.split_at_mut(s);
+        (
+            Self {
+                first_body: self.first_body,
+                position: x1,
+                velocity: v1,
+                orientation: q1,
+                rotation: r1,
+                angular_momentum: l1,
+                angular_velocity: w1,
+                body_hot: h1,
+                first_sphere: self.first_sphere,
+                sphere_position: p1,
+                sphere_hot: sh1,
+            },
+            Self {
+                first_body: mid,
+                position: x2,
+                velocity: v2,
+                orientation: q2,
+                rotation: r2,
+                angular_momentum: l2,
+                angular_velocity: w2,
+                body_hot: h2,
+                first_sphere: sphere_mid,
+                sphere_position: p2,
+                sphere_hot: sh2,
+            },
+        )
+    }
+}
+
+/// Runs the fused half kick, drift, rotation and sphere placement over `chunk`.
+pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
+    let n = chunk.len();
+    if n > GRAIN {
+        let mid = chunk.first_body + n / 2;
+        let sphere_mid = inputs.first_sphere[mid] as usize;
+        let (left, right) = chunk.split(mid, sphere_mid);
+        let (a, b) = rayon::join(|| drift(inputs, left), || drift(inputs, right));
+        return a.merge(b);
+    }
+    let dt = inputs.dt;
+    let half = 0.5 * dt;
+    let mut report = DriftReport {
+        max_displacement2: 0.0,
+        not_finite: None,
+    };
+    for local in 0..n {
+        let b = chunk.first_body + local;
+        let inv_i = inputs.inv_inertia[b];
+        let v = &mut chunk.velocity[local];
+        *v += inputs.force[b] * (half * inputs.inv_mass[b]);
+        let x = &mut chunk.position[local];
+        *x += *v * dt;
+        let l = &mut chunk.angular_momentum[local];
+        *l += inputs.torque[b] * half;
+        let count = inputs.sphere_count[b] as usize;
+        let w = if count == 1 {
+            // A sphere's orientation is not observable: skip the rotation.
+            *l * inv_i.x
+        } else {
+            let (r, l_new, w) = rotate_free(&mut chunk.orientation[local], l, &inv_i, dt);
+            chunk.rotation[local] = r;
+            *l = l_new;
+            w
+        };
+        chunk.angular_velocity[local] = w;
+        // A sum is finite only if every term is.
+        if report.not_finite.is_none() && !(x.sum() + v.sum() + l.sum()).is_finite() {
+            report.not_finite = Some(b);
+        }
+        chunk.body_hot[local] = BodyHot {
+            position: *x,
+            velocity: *v,
+            angular_velocity: w,
+            mass: inputs.mass[b],
+        };
+        let first = inputs.first_sphere[b] as usize;
+        let r = &chunk.rotation[local];
+        for s in first..first + count {
+            let p = if count == 1 {
+                *x
+            } else {
+                *x + r * inputs.local[s]
+            };
+            let k = s - chunk.first_sphere;
+            chunk.sphere_position[k] = p;
+            chunk.sphere_hot[k] = SphereHot {
+                centre: p,
+                radius: inputs.radius[s],
+            };
+            if let Some(r0) = inputs.reference.get(s) {
+                report.max_displacement2 = report.max_displacement2.max((p - r0).norm_squared());
+            }
+        }
+    }
+    report
+}
