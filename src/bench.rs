@@ -193,9 +193,9 @@ pub fn lammps_column() -> Result<World, EngineError> {
 pub enum BenchScene {
     /// The LAMMPS reference column: 5,000 tetrahedral 4-sphere clumps.
     Lammps,
-    /// A dense pile of 20,000 spheres.
+    /// A pile of 20,000 spheres (50 x 50 x 8 lattice, dense once settled).
     Spheres,
-    /// 2,000 clumps of 10 spheres.
+    /// 2,000 clumps of 10 spheres (20 x 20 x 5 lattice, a loose layer once settled).
     Clumps,
 }
 
@@ -211,11 +211,11 @@ impl BenchScene {
     fn build(self) -> Result<World, EngineError> {
         match self {
             Self::Lammps => lammps_column(),
-            Self::Spheres => lattice_pile(&ClumpTemplate::sphere(0.002)?, 25, 25, 32, 0.0042),
+            Self::Spheres => lattice_pile(&ClumpTemplate::sphere(0.002)?, 50, 50, 8, 0.0042),
             Self::Clumps => {
                 let clump = ten_sphere_clump()?;
                 let pitch = 2.05 * clump.bounding_radius();
-                lattice_pile(&clump, 10, 10, 20, pitch)
+                lattice_pile(&clump, 20, 20, 5, pitch)
             }
         }
     }
