@@ -6,4 +6,6 @@
 pub mod bench;
 pub mod cli;
 pub mod dem;
+pub mod material;
+pub mod tables;
 pub mod verify;

@@ -1,0 +1,182 @@
+//! The material model: what a lab submits (grading, grain shapes, deposit angles, pendulum
+//! restitution, test geometry), its validation, and the quantities every later step derives
+//! from it. Pure computation: no I/O beyond what callers pass in.
+
+mod bundled;
+mod grading;
+mod population;
+mod restitution;
+mod schema;
+mod shape;
+mod stats;
+mod validate;
+
+pub use bundled::{BundledMaterial, bundled_material};
+pub use grading::{Grading, GradingSummary, uscs};
+pub use population::{Grain, Population, RelativeErrors, SieveComparison, TemplateSize, generate};
+pub use restitution::{
+    ESTIMATE_TOLERANCE, MOMENTUM_TOLERANCE, PendulumResult, RestitutionSummary, evaluate, summarise,
+};
+pub use schema::{
+    ClumpShape, DepositTest, MaterialDefinition, PendulumRecord, RestitutionData, SCHEMA_VERSION,
+    SievePoint, TestGeometry, WallProperties,
+};
+pub use shape::{GrainStyle, generate_grain, is_connected, sieve_size};
+pub use stats::{Summary, quantile};
+pub use validate::{ValidationError, parse, validate};
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use crate::dem::{ClumpTemplate, EngineError, Sphere};
+
+/// A clump template with the size figures the material report shows.
+#[derive(Debug, Clone, Serialize)]
+pub struct TemplateReport {
+    pub name: String,
+    pub spheres: usize,
+    /// Volume / sieve size^3 [-]: how much solid a grain of unit sieve size holds.
+    pub volume_per_sieve_size_cubed: f64,
+    /// Volume-equivalent diameter / sieve size [-].
+    pub equivalent_diameter_per_sieve_size: f64,
+    /// Estimated relative error of the volume integration [-].
+    pub volume_error_estimate: f64,
+}
+
+/// Deposit statistics over all observations [deg].
+#[derive(Debug, Clone, Serialize)]
+pub struct DepositSummary {
+    pub alpha1_deg: Option<Summary>,
+    pub alpha2_deg: Option<Summary>,
+}
+
+/// Everything `repose material check` reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckReport {
+    pub valid: bool,
+    pub errors: Vec<ValidationError>,
+    pub name: Option<String>,
+    pub grading: Option<GradingSummary>,
+    pub restitution: Option<RestitutionSummary>,
+    pub deposit: Option<DepositSummary>,
+    pub templates: Vec<TemplateReport>,
+}
+
+/// A validated material with its templates built.
+#[derive(Debug, Clone)]
+pub struct Material {
+    pub definition: MaterialDefinition,
+    pub grading: Grading,
+    /// Templates in the units given (shape only).
+    pub templates: Vec<ClumpTemplate>,
+    pub sizes: Vec<TemplateSize>,
+}
+
+impl Material {
+    /// Builds the templates of a validated definition.
+    pub fn new(definition: MaterialDefinition) -> Result<Self, EngineError> {
+        let mut templates = Vec::new();
+        let mut sizes = Vec::new();
+        for c in &definition.clumps {
+            let spheres: Vec<Sphere> = c
+                .spheres
+                .iter()
+                .map(|s| Sphere {
+                    centre: Vector3::new(s[0], s[1], s[2]),
+                    radius: s[3],
+                })
+                .collect();
+            let t = ClumpTemplate::new(&spheres)?;
+            sizes.push(TemplateSize {
+                volume: t.mass.volume,
+                sieve_size: sieve_size(&t),
+                weight: c.weight.unwrap_or(1.0),
+            });
+            templates.push(t);
+        }
+        Ok(Self {
+            grading: Grading::new(definition.grading.clone()),
+            definition,
+            templates,
+            sizes,
+        })
+    }
+
+    /// The population for a fill of `fill_mass_kg` [kg] and `seed`.
+    pub fn population(&self, fill_mass_kg: f64, seed: u64) -> Population {
+        generate(
+            &self.grading,
+            &self.sizes,
+            self.definition.density_kg_m3,
+            fill_mass_kg,
+            seed,
+        )
+    }
+
+    /// The derived quantities.
+    pub fn report(&self) -> CheckReport {
+        let d = &self.definition;
+        let all = |f: fn(&DepositTest) -> &Vec<f64>| -> Vec<f64> {
+            d.deposit
+                .iter()
+                .flat_map(|t| f(t).iter().copied())
+                .collect()
+        };
+        CheckReport {
+            valid: true,
+            errors: Vec::new(),
+            name: Some(d.name.clone()),
+            grading: self.grading.summary(),
+            restitution: Some(summarise(&d.restitution)),
+            deposit: Some(DepositSummary {
+                alpha1_deg: Summary::of(&all(|t| &t.alpha1_deg)),
+                alpha2_deg: Summary::of(&all(|t| &t.alpha2_deg)),
+            }),
+            templates: d
+                .clumps
+                .iter()
+                .zip(&self.templates)
+                .zip(&self.sizes)
+                .map(|((c, t), s)| TemplateReport {
+                    name: c.name.clone(),
+                    spheres: c.spheres.len(),
+                    volume_per_sieve_size_cubed: s.volume / s.sieve_size.powi(3),
+                    equivalent_diameter_per_sieve_size: 2.0 * t.equivalent_radius() / s.sieve_size,
+                    volume_error_estimate: t.mass.volume_error_estimate,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Parses, validates and derives: the report of `repose material check`, and the material when
+/// valid.
+pub fn check(text: &str) -> (CheckReport, Option<Material>) {
+    let invalid = |errors: Vec<ValidationError>| CheckReport {
+        valid: false,
+        errors,
+        name: None,
+        grading: None,
+        restitution: None,
+        deposit: None,
+        templates: Vec::new(),
+    };
+    match parse(text) {
+        Err(errors) => (invalid(errors), None),
+        Ok(def) => match Material::new(def) {
+            Ok(m) => (m.report(), Some(m)),
+            Err(e) => (
+                invalid(vec![ValidationError {
+                    path: "clumps".to_string(),
+                    message: e.to_string(),
+                }]),
+                None,
+            ),
+        },
+    }
+}
+
+/// A bundled material as the pretty-printed JSON the example files hold.
+pub fn bundled_json(m: BundledMaterial) -> String {
+    serde_json::to_string_pretty(&bundled_material(m)).unwrap_or_default() + "\n"
+}

@@ -1,0 +1,169 @@
+//! Particle populations: the list of grains (template, scale) whose grading by mass matches
+//! the lab's curve (the paper's Figure 2).
+//!
+//! Each size class between two consecutive sieves is filled with grains until its share of the
+//! fill mass is reached (the last grain is kept only if it brings the class closer to its
+//! target). A grain's template is drawn by the templates' weights, its sieve size
+//! log-uniformly within the class, and the template is scaled so that its sieve size (see
+//! `shape::sieve_size`) equals it. Deterministic for a seed.
+
+use rand::Rng;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::grading::{Grading, GradingSummary};
+use super::schema::SievePoint;
+
+/// A template as the population needs it: unit-length volume and sieve size, and its weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TemplateSize {
+    /// Volume of the template as given [unit^3].
+    pub volume: f64,
+    /// Sieve size of the template as given [unit].
+    pub sieve_size: f64,
+    /// Share of grains (by number).
+    pub weight: f64,
+}
+
+/// One grain of a population.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Grain {
+    pub template: usize,
+    /// Factor from template units to metres.
+    pub scale_m: f64,
+    pub sieve_size_mm: f64,
+    pub mass_kg: f64,
+}
+
+/// The target and numerical percent passing at one lab sieve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SieveComparison {
+    pub size_mm: f64,
+    pub target_pct: f64,
+    pub numerical_pct: f64,
+}
+
+/// A population and how well it matches the target grading.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Population {
+    pub seed: u64,
+    pub grains: Vec<Grain>,
+    pub total_mass_kg: f64,
+    pub curve: Vec<SieveComparison>,
+    /// Largest |numerical - target| over the lab's sieves [percentage points].
+    pub max_deviation_pct: f64,
+    /// Grading of the numerical curve (at the lab's sieves), and relative errors of d10, d50,
+    /// d60, Cu and Cc against the target's.
+    pub numerical: Option<GradingSummary>,
+    pub relative_errors: Option<RelativeErrors>,
+}
+
+/// Relative errors of the numerical grading against the target [-].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RelativeErrors {
+    pub d10: f64,
+    pub d50: f64,
+    pub d60: f64,
+    pub cu: f64,
+    pub cc: f64,
+}
+
+/// Generates grains of total mass about `fill_mass_kg` [kg] of solid density `density`
+/// [kg/m^3] matching `grading`, from `templates`.
+pub fn generate(
+    grading: &Grading,
+    templates: &[TemplateSize],
+    density: f64,
+    fill_mass_kg: f64,
+    seed: u64,
+) -> Population {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let total_weight: f64 = templates.iter().map(|t| t.weight).sum();
+    let points = grading.points();
+    let mut grains = Vec::new();
+    for w in points.windows(2) {
+        let (lo, hi) = (w[0], w[1]);
+        let target = fill_mass_kg * (hi.passing_pct - lo.passing_pct) / 100.0;
+        let mut mass = 0.0;
+        if target <= 0.0 {
+            continue;
+        }
+        loop {
+            let mut pick = rng.random_range(0.0..total_weight);
+            let template = templates
+                .iter()
+                .position(|t| {
+                    pick -= t.weight;
+                    pick < 0.0
+                })
+                .unwrap_or(templates.len() - 1);
+            let t = &templates[template];
+            let u: f64 = rng.random_range(0.0..1.0);
+            let size_mm = (lo.size_mm.ln() + u * (hi.size_mm.ln() - lo.size_mm.ln())).exp();
+            let scale_m = size_mm * 1e-3 / t.sieve_size;
+            let m = density * t.volume * scale_m.powi(3);
+            if (mass + m - target).abs() >= (mass - target).abs() {
+                break;
+            }
+            mass += m;
+            grains.push(Grain {
+                template,
+                scale_m,
+                sieve_size_mm: size_mm,
+                mass_kg: m,
+            });
+        }
+    }
+    let total_mass_kg: f64 = grains.iter().map(|g| g.mass_kg).sum();
+    let curve: Vec<SieveComparison> = points
+        .iter()
+        .map(|p| SieveComparison {
+            size_mm: p.size_mm,
+            target_pct: p.passing_pct,
+            numerical_pct: 100.0
+                * grains
+                    .iter()
+                    .filter(|g| g.sieve_size_mm < p.size_mm)
+                    .map(|g| g.mass_kg)
+                    .sum::<f64>()
+                / total_mass_kg.max(f64::MIN_POSITIVE),
+        })
+        .collect();
+    let max_deviation_pct = curve
+        .iter()
+        .map(|c| (c.numerical_pct - c.target_pct).abs())
+        .fold(0.0, f64::max);
+    let numerical = Grading::new(
+        curve
+            .iter()
+            .map(|c| SievePoint {
+                size_mm: c.size_mm,
+                passing_pct: c.numerical_pct,
+            })
+            .collect(),
+    )
+    .summary();
+    let relative_errors = match (numerical, grading.summary()) {
+        (Some(n), Some(t)) => {
+            let rel = |a: f64, b: f64| (a - b) / b;
+            Some(RelativeErrors {
+                d10: rel(n.d10_mm, t.d10_mm),
+                d50: rel(n.d50_mm, t.d50_mm),
+                d60: rel(n.d60_mm, t.d60_mm),
+                cu: rel(n.cu, t.cu),
+                cc: rel(n.cc, t.cc),
+            })
+        }
+        _ => None,
+    };
+    Population {
+        seed,
+        grains,
+        total_mass_kg,
+        curve,
+        max_deviation_pct,
+        numerical,
+        relative_errors,
+    }
+}

@@ -1,0 +1,180 @@
+//! The material definition a lab submits (JSON, versioned by `schema_version`).
+//!
+//! Units are in the field names: lengths of sieves and test geometry in mm (as a lab reports
+//! them), angles in degrees, everything else SI. Clump templates are shapes only, in any
+//! consistent unit: they are scaled to size when particles are made.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// The schema version this build reads.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// A material as submitted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MaterialDefinition {
+    pub schema_version: u32,
+    pub name: String,
+    /// Free text, for example where the data come from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+    /// Solid density of the grains [kg/m^3].
+    pub density_kg_m3: f64,
+    /// Young's modulus of the grains [Pa].
+    pub youngs_pa: f64,
+    /// Poisson's ratio of the grains [-].
+    pub poisson: f64,
+    /// Properties of the test's walls (cylinder and plate).
+    #[serde(default)]
+    pub wall: WallProperties,
+    /// Grading curve: sieve apertures with cumulative percent passing by mass.
+    pub grading: Vec<SievePoint>,
+    /// Grain shapes: one or more clump templates.
+    pub clumps: Vec<ClumpShape>,
+    /// Deposit angles measured in the lab, one entry per test.
+    #[serde(default)]
+    pub deposit: Vec<DepositTest>,
+    /// Restitution: pendulum records, or measured values.
+    #[serde(default)]
+    pub restitution: RestitutionData,
+    /// Geometry of the cylinder-lift test and the friction range to search.
+    #[serde(default)]
+    pub test: TestGeometry,
+    /// Fields this schema does not know (reported as errors).
+    #[serde(flatten, skip_serializing)]
+    pub unknown: BTreeMap<String, serde_json::Value>,
+}
+
+/// Elastic and frictional properties of the walls.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WallProperties {
+    /// Young's modulus [Pa]; default 2.1e11 (steel).
+    #[serde(default = "default_wall_youngs")]
+    pub youngs_pa: f64,
+    /// Poisson's ratio; default 0.3 (steel).
+    #[serde(default = "default_wall_poisson")]
+    pub poisson: f64,
+    /// Grain-wall friction angle [deg]; default 20 (gravel on steel).
+    #[serde(default = "default_wall_friction")]
+    pub friction_deg: f64,
+    #[serde(flatten, skip_serializing)]
+    pub unknown: BTreeMap<String, serde_json::Value>,
+}
+
+fn default_wall_youngs() -> f64 {
+    2.1e11
+}
+fn default_wall_poisson() -> f64 {
+    0.3
+}
+fn default_wall_friction() -> f64 {
+    20.0
+}
+
+impl Default for WallProperties {
+    fn default() -> Self {
+        Self {
+            youngs_pa: default_wall_youngs(),
+            poisson: default_wall_poisson(),
+            friction_deg: default_wall_friction(),
+            unknown: BTreeMap::new(),
+        }
+    }
+}
+
+/// One sieve of the grading curve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SievePoint {
+    /// Square aperture [mm].
+    pub size_mm: f64,
+    /// Cumulative percent passing by mass [%].
+    pub passing_pct: f64,
+}
+
+/// A clump template: spheres `[x, y, z, r]` in any consistent unit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClumpShape {
+    pub name: String,
+    pub spheres: Vec<[f64; 4]>,
+    /// Share of grains of this shape (by number); default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight: Option<f64>,
+}
+
+/// One lab deposit test: alpha1 and alpha2 from each observation direction [deg].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DepositTest {
+    pub alpha1_deg: Vec<f64>,
+    pub alpha2_deg: Vec<f64>,
+}
+
+/// Restitution data.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RestitutionData {
+    /// Double-pendulum records (Hlosta et al. 2018).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pendulum: Vec<PendulumRecord>,
+    /// Coefficients measured by other means.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub values: Vec<f64>,
+}
+
+/// One double-pendulum impact: masses [kg] and velocities along the line of impact [m/s],
+/// before (`_before`) and after (`_after`); grain A strikes grain B.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PendulumRecord {
+    pub m_a_kg: f64,
+    pub m_b_kg: f64,
+    pub v_a_before_m_s: f64,
+    pub v_b_before_m_s: f64,
+    pub v_a_after_m_s: f64,
+    pub v_b_after_m_s: f64,
+}
+
+/// The cylinder-lift test (paper section 3.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TestGeometry {
+    /// Inner diameter of the cylinder [mm]; default 144.
+    #[serde(default = "default_cylinder")]
+    pub cylinder_diameter_mm: f64,
+    /// Diameter of the base plate [mm]; default 206.
+    #[serde(default = "default_plate")]
+    pub plate_diameter_mm: f64,
+    /// Mass of material filled in [kg]; default 8.
+    #[serde(default = "default_fill")]
+    pub fill_mass_kg: f64,
+    /// Range of contact friction angles to search [deg]; default [10, 45].
+    #[serde(default = "default_friction_range")]
+    pub friction_range_deg: [f64; 2],
+}
+
+fn default_cylinder() -> f64 {
+    144.0
+}
+fn default_plate() -> f64 {
+    206.0
+}
+fn default_fill() -> f64 {
+    8.0
+}
+fn default_friction_range() -> [f64; 2] {
+    [10.0, 45.0]
+}
+
+impl Default for TestGeometry {
+    fn default() -> Self {
+        Self {
+            cylinder_diameter_mm: default_cylinder(),
+            plate_diameter_mm: default_plate(),
+            fill_mass_kg: default_fill(),
+            friction_range_deg: default_friction_range(),
+        }
+    }
+}

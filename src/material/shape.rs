@@ -1,0 +1,246 @@
+//! Clump shapes: connectivity, the sieve size of a clump, and a small generator of rounded and
+//! angular templates for the bundled materials.
+//!
+//! Sieve size: the side of the smallest square aperture the clump passes when it goes through
+//! with its longest principal dimension normal to the mesh. The clump is projected onto the
+//! plane of its two other principal axes and the projection (a union of discs) is turned in
+//! that plane; the aperture is the smallest, over the turn angle, of the larger of the two
+//! widths. For a sphere it is the diameter, for a straight chain of spheres its width. It is
+//! the size a square-mesh sieve sorts by, unlike the volume-equivalent diameter.
+
+use nalgebra::Vector3;
+use rand::Rng;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::dem::{ClumpTemplate, Sphere};
+
+/// True when the spheres form one body: the graph of overlapping (or touching) spheres is
+/// connected.
+pub fn is_connected(spheres: &[Sphere]) -> bool {
+    let n = spheres.len();
+    if n == 0 {
+        return false;
+    }
+    let mut seen = vec![false; n];
+    let mut stack = vec![0];
+    seen[0] = true;
+    while let Some(i) = stack.pop() {
+        for j in 0..n {
+            if !seen[j] {
+                let reach = spheres[i].radius + spheres[j].radius;
+                if (spheres[i].centre - spheres[j].centre).norm() <= reach {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+    }
+    seen.iter().all(|&s| s)
+}
+
+/// Sieve size of a template, in the template's length unit (see the module notes).
+pub fn sieve_size(template: &ClumpTemplate) -> f64 {
+    let spheres = &template.spheres;
+    // Extents along the principal axes; the longest one goes through the mesh.
+    let extent = |k: usize| {
+        let hi = spheres
+            .iter()
+            .map(|s| s.centre[k] + s.radius)
+            .fold(f64::MIN, f64::max);
+        let lo = spheres
+            .iter()
+            .map(|s| s.centre[k] - s.radius)
+            .fold(f64::MAX, f64::min);
+        hi - lo
+    };
+    let long = (0..3)
+        .max_by(|&a, &b| extent(a).total_cmp(&extent(b)))
+        .unwrap_or(0);
+    let (u, v) = ((long + 1) % 3, (long + 2) % 3);
+    let width = |angle: f64| {
+        let (s, c) = angle.sin_cos();
+        let span = |dx: f64, dy: f64| {
+            let proj = |p: &Sphere| p.centre[u] * dx + p.centre[v] * dy;
+            let hi = spheres
+                .iter()
+                .map(|p| proj(p) + p.radius)
+                .fold(f64::MIN, f64::max);
+            let lo = spheres
+                .iter()
+                .map(|p| proj(p) - p.radius)
+                .fold(f64::MAX, f64::min);
+            hi - lo
+        };
+        span(c, s).max(span(-s, c))
+    };
+    // Coarse scan over a quarter turn, then golden-section refinement around the best angle.
+    let steps = 90;
+    let quarter = std::f64::consts::FRAC_PI_2;
+    let best = (0..steps)
+        .map(|k| quarter * k as f64 / steps as f64)
+        .min_by(|&a, &b| width(a).total_cmp(&width(b)))
+        .unwrap_or(0.0);
+    let (mut a, mut b) = (best - quarter / steps as f64, best + quarter / steps as f64);
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let (x1, x2) = (b - phi * (b - a), a + phi * (b - a));
+        if width(x1) < width(x2) {
+            b = x2;
+        } else {
+            a = x1;
+        }
+    }
+    width(0.5 * (a + b)).min(width(best))
+}
+
+/// The style of a generated grain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GrainStyle {
+    /// Rounded edges: a blob of heavily overlapping spheres filling an ellipsoid.
+    Rounded,
+    /// Sharp edges: a core with tapered chains of spheres out to the corners of a perturbed
+    /// box, which makes corners and ridges.
+    Angular,
+}
+
+/// A generated template (spheres as `[x, y, z, r]`, unit length about 1): deterministic for
+/// `seed`. Rounded grains have 9 spheres, angular ones 17.
+pub fn generate_grain(style: GrainStyle, seed: u64) -> Vec<[f64; 4]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // Semi-axes a >= b >= c, in the proportions of natural gravel (flatness and elongation
+    // between about 0.6 and 0.9).
+    let a: f64 = 1.0;
+    let b: f64 = rng.random_range(0.65..0.9);
+    let c = b * rng.random_range(0.6..0.9);
+    let mut spheres = Vec::new();
+    match style {
+        GrainStyle::Rounded => {
+            spheres.push([0.0, 0.0, 0.0, c]);
+            for k in 0..8 {
+                // Directions at the cuboid's corners, jittered.
+                let sx = if k & 1 == 0 { 1.0 } else { -1.0 };
+                let sy = if k & 2 == 0 { 1.0 } else { -1.0 };
+                let sz = if k & 4 == 0 { 1.0 } else { -1.0 };
+                let d = Vector3::new(
+                    sx * rng.random_range(0.7..1.0),
+                    sy * rng.random_range(0.7..1.0),
+                    sz * rng.random_range(0.7..1.0),
+                )
+                .normalize();
+                let r = 0.75 * c;
+                let p = Vector3::new(
+                    d.x * (a - r),
+                    d.y * (b - r).max(0.1 * b),
+                    d.z * (c - r).max(0.1 * c),
+                );
+                spheres.push([p.x, p.y, p.z, r]);
+            }
+        }
+        GrainStyle::Angular => {
+            let corners: Vec<Vector3<f64>> = (0..8)
+                .map(|k| {
+                    let sx = if k & 1 == 0 { 1.0 } else { -1.0 };
+                    let sy = if k & 2 == 0 { 1.0 } else { -1.0 };
+                    let sz = if k & 4 == 0 { 1.0 } else { -1.0 };
+                    Vector3::new(
+                        sx * a * rng.random_range(0.6..0.85),
+                        sy * b * rng.random_range(0.6..0.85),
+                        sz * c * rng.random_range(0.6..0.85),
+                    )
+                })
+                .collect();
+            // Each corner gets a tapering chain of two spheres (radii 0.55 g and 0.22 g, each
+            // overlapping the previous by a fifth of their radii), sized by g so that the
+            // small tip reaches the corner: that makes the corners sharp.
+            let reach = 0.8 * (1.0 + 2.0 * 0.55 + 0.22) + 0.22;
+            let g_max = corners.iter().map(|p| p.norm() / reach).fold(0.0, f64::max);
+            spheres.push([0.0, 0.0, 0.0, (0.7 * c).max(0.75 * g_max)]);
+            for corner in corners {
+                let g = corner.norm() / reach;
+                let dir = corner / corner.norm();
+                let (r1, r2) = (0.55 * g, 0.22 * g);
+                let p1 = dir * (0.8 * (g + r1));
+                let p2 = p1 + dir * (0.8 * (r1 + r2));
+                spheres.push([p1.x, p1.y, p1.z, r1]);
+                spheres.push([p2.x, p2.y, p2.z, r2]);
+            }
+        }
+    }
+    spheres
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn template(spheres: &[[f64; 4]]) -> ClumpTemplate {
+        let s: Vec<Sphere> = spheres
+            .iter()
+            .map(|s| Sphere {
+                centre: Vector3::new(s[0], s[1], s[2]),
+                radius: s[3],
+            })
+            .collect();
+        ClumpTemplate::new(&s).unwrap()
+    }
+
+    /// Analytic: a sphere passes an aperture equal to its diameter.
+    #[test]
+    fn sphere_sieve_size_is_its_diameter() {
+        let t = template(&[[0.0, 0.0, 0.0, 2.0]]);
+        assert!((sieve_size(&t) - 4.0).abs() < 1e-9);
+    }
+
+    /// Analytic: a straight chain of equal spheres goes through with its long axis; the
+    /// aperture is one diameter.
+    #[test]
+    fn chain_sieve_size_is_its_width() {
+        let t = template(&[
+            [0.0, 0.0, 0.0, 1.0],
+            [1.5, 0.0, 0.0, 1.0],
+            [3.0, 0.0, 0.0, 1.0],
+        ]);
+        assert!((sieve_size(&t) - 2.0).abs() < 1e-6, "{}", sieve_size(&t));
+    }
+
+    /// Analytic: four spheres at the corners of a square in the plane normal to the long axis:
+    /// turned by 0 the width is 2 (s + r); no turn does better.
+    #[test]
+    fn square_cross_section() {
+        let t = template(&[
+            [0.0, 0.0, 0.0, 0.5],
+            [0.0, 0.8, 0.0, 0.5],
+            [0.0, 0.0, 0.8, 0.5],
+            [0.0, 0.8, 0.8, 0.5],
+            [3.0, 0.4, 0.4, 0.5],
+            [1.5, 0.4, 0.4, 0.7],
+        ]);
+        let size = sieve_size(&t);
+        assert!((size - 1.8).abs() < 1e-3, "{size}");
+    }
+
+    #[test]
+    fn connectivity() {
+        let s = |x: f64| Sphere {
+            centre: Vector3::new(x, 0.0, 0.0),
+            radius: 1.0,
+        };
+        assert!(is_connected(&[s(0.0), s(1.9), s(3.8)]));
+        assert!(!is_connected(&[s(0.0), s(2.1)]));
+    }
+
+    #[test]
+    fn generated_grains_are_connected_and_deterministic() {
+        for style in [GrainStyle::Rounded, GrainStyle::Angular] {
+            for seed in 0..5 {
+                let g = generate_grain(style, seed);
+                assert_eq!(g, generate_grain(style, seed));
+                let t = template(&g);
+                assert!(is_connected(&t.spheres));
+                let size = sieve_size(&t);
+                assert!(size > 0.5 && size < 2.0, "{style:?} {seed}: {size}");
+            }
+        }
+    }
+}

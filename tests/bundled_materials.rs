@@ -1,0 +1,79 @@
+//! The bundled materials reproduce the paper's Table 1 from their own sieve curves, carry the
+//! paper's test geometry, are this build's generator output, and their populations match the
+//! grading within 2 percentage points at the full fill mass (the paper's Figure 2).
+
+use repose::material::{BundledMaterial, bundled_json, check};
+
+const TABLE1: [(BundledMaterial, &str, f64, f64, f64, f64, f64); 3] = [
+    (
+        BundledMaterial::M1,
+        "m1.json",
+        19.7,
+        1.015,
+        0.99,
+        264.0,
+        12.0,
+    ),
+    (
+        BundledMaterial::M2,
+        "m2.json",
+        12.4,
+        1.536,
+        0.90,
+        206.0,
+        8.0,
+    ),
+    (
+        BundledMaterial::M3,
+        "m3.json",
+        12.6,
+        1.478,
+        0.89,
+        206.0,
+        8.0,
+    ),
+];
+
+#[test]
+fn table1_reproduced_and_files_match_the_generator() {
+    for (m, file, d50, cu, cc, plate, fill) in TABLE1 {
+        let path = format!("{}/examples/materials/{file}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text,
+            bundled_json(m),
+            "{file} differs from `repose material bundle`"
+        );
+        let (report, material) = check(&text);
+        assert!(report.valid, "{:?}", report.errors);
+        let g = report.grading.unwrap();
+        assert!((g.d50_mm - d50).abs() < 0.005, "{file} d50 {}", g.d50_mm);
+        assert!((g.cu - cu).abs() < 0.0005, "{file} Cu {}", g.cu);
+        assert!((g.cc - cc).abs() < 0.005, "{file} Cc {}", g.cc);
+        assert_eq!(g.uscs, "GP");
+        let def = material.unwrap().definition;
+        assert_eq!(def.test.cylinder_diameter_mm, 144.0);
+        assert_eq!(def.test.plate_diameter_mm, plate);
+        assert_eq!(def.test.fill_mass_kg, fill);
+        let e = report.restitution.unwrap().summary.unwrap();
+        assert!((e.mean - 0.9).abs() < 0.02 && e.n >= 16);
+        assert_eq!(report.deposit.unwrap().alpha1_deg.unwrap().n, 16);
+    }
+}
+
+#[test]
+fn full_fill_populations_match_the_grading() {
+    for (m, file, ..) in TABLE1 {
+        let (_, material) = check(&bundled_json(m));
+        let material = material.unwrap();
+        let fill = material.definition.test.fill_mass_kg;
+        let p = material.population(fill, 7);
+        assert!(p.max_deviation_pct < 2.0, "{file}: {}", p.max_deviation_pct);
+        assert!((p.total_mass_kg - fill).abs() < 0.01 * fill);
+        let e = p.relative_errors.unwrap();
+        for r in [e.d10, e.d50, e.d60, e.cu, e.cc] {
+            assert!(r.abs() < 0.01, "{file}: {e:?}");
+        }
+        assert_eq!(p, material.population(fill, 7), "deterministic for a seed");
+    }
+}

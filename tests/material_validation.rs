@@ -1,0 +1,152 @@
+//! Validation of material definitions: each problem the materials issue lists is reported with
+//! its JSON path, all at once, and the file is refused (exit 2 from `repose material check`).
+
+use repose::material::{BundledMaterial, ValidationError, bundled_json, parse};
+use serde_json::{Value, json};
+
+fn m2() -> Value {
+    serde_json::from_str(&bundled_json(BundledMaterial::M2)).unwrap()
+}
+
+fn errors(v: &Value) -> Vec<ValidationError> {
+    parse(&v.to_string()).err().unwrap_or_default()
+}
+
+fn has(errors: &[ValidationError], path: &str, words: &str) -> bool {
+    errors
+        .iter()
+        .any(|e| e.path == path && e.message.contains(words))
+}
+
+#[test]
+fn bundled_material_is_valid() {
+    assert!(errors(&m2()).is_empty());
+}
+
+#[test]
+fn grading_problems() {
+    let mut v = m2();
+    v["grading"][2]["passing_pct"] = json!(5.0);
+    let e = errors(&v);
+    assert!(has(&e, "grading[2].passing_pct", "cannot fall"), "{e:?}");
+
+    let mut v = m2();
+    v["grading"][1]["size_mm"] = json!(1.0);
+    assert!(has(&errors(&v), "grading[1].size_mm", "fine to coarse"));
+
+    let mut v = m2();
+    v["grading"][3]["passing_pct"] = json!(120.0);
+    assert!(has(&errors(&v), "grading[3].passing_pct", "[0, 100]"));
+
+    let mut v = m2();
+    v["grading"] = json!([{"size_mm": 10.0, "passing_pct": 50.0}]);
+    assert!(has(&errors(&v), "grading", "at least two sieves"));
+
+    let mut v = m2();
+    v["grading"] =
+        json!([{"size_mm": 10.0, "passing_pct": 20.0}, {"size_mm": 20.0, "passing_pct": 100.0}]);
+    assert!(has(&errors(&v), "grading", "never reaches 10%"));
+
+    let mut v = m2();
+    v["grading"] =
+        json!([{"size_mm": 10.0, "passing_pct": 0.0}, {"size_mm": 20.0, "passing_pct": 50.0}]);
+    assert!(has(&errors(&v), "grading", "never reaches 60%"));
+}
+
+#[test]
+fn clump_problems() {
+    let mut v = m2();
+    v["clumps"][0]["spheres"] = json!([]);
+    v["clumps"][1]["spheres"][2][3] = json!(-0.1);
+    v["clumps"][2]["spheres"] = json!([[0.0, 0.0, 0.0, 1.0], [5.0, 0.0, 0.0, 1.0]]);
+    v["clumps"][3]["weight"] = json!(0.0);
+    let e = errors(&v);
+    assert!(has(&e, "clumps[0].spheres", "at least one sphere"), "{e:?}");
+    assert!(has(&e, "clumps[1].spheres[2]", "radius"), "{e:?}");
+    assert!(has(&e, "clumps[2].spheres", "one body"), "{e:?}");
+    assert!(has(&e, "clumps[3].weight", "positive"), "{e:?}");
+    let mut v = m2();
+    v["clumps"] = json!([]);
+    assert!(has(&errors(&v), "clumps", "at least one"));
+}
+
+#[test]
+fn physical_values_restitution_and_angles() {
+    let mut v = m2();
+    v["density_kg_m3"] = json!(-2650.0);
+    v["youngs_pa"] = json!(0.0);
+    v["poisson"] = json!(0.7);
+    v["wall"]["friction_deg"] = json!(95.0);
+    v["restitution"]["values"] = json!([1.2]);
+    v["restitution"]["pendulum"][0]["m_a_kg"] = json!(-1.0);
+    v["deposit"][1]["alpha1_deg"][3] = json!(0.0);
+    v["deposit"][0]["alpha2_deg"][7] = json!(91.0);
+    v["test"]["plate_diameter_mm"] = json!(100.0);
+    v["test"]["friction_range_deg"] = json!([40.0, 20.0]);
+    v["test"]["fill_mass_kg"] = json!(0.0);
+    let e = errors(&v);
+    for (path, words) in [
+        ("density_kg_m3", "greater than 0"),
+        ("youngs_pa", "greater than 0"),
+        ("poisson", "(-1, 0.5)"),
+        ("wall.friction_deg", "[0, 90)"),
+        ("restitution.values[0]", "[0, 1]"),
+        ("restitution.pendulum[0].m_a_kg", "positive"),
+        ("deposit[1].alpha1_deg[3]", "(0, 90)"),
+        ("deposit[0].alpha2_deg[7]", "(0, 90)"),
+        ("test.plate_diameter_mm", "wider than the cylinder"),
+        ("test.friction_range_deg", "low < high"),
+        ("test.fill_mass_kg", "greater than 0"),
+    ] {
+        assert!(has(&e, path, words), "{path}: {e:?}");
+    }
+    assert!(e.len() >= 11, "all problems at once: {e:?}");
+}
+
+#[test]
+fn unknown_fields_and_types() {
+    let mut v = m2();
+    v["colour"] = json!("grey");
+    v["wall"]["roughness"] = json!(1);
+    let e = errors(&v);
+    assert!(
+        has(&e, "colour", "unknown field") && has(&e, "wall.roughness", "unknown field"),
+        "{e:?}"
+    );
+
+    let mut v = m2();
+    v["grading"][0]["passing_pct"] = json!("ten");
+    let e = errors(&v);
+    assert_eq!(e.len(), 1);
+    assert!(e[0].path.starts_with("grading[0]"), "{e:?}");
+
+    let mut v = m2();
+    v["grading"][0]["mesh"] = json!(3);
+    assert!(errors(&v)[0].message.contains("unknown field"));
+
+    let e = parse("{ not json").unwrap_err();
+    assert_eq!(e.len(), 1);
+
+    let mut v = m2();
+    v["schema_version"] = json!(7);
+    assert!(has(&errors(&v), "schema_version", "schema 1"));
+    let mut v = m2();
+    v["restitution"] = json!({});
+    assert!(has(
+        &errors(&v),
+        "restitution",
+        "pendulum records or measured values"
+    ));
+}
+
+/// NaN cannot be written in JSON; a huge number that overflows to infinity is refused as a
+/// type error, and non-finite values in clump coordinates are caught by validation.
+#[test]
+fn non_finite_values() {
+    let text = bundled_json(BundledMaterial::M2).replacen(
+        "\"density_kg_m3\": 2650.0",
+        "\"density_kg_m3\": 1e999",
+        1,
+    );
+    assert!(parse(&text).is_err());
+}
