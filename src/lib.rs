@@ -6,6 +6,7 @@
 pub mod bench;
 pub mod cli;
 pub mod dem;
+pub mod deposit;
 pub mod material;
 pub mod tables;
 pub mod verify;

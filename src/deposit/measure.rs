@@ -1,0 +1,209 @@
+//! Deposit angles from the final sphere positions, as the lab reads them off photographs.
+//!
+//! For each of 8 directions theta_k = 45 k degrees a profile h(s) of the deposit is built:
+//! - `Silhouette` (default): what a camera looking horizontally along theta_k sees: over each
+//!   lateral position s (bins of a quarter grain), the highest sphere surface over the whole
+//!   depth and over the bin's width. The flank measured is the one at s > 0 (azimuth theta_k + 90 deg).
+//! - `Sector`: the top of the sphere surfaces whose centres lie within +-22.5 deg of azimuth
+//!   theta_k, against the radial distance s.
+//!
+//! H is the highest point of the profile; R the outer edge of the last occupied bin reached
+//! from the peak without crossing an empty bin (isolated grains beyond a gap do not count).
+//! alpha2 = atan(H / R). alpha1 is the steepest least-squares line through the profile over a
+//! window of `window_grains` grain diameters, slid along the flank from the peak to R.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+/// How the profile of a direction is built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ProfileMode {
+    Silhouette,
+    Sector,
+}
+
+/// Settings of the measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MeasureConfig {
+    /// Grain diameter the window and bins are expressed in (the material's d50) [m].
+    pub grain_diameter_m: f64,
+    /// Width of the alpha1 fitting window, in grain diameters.
+    pub window_grains: f64,
+    /// Width of a profile bin, in grain diameters.
+    pub bin_grains: f64,
+    pub mode: ProfileMode,
+}
+
+/// Default alpha1 window: 4 grain diameters. The flank of a 8 kg deposit of M2 spans about
+/// 8 d50 from the peak to the toe; half of it is the longest window that stays within the
+/// steep upper part the lab's steepest line follows, while a shorter one (2.5 d50) reads the
+/// roughness of single grains (BENCHMARKS.md shows the sensitivity).
+pub const DEFAULT_WINDOW_GRAINS: f64 = 4.0;
+
+impl MeasureConfig {
+    /// The default settings for grains of diameter `grain_diameter_m`.
+    pub fn new(grain_diameter_m: f64) -> Self {
+        Self {
+            grain_diameter_m,
+            window_grains: DEFAULT_WINDOW_GRAINS,
+            bin_grains: 0.25,
+            mode: ProfileMode::Silhouette,
+        }
+    }
+}
+
+/// The profile of one direction: bin centres s [m] and heights h [m] (NaN-free: empty bins
+/// are absent).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Profile {
+    pub direction_deg: f64,
+    pub s_m: Vec<f64>,
+    pub h_m: Vec<f64>,
+}
+
+/// The angles of one direction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DirectionAngles {
+    pub direction_deg: f64,
+    pub alpha1_deg: f64,
+    pub alpha2_deg: f64,
+    pub height_m: f64,
+    pub radius_m: f64,
+}
+
+/// Profiles and angles of the 8 directions, for spheres (centre, radius) [m] of a deposit
+/// centred on `centre` (x, y) [m] with its base at z = `base_z` [m]. None for a direction
+/// where no flank can be measured (fewer than two occupied bins beyond the peak).
+pub fn measure(
+    spheres: &[(Vector3<f64>, f64)],
+    centre: (f64, f64),
+    base_z: f64,
+    config: &MeasureConfig,
+) -> Vec<(Profile, Option<DirectionAngles>)> {
+    (0..8)
+        .map(|k| {
+            let theta = (45.0 * k as f64).to_radians();
+            let profile = build_profile(spheres, centre, base_z, theta, config);
+            let angles = angles(&profile, config);
+            (profile, angles)
+        })
+        .collect()
+}
+
+fn build_profile(
+    spheres: &[(Vector3<f64>, f64)],
+    centre: (f64, f64),
+    base_z: f64,
+    theta: f64,
+    config: &MeasureConfig,
+) -> Profile {
+    let bin = config.bin_grains * config.grain_diameter_m;
+    let (sin, cos) = theta.sin_cos();
+    let reach = spheres
+        .iter()
+        .map(|(c, r)| ((c.x - centre.0).powi(2) + (c.y - centre.1).powi(2)).sqrt() + r)
+        .fold(0.0, f64::max);
+    let n = (reach / bin).ceil() as usize + 1;
+    let mut top = vec![f64::NEG_INFINITY; n];
+    for (c, r) in spheres {
+        let (dx, dy) = (c.x - centre.0, c.y - centre.1);
+        let z = c.z - base_z;
+        match config.mode {
+            ProfileMode::Silhouette => {
+                // Lateral axis l = (-sin, cos): s = l . (c - centre).
+                let s = -sin * dx + cos * dy;
+                let first = ((s - r) / bin).floor().max(0.0) as usize;
+                let last = (((s + r) / bin).floor().max(-1.0) + 1.0) as usize;
+                for (k, t) in top.iter_mut().enumerate().take(last.min(n)).skip(first) {
+                    // The sphere's highest point within the bin [k bin, (k + 1) bin].
+                    let (a, b) = (k as f64 * bin, (k + 1) as f64 * bin);
+                    let u = if s < a {
+                        a - s
+                    } else if s > b {
+                        s - b
+                    } else {
+                        0.0
+                    };
+                    if u < *r {
+                        *t = t.max(z + (r * r - u * u).sqrt());
+                    }
+                }
+            }
+            ProfileMode::Sector => {
+                let azimuth = dy.atan2(dx);
+                let off = (azimuth - theta + std::f64::consts::PI)
+                    .rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                if off.abs() <= std::f64::consts::FRAC_PI_8 {
+                    let rho = (dx * dx + dy * dy).sqrt();
+                    let k = (rho / bin) as usize;
+                    if k < n {
+                        top[k] = top[k].max(z + r);
+                    }
+                }
+            }
+        }
+    }
+    let (mut s_m, mut h_m) = (Vec::new(), Vec::new());
+    for (k, &t) in top.iter().enumerate() {
+        if t.is_finite() {
+            s_m.push((k as f64 + 0.5) * bin);
+            h_m.push(t.max(0.0));
+        }
+    }
+    Profile {
+        direction_deg: 45.0 * (theta.to_degrees() / 45.0).round(),
+        s_m,
+        h_m,
+    }
+}
+
+fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
+    let bin = config.bin_grains * config.grain_diameter_m;
+    let peak = (0..p.h_m.len()).max_by(|&a, &b| p.h_m[a].total_cmp(&p.h_m[b]))?;
+    // Walk outwards from the peak while bins stay contiguous.
+    let mut edge = peak;
+    while edge + 1 < p.s_m.len() && p.s_m[edge + 1] - p.s_m[edge] < 1.5 * bin {
+        edge += 1;
+    }
+    if edge < peak + 2 {
+        return None;
+    }
+    let height = p.h_m[peak];
+    let radius = p.s_m[edge] + 0.5 * bin;
+    let window = config.window_grains * config.grain_diameter_m;
+    let mut steepest = f64::NEG_INFINITY;
+    for start in peak..edge {
+        let end = (start..=edge)
+            .take_while(|&k| p.s_m[k] - p.s_m[start] <= window)
+            .last()
+            .unwrap_or(start);
+        if p.s_m[end] - p.s_m[start] < 0.75 * window || end < start + 2 {
+            continue;
+        }
+        let slope = fit_slope(&p.s_m[start..=end], &p.h_m[start..=end]);
+        steepest = steepest.max(-slope);
+    }
+    if !steepest.is_finite() {
+        // The flank is shorter than the window: fit the whole flank.
+        steepest = -fit_slope(&p.s_m[peak..=edge], &p.h_m[peak..=edge]);
+    }
+    Some(DirectionAngles {
+        direction_deg: p.direction_deg,
+        alpha1_deg: steepest.atan().to_degrees(),
+        alpha2_deg: (height / radius).atan().to_degrees(),
+        height_m: height,
+        radius_m: radius,
+    })
+}
+
+/// Least-squares slope of h against s.
+fn fit_slope(s: &[f64], h: &[f64]) -> f64 {
+    let n = s.len() as f64;
+    let ms = s.iter().sum::<f64>() / n;
+    let mh = h.iter().sum::<f64>() / n;
+    let sxy: f64 = s.iter().zip(h).map(|(a, b)| (a - ms) * (b - mh)).sum();
+    let sxx: f64 = s.iter().map(|a| (a - ms) * (a - ms)).sum();
+    sxy / sxx
+}

@@ -1,0 +1,59 @@
+//! Analytic tier for the measurement alone: a cone of known angle built from small spheres
+//! gives back that angle within 0.5 deg for alpha1 and alpha2, in every direction and both
+//! profile modes.
+
+use nalgebra::Vector3;
+use repose::deposit::{MeasureConfig, ProfileMode, measure};
+
+/// A shell of spheres of radius r whose centres lie on the cone (base radius `base`, slope
+/// angle `beta_deg`) offset inwards by r along its normal, spaced by r: their envelope is the
+/// cone surface. The lowest ones rest on the floor (z = r).
+fn cone(beta_deg: f64, base: f64, r: f64) -> Vec<(Vector3<f64>, f64)> {
+    let beta = beta_deg.to_radians();
+    let t = beta.tan();
+    let offset = r / beta.cos();
+    let mut out = Vec::new();
+    let mut rho = 0.0;
+    while (base - rho) * t - offset >= r {
+        let z = (base - rho) * t - offset;
+        let count = ((std::f64::consts::TAU * rho / r).ceil() as usize).max(1);
+        for k in 0..count {
+            let phi = std::f64::consts::TAU * k as f64 / count as f64;
+            out.push((Vector3::new(rho * phi.cos(), rho * phi.sin(), z), r));
+        }
+        rho += r * beta.cos();
+    }
+    out
+}
+
+#[test]
+fn cone_angle_is_recovered() {
+    for beta in [25.0, 35.0] {
+        let r = 0.0004;
+        let spheres = cone(beta, 0.1, r);
+        for mode in [ProfileMode::Silhouette, ProfileMode::Sector] {
+            let config = MeasureConfig {
+                mode,
+                ..MeasureConfig::new(2.0 * r * 4.0)
+            };
+            for (profile, angles) in measure(&spheres, (0.0, 0.0), 0.0, &config) {
+                let a = angles.unwrap_or_else(|| panic!("no flank at {}", profile.direction_deg));
+                assert!((a.alpha1_deg - beta).abs() < 0.5, "{mode:?} {beta}: {a:?}");
+                assert!((a.alpha2_deg - beta).abs() < 0.5, "{mode:?} {beta}: {a:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn flat_layer_has_no_flank() {
+    let spheres: Vec<_> = (0..3)
+        .map(|i| (Vector3::new(0.002 * i as f64, 0.0, 0.001), 0.001))
+        .collect();
+    let config = MeasureConfig::new(0.01);
+    assert!(
+        measure(&spheres, (0.0, 0.0), 0.0, &config)
+            .iter()
+            .all(|(_, a)| a.is_none())
+    );
+}
