@@ -6,6 +6,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::bench::{self, BenchScene};
+use crate::deposit::{
+    self, DEFAULT_WINDOW_GRAINS, Fidelity, MeasureConfig, ParticleModel, ProfileMode, TestInputs,
+};
 use crate::material::{self, BundledMaterial};
 use crate::tables;
 use crate::verify::{self, ImpactSetup, ImpactTarget};
@@ -28,6 +31,8 @@ pub enum Command {
     },
     /// Simulate one binary normal impact and print JSON.
     Impact(ImpactArgs),
+    /// Run one virtual cylinder-lift test and print its result as JSON.
+    Simulate(SimulateArgs),
     /// Material definitions: validation, derived quantities, populations.
     Material {
         #[command(subcommand)]
@@ -60,6 +65,45 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// Material file (JSON).
+    #[arg(long)]
+    pub material: PathBuf,
+    /// Contact friction angle phi_mu [deg].
+    #[arg(long)]
+    pub friction_deg: f64,
+    /// Restitution coefficient; default the material's mean.
+    #[arg(long)]
+    pub restitution: Option<f64>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Folder for the final state (clumps.csv, spheres.csv, spheres.vtk, profiles.csv).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Clumps, or their volume-equivalent spheres.
+    #[arg(long, value_enum, default_value_t = ParticleModel::Clumps)]
+    pub particles: ParticleModel,
+    #[arg(long, default_value_t = Fidelity::default().stiffness_scale)]
+    pub stiffness_scale: f64,
+    #[arg(long, default_value_t = Fidelity::default().time_step_fraction)]
+    pub time_step_fraction: f64,
+    #[arg(long, default_value_t = Fidelity::default().fill_mass_fraction)]
+    pub fill_mass_fraction: f64,
+    #[arg(long, default_value_t = Fidelity::default().lift_speed_m_s)]
+    pub lift_speed_m_s: f64,
+    #[arg(long, default_value_t = Fidelity::default().rest_speed_m_s)]
+    pub rest_speed_m_s: f64,
+    /// alpha1 fitting window, in grain diameters (d50).
+    #[arg(long, default_value_t = DEFAULT_WINDOW_GRAINS)]
+    pub window_grains: f64,
+    #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
+    pub profile: ProfileMode,
+    /// No progress line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -130,6 +174,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Verify { json } => run_verify(json),
         Command::Impact(args) => run_impact(&args),
         Command::Material { which } => run_material(which),
+        Command::Simulate(args) => run_simulate(&args),
         Command::Bench {
             which:
                 BenchCommand::Engine {
@@ -324,4 +369,115 @@ fn run_material(which: MaterialCommand) -> ExitCode {
             ExitCode::SUCCESS
         }
     }
+}
+
+fn run_simulate(args: &SimulateArgs) -> ExitCode {
+    let text = match read(&args.material) {
+        Ok(t) => t,
+        Err(code) => return code,
+    };
+    let (report, material) = material::check(&text);
+    let Some(material) = material else {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).unwrap_or_default()
+        );
+        return ExitCode::from(2);
+    };
+    let restitution = args.restitution.unwrap_or_else(|| {
+        report
+            .restitution
+            .as_ref()
+            .and_then(|r| r.summary)
+            .map_or(0.9, |s| s.mean)
+    });
+    let d50 = report.grading.map_or(0.01, |g| g.d50_mm * 1e-3);
+    let inputs = TestInputs {
+        friction_deg: args.friction_deg,
+        restitution,
+        seed: args.seed,
+        fidelity: Fidelity {
+            stiffness_scale: args.stiffness_scale,
+            time_step_fraction: args.time_step_fraction,
+            fill_mass_fraction: args.fill_mass_fraction,
+            lift_speed_m_s: args.lift_speed_m_s,
+            rest_speed_m_s: args.rest_speed_m_s,
+        },
+        particles: args.particles,
+        measure: MeasureConfig {
+            window_grains: args.window_grains,
+            mode: args.profile,
+            ..MeasureConfig::new(d50)
+        },
+    };
+    if let Some(problem) = check_inputs(&inputs) {
+        println!("{}", serde_json::json!({ "error": problem }));
+        return ExitCode::from(2);
+    }
+    let quiet = args.quiet;
+    let started = std::time::Instant::now();
+    let mut last = 0.0;
+    let mut progress = |phase: &str, t: f64| {
+        let wall = started.elapsed().as_secs_f64();
+        if !quiet && wall - last > 2.0 {
+            last = wall;
+            eprintln!("{phase}: simulated {t:.3} s in this phase, wall {wall:.0} s");
+        }
+    };
+    match deposit::run_test(&material, &inputs, &mut progress) {
+        Ok(result) => {
+            if let Some(dir) = &args.out
+                && let Err(e) = deposit::write_state(&result, dir)
+            {
+                eprintln!("cannot write {}: {e}", dir.display());
+                return ExitCode::from(1);
+            }
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&result).unwrap_or_default()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            println!("{}", serde_json::json!({ "error": e.to_string() }));
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The first out-of-range input, named as on the command line.
+fn check_inputs(i: &TestInputs) -> Option<String> {
+    let f = &i.fidelity;
+    let checks = [
+        (
+            i.friction_deg > 0.0 && i.friction_deg < 90.0,
+            "--friction-deg: must lie in (0, 90)",
+        ),
+        (
+            i.restitution > 0.0 && i.restitution <= 1.0,
+            "--restitution: must lie in (0, 1]",
+        ),
+        (
+            f.stiffness_scale > 0.0,
+            "--stiffness-scale: must be positive",
+        ),
+        (
+            f.time_step_fraction > 0.0 && f.time_step_fraction <= 1.0,
+            "--time-step-fraction: must lie in (0, 1]",
+        ),
+        (
+            f.fill_mass_fraction > 0.0 && f.fill_mass_fraction <= 1.0,
+            "--fill-mass-fraction: must lie in (0, 1]",
+        ),
+        (f.lift_speed_m_s > 0.0, "--lift-speed-m-s: must be positive"),
+        (f.rest_speed_m_s > 0.0, "--rest-speed-m-s: must be positive"),
+        (
+            i.measure.window_grains > 0.0,
+            "--window-grains: must be positive",
+        ),
+    ];
+    checks
+        .iter()
+        .find(|(ok, _)| !ok)
+        .map(|(_, m)| m.to_string())
 }

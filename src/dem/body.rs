@@ -49,6 +49,35 @@ impl Bodies {
         self.position.is_empty()
     }
 
+    /// Keeps the bodies whose `keep` flag is set, in order.
+    pub(super) fn retain(&mut self, keep: &[bool]) {
+        fn filter<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| *k.next().unwrap_or(&false));
+        }
+        filter(&mut self.position, keep);
+        filter(&mut self.velocity, keep);
+        filter(&mut self.orientation, keep);
+        filter(&mut self.rotation, keep);
+        filter(&mut self.angular_momentum, keep);
+        filter(&mut self.angular_velocity, keep);
+        filter(&mut self.mass, keep);
+        filter(&mut self.inertia, keep);
+        filter(&mut self.inv_inertia, keep);
+        filter(&mut self.inv_mass, keep);
+        filter(&mut self.force, keep);
+        filter(&mut self.torque, keep);
+        filter(&mut self.first_sphere, keep);
+        filter(&mut self.sphere_count, keep);
+        filter(&mut self.template, keep);
+        filter(&mut self.scale, keep);
+        let mut first = 0;
+        for (f, c) in self.first_sphere.iter_mut().zip(&self.sphere_count) {
+            *f = first;
+            first += c;
+        }
+    }
+
     /// Kinetic energy of body `b`, translational plus rotational [J].
     pub fn kinetic_energy(&self, b: usize) -> f64 {
         0.5 * self.mass[b] * self.velocity[b].norm_squared()
@@ -81,6 +110,21 @@ pub struct Spheres {
 }
 
 impl Spheres {
+    /// Keeps the spheres whose `keep` flag is set, renumbering their bodies by `body_map`.
+    pub(super) fn retain(&mut self, keep: &[bool], body_map: &[Option<u32>]) {
+        let mut k = keep.iter();
+        self.position.retain(|_| *k.next().unwrap_or(&false));
+        let mut k = keep.iter();
+        self.local.retain(|_| *k.next().unwrap_or(&false));
+        let mut k = keep.iter();
+        self.radius.retain(|_| *k.next().unwrap_or(&false));
+        self.body = self
+            .body
+            .iter()
+            .filter_map(|&b| body_map[b as usize])
+            .collect();
+    }
+
     /// Number of spheres.
     pub fn len(&self) -> usize {
         self.position.len()

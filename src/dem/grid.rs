@@ -122,6 +122,40 @@ impl NeighborList {
         2.0 * max_displacement > self.skin || max_displacement + max_wall > self.skin
     }
 
+    /// Drops the entries of removed spheres and renumbers the rest (the maps are monotone, so
+    /// the lists stay sorted); a rebuild must follow.
+    pub fn remap(&mut self, sphere_map: &[Option<u32>], body_map: &[Option<u32>]) {
+        let mut pairs = Vec::with_capacity(self.pairs.len());
+        let mut history = Vec::with_capacity(self.pairs.len());
+        for (p, xi) in self.pairs.iter().zip(&self.pair_history) {
+            if let (Some(a), Some(b)) = (sphere_map[p.a as usize], sphere_map[p.b as usize]) {
+                pairs.push(SpherePair {
+                    a,
+                    b,
+                    body_a: body_map[p.body_a as usize].unwrap_or(0),
+                    body_b: body_map[p.body_b as usize].unwrap_or(0),
+                });
+                history.push(*xi);
+            }
+        }
+        self.pairs = pairs;
+        self.pair_history = history;
+        let mut walls = Vec::with_capacity(self.wall_pairs.len());
+        let mut wall_history = Vec::with_capacity(self.wall_pairs.len());
+        for (p, xi) in self.wall_pairs.iter().zip(&self.wall_history) {
+            if let Some(sphere) = sphere_map[p.sphere as usize] {
+                walls.push(WallPair {
+                    sphere,
+                    wall: p.wall,
+                });
+                wall_history.push(*xi);
+            }
+        }
+        self.wall_pairs = walls;
+        self.wall_history = wall_history;
+        self.reference.clear();
+    }
+
     /// Rebuilds both lists, carrying the tangential history of pairs that stay listed.
     pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize) {
         let pairs = candidate_pairs(spheres, self.skin);
@@ -201,7 +235,7 @@ fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
     }
     // Cells at least as wide as the longest reach; grown if the box is sparse and huge.
     let mut cell = 2.0 * r_max + skin;
-    let max_cells = (4 * n).max(4096) as f64;
+    let max_cells = (64 * n).max(1 << 16) as f64;
     loop {
         let cells: f64 = (0..3)
             .map(|k| ((hi[k] - lo[k]) / cell).floor() + 1.0)

@@ -217,6 +217,51 @@ impl World {
         self.energy_reference = None;
     }
 
+    /// Removes the bodies for which `remove` is true (for example material that fell off the
+    /// plate), keeping the contact history of the others. Returns the mass removed [kg].
+    pub fn remove_bodies(&mut self, remove: impl Fn(usize, &Bodies) -> bool) -> f64 {
+        let n = self.bodies.len();
+        let keep: Vec<bool> = (0..n).map(|b| !remove(b, &self.bodies)).collect();
+        if keep.iter().all(|&k| k) {
+            return 0.0;
+        }
+        let removed_mass: f64 = (0..n)
+            .filter(|&b| !keep[b])
+            .map(|b| self.bodies.mass[b])
+            .sum();
+        let mut next = 0u32;
+        let body_map: Vec<Option<u32>> = keep
+            .iter()
+            .map(|&k| {
+                k.then(|| {
+                    next += 1;
+                    next - 1
+                })
+            })
+            .collect();
+        let sphere_keep: Vec<bool> = self
+            .spheres
+            .body
+            .iter()
+            .map(|&b| keep[b as usize])
+            .collect();
+        let mut next = 0u32;
+        let sphere_map: Vec<Option<u32>> = sphere_keep
+            .iter()
+            .map(|&k| {
+                k.then(|| {
+                    next += 1;
+                    next - 1
+                })
+            })
+            .collect();
+        self.neighbors.remap(&sphere_map, &body_map);
+        self.bodies.retain(&keep);
+        self.spheres.retain(&sphere_keep, &body_map);
+        self.invalidate();
+        removed_mass
+    }
+
     /// Sets the time step [s].
     pub fn set_time_step(&mut self, dt: f64) -> Result<(), EngineError> {
         if !(dt.is_finite() && dt > 0.0) {
@@ -320,7 +365,8 @@ impl World {
             self.kick_and_drift(0.0)?;
             let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
             let skin = self.config.skin_fraction * r_max;
-            if skin != self.neighbors.skin {
+            // A larger skin than needed stays correct, so only growth forces a new list.
+            if skin > self.neighbors.skin {
                 self.neighbors = NeighborList::new(skin);
             }
             self.refresh_neighbors(true);

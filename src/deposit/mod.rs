@@ -2,7 +2,14 @@
 //! angles alpha1 and alpha2.
 
 mod measure;
+mod output;
+mod scene;
 
 pub use measure::{
     DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode, measure,
+};
+pub use output::write_state;
+pub use scene::{
+    ClumpState, Fidelity, FinalState, ParticleModel, PhaseTime, Progress, REST_DURATION_S,
+    TestInputs, TestResult, run_test,
 };
