@@ -286,6 +286,22 @@ fn read(file: &Path) -> Result<String, ExitCode> {
     })
 }
 
+/// Reads and checks a material file; an invalid one prints its report and gives exit code 2.
+fn load_material(file: &Path) -> Result<(material::CheckReport, material::Material), ExitCode> {
+    let text = read(file)?;
+    let (report, material) = material::check(&text);
+    match material {
+        Some(m) => Ok((report, m)),
+        None => {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&report).unwrap_or_default()
+            );
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
 fn run_material(which: MaterialCommand) -> ExitCode {
     match which {
         MaterialCommand::Check { file, table } => {
@@ -314,17 +330,9 @@ fn run_material(which: MaterialCommand) -> ExitCode {
             fill_mass_kg,
             table,
         } => {
-            let text = match read(&file) {
-                Ok(t) => t,
+            let (_, material) = match load_material(&file) {
+                Ok(m) => m,
                 Err(code) => return code,
-            };
-            let (report, material) = material::check(&text);
-            let Some(material) = material else {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).unwrap_or_default()
-                );
-                return ExitCode::from(2);
             };
             let fill = fill_mass_kg.unwrap_or(material.definition.test.fill_mass_kg);
             if !(fill.is_finite() && fill > 0.0) {
@@ -372,17 +380,9 @@ fn run_material(which: MaterialCommand) -> ExitCode {
 }
 
 fn run_simulate(args: &SimulateArgs) -> ExitCode {
-    let text = match read(&args.material) {
-        Ok(t) => t,
+    let (report, material) = match load_material(&args.material) {
+        Ok(m) => m,
         Err(code) => return code,
-    };
-    let (report, material) = material::check(&text);
-    let Some(material) = material else {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).unwrap_or_default()
-        );
-        return ExitCode::from(2);
     };
     let restitution = args.restitution.unwrap_or_else(|| {
         report

@@ -17,6 +17,19 @@ use super::grid::NeighborList;
 use super::material::{ContactPair, Material, rayleigh_time};
 use super::wall::Wall;
 
+/// New indices of the kept entries (None for the removed ones), in order.
+fn renumbering(keep: &[bool]) -> Vec<Option<u32>> {
+    let mut next = 0u32;
+    keep.iter()
+        .map(|&k| {
+            k.then(|| {
+                next += 1;
+                next - 1
+            })
+        })
+        .collect()
+}
+
 /// Settings of a [`World`] that are not physical properties of the materials.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WorldConfig {
@@ -229,32 +242,14 @@ impl World {
             .filter(|&b| !keep[b])
             .map(|b| self.bodies.mass[b])
             .sum();
-        let mut next = 0u32;
-        let body_map: Vec<Option<u32>> = keep
-            .iter()
-            .map(|&k| {
-                k.then(|| {
-                    next += 1;
-                    next - 1
-                })
-            })
-            .collect();
+        let body_map = renumbering(&keep);
         let sphere_keep: Vec<bool> = self
             .spheres
             .body
             .iter()
             .map(|&b| keep[b as usize])
             .collect();
-        let mut next = 0u32;
-        let sphere_map: Vec<Option<u32>> = sphere_keep
-            .iter()
-            .map(|&k| {
-                k.then(|| {
-                    next += 1;
-                    next - 1
-                })
-            })
-            .collect();
+        let sphere_map = renumbering(&sphere_keep);
         self.neighbors.remap(&sphere_map, &body_map);
         self.bodies.retain(&keep);
         self.spheres.retain(&sphere_keep, &body_map);

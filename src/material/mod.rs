@@ -25,10 +25,9 @@ pub use shape::{GrainStyle, generate_grain, is_connected, sieve_size};
 pub use stats::{Summary, quantile};
 pub use validate::{ValidationError, parse, validate};
 
-use nalgebra::Vector3;
 use serde::Serialize;
 
-use crate::dem::{ClumpTemplate, EngineError, Sphere};
+use crate::dem::{ClumpTemplate, EngineError};
 
 /// A clump template with the size figures the material report shows.
 #[derive(Debug, Clone, Serialize)]
@@ -78,15 +77,7 @@ impl Material {
         let mut templates = Vec::new();
         let mut sizes = Vec::new();
         for c in &definition.clumps {
-            let spheres: Vec<Sphere> = c
-                .spheres
-                .iter()
-                .map(|s| Sphere {
-                    centre: Vector3::new(s[0], s[1], s[2]),
-                    radius: s[3],
-                })
-                .collect();
-            let t = ClumpTemplate::new(&spheres)?;
+            let t = ClumpTemplate::new(&c.engine_spheres())?;
             sizes.push(TemplateSize {
                 volume: t.mass.volume,
                 sieve_size: sieve_size(&t),

@@ -104,6 +104,19 @@ pub struct ClumpShape {
     pub weight: Option<f64>,
 }
 
+impl ClumpShape {
+    /// The spheres as the engine takes them.
+    pub fn engine_spheres(&self) -> Vec<crate::dem::Sphere> {
+        self.spheres
+            .iter()
+            .map(|s| crate::dem::Sphere {
+                centre: nalgebra::Vector3::new(s[0], s[1], s[2]),
+                radius: s[3],
+            })
+            .collect()
+    }
+}
+
 /// One lab deposit test: alpha1 and alpha2 from each observation direction [deg].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

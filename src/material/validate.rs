@@ -1,12 +1,10 @@
 //! Parsing and validation of a material definition: every problem at once, each with the JSON
 //! path of the field and a reason a lab technician understands.
 
-use nalgebra::Vector3;
 use serde::Serialize;
 
 use super::schema::{MaterialDefinition, SCHEMA_VERSION};
 use super::shape::is_connected;
-use crate::dem::Sphere;
 
 /// One problem of a material definition.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
@@ -219,21 +217,11 @@ fn clumps(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {
                 ok = false;
             }
         }
-        if ok {
-            let spheres: Vec<Sphere> = clump
-                .spheres
-                .iter()
-                .map(|s| Sphere {
-                    centre: Vector3::new(s[0], s[1], s[2]),
-                    radius: s[3],
-                })
-                .collect();
-            if !is_connected(&spheres) {
-                e.push(error(
-                    format!("clumps[{c}].spheres"),
-                    "the spheres do not form one body: some do not touch or overlap the rest",
-                ));
-            }
+        if ok && !is_connected(&clump.engine_spheres()) {
+            e.push(error(
+                format!("clumps[{c}].spheres"),
+                "the spheres do not form one body: some do not touch or overlap the rest",
+            ));
         }
         if let Some(w) = clump.weight
             && !(w.is_finite() && w > 0.0)
