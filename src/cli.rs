@@ -33,6 +33,8 @@ pub enum Command {
     Impact(ImpactArgs),
     /// Run one virtual cylinder-lift test and print its result as JSON.
     Simulate(SimulateArgs),
+    /// Measure alpha1 and alpha2 of a saved deposit (`spheres.csv` of `simulate --out`).
+    Measure(MeasureArgs),
     /// Material definitions: validation, derived quantities, populations.
     Material {
         #[command(subcommand)]
@@ -106,6 +108,21 @@ pub struct SimulateArgs {
     pub quiet: bool,
 }
 
+#[derive(Debug, clap::Args)]
+pub struct MeasureArgs {
+    /// CSV with header x,y,z,r (metres), the plate centred at the origin, its face at z = 0.
+    #[arg(long)]
+    pub spheres: PathBuf,
+    /// Grain diameter the window is expressed in (the material's d50) [m].
+    #[arg(long)]
+    pub grain_diameter_m: f64,
+    /// alpha1 fitting windows to report, in grain diameters.
+    #[arg(long, value_delimiter = ',', default_values_t = [DEFAULT_WINDOW_GRAINS])]
+    pub window_grains: Vec<f64>,
+    #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
+    pub profile: ProfileMode,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum MaterialCommand {
     /// Validate a material file and print every derived quantity (JSON; exit 2 when invalid).
@@ -175,6 +192,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Impact(args) => run_impact(&args),
         Command::Material { which } => run_material(which),
         Command::Simulate(args) => run_simulate(&args),
+        Command::Measure(args) => run_measure(&args),
         Command::Bench {
             which:
                 BenchCommand::Engine {
@@ -480,4 +498,59 @@ fn check_inputs(i: &TestInputs) -> Option<String> {
         .iter()
         .find(|(ok, _)| !ok)
         .map(|(_, m)| m.to_string())
+}
+
+fn run_measure(args: &MeasureArgs) -> ExitCode {
+    let mut spheres = Vec::new();
+    let reader = csv::Reader::from_path(&args.spheres).and_then(|mut r| {
+        for row in r.deserialize::<(f64, f64, f64, f64)>() {
+            let (x, y, z, radius) = row?;
+            spheres.push((nalgebra::Vector3::new(x, y, z), radius));
+        }
+        Ok(())
+    });
+    if let Err(e) = reader {
+        println!(
+            "{}",
+            serde_json::json!({ "error": format!("--spheres: {e}") })
+        );
+        return ExitCode::from(2);
+    }
+    if !(args.grain_diameter_m.is_finite() && args.grain_diameter_m > 0.0) {
+        println!(
+            "{}",
+            serde_json::json!({ "error": "--grain-diameter-m: must be positive" })
+        );
+        return ExitCode::from(2);
+    }
+    let results: Vec<serde_json::Value> = args
+        .window_grains
+        .iter()
+        .map(|&w| {
+            let config = MeasureConfig {
+                window_grains: w,
+                mode: args.profile,
+                ..MeasureConfig::new(args.grain_diameter_m)
+            };
+            let angles: Vec<_> = deposit::measure(&spheres, (0.0, 0.0), 0.0, &config)
+                .into_iter()
+                .map(|(_, a)| a)
+                .collect();
+            let mean = |f: fn(&deposit::DirectionAngles) -> f64| {
+                let v: Vec<f64> = angles.iter().flatten().map(f).collect();
+                (v.len() == angles.len()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+            };
+            serde_json::json!({
+                "window_grains": w,
+                "alpha1_mean_deg": mean(|a| a.alpha1_deg),
+                "alpha2_mean_deg": mean(|a| a.alpha2_deg),
+                "directions": angles,
+            })
+        })
+        .collect();
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&results).unwrap_or_default()
+    );
+    ExitCode::SUCCESS
 }

@@ -57,3 +57,36 @@ fn flat_layer_has_no_flank() {
             .all(|(_, a)| a.is_none())
     );
 }
+
+/// `repose measure` reads a saved `spheres.csv` and reports the same angles.
+#[test]
+fn measure_command_reads_spheres_csv() {
+    let spheres = cone(30.0, 0.1, 0.0004);
+    let dir = std::env::temp_dir().join(format!("repose-measure-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("spheres.csv");
+    let mut text = String::from("x,y,z,r\n");
+    for (c, r) in &spheres {
+        text += &format!("{},{},{},{}\n", c.x, c.y, c.z, r);
+    }
+    std::fs::write(&path, text).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args([
+            "measure",
+            "--spheres",
+            path.to_str().unwrap(),
+            "--grain-diameter-m",
+            "0.0032",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let a1 = v[0]["alpha1_mean_deg"].as_f64().unwrap();
+    let a2 = v[0]["alpha2_mean_deg"].as_f64().unwrap();
+    assert!(
+        (a1 - 30.0).abs() < 0.5 && (a2 - 30.0).abs() < 0.5,
+        "{a1} {a2}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

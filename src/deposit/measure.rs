@@ -176,7 +176,9 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
     let mut steepest = f64::NEG_INFINITY;
     for start in peak..edge {
         let end = (start..=edge)
-            .take_while(|&k| p.s_m[k] - p.s_m[start] <= window)
+            // Half a bin of slack: bin centres sit exactly a window apart, and rounding must
+            // not decide whether the last one is in.
+            .take_while(|&k| p.s_m[k] - p.s_m[start] <= window + 0.5 * bin)
             .last()
             .unwrap_or(start);
         if p.s_m[end] - p.s_m[start] < 0.75 * window || end < start + 2 {
