@@ -537,8 +537,7 @@ fn run_measure(args: &MeasureArgs) -> ExitCode {
                 .map(|(_, a)| a)
                 .collect();
             let mean = |f: fn(&deposit::DirectionAngles) -> f64| {
-                let v: Vec<f64> = angles.iter().flatten().map(f).collect();
-                (v.len() == angles.len()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+                deposit::mean_angle(&angles.iter().map(|a| a.as_ref().map(f)).collect::<Vec<_>>())
             };
             serde_json::json!({
                 "window_grains": w,

@@ -124,6 +124,24 @@ fn unknown_fields_and_types() {
     v["grading"][0]["mesh"] = json!(3);
     assert!(errors(&v)[0].message.contains("unknown field"));
 
+    // Unknown fields at every depth come together, with the semantic problems.
+    let mut v = m2();
+    v["grading"][1]["mesh"] = json!(3);
+    v["clumps"][2]["colour"] = json!("red");
+    v["restitution"]["pendulum"][4]["angle"] = json!(1);
+    v["test"]["lid"] = json!(true);
+    v["poisson"] = json!(0.9);
+    let e = errors(&v);
+    for path in [
+        "grading[1].mesh",
+        "clumps[2].colour",
+        "restitution.pendulum[4].angle",
+        "test.lid",
+    ] {
+        assert!(has(&e, path, "unknown field"), "{path}: {e:?}");
+    }
+    assert!(has(&e, "poisson", "(-1, 0.5)"), "{e:?}");
+
     let e = parse("{ not json").unwrap_err();
     assert_eq!(e.len(), 1);
 

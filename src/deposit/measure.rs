@@ -200,6 +200,13 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
     })
 }
 
+/// Mean of per-direction angles [deg], or None unless every direction has one.
+pub fn mean_angle(angles: &[Option<f64>]) -> Option<f64> {
+    let known: Vec<f64> = angles.iter().flatten().copied().collect();
+    (!known.is_empty() && known.len() == angles.len())
+        .then(|| known.iter().sum::<f64>() / known.len() as f64)
+}
+
 /// Least-squares slope of h against s.
 fn fit_slope(s: &[f64], h: &[f64]) -> f64 {
     let n = s.len() as f64;

@@ -6,7 +6,8 @@ mod output;
 mod scene;
 
 pub use measure::{
-    DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode, measure,
+    DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode, mean_angle,
+    measure,
 };
 pub use output::write_state;
 pub use scene::{

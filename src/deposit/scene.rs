@@ -14,7 +14,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::measure::{MeasureConfig, Profile, measure};
+use super::measure::{MeasureConfig, Profile, mean_angle, measure};
 use crate::dem::{
     ClumpTemplate, EngineError, Material as Solid, Wall, WallShape, World, WorldConfig,
 };
@@ -284,7 +284,6 @@ pub fn run_test(
         progress,
     )?;
 
-    let d50 = material.grading.summary().map_or(0.01, |g| g.d50_mm * 1e-3);
     let spheres: Vec<(Vector3<f64>, f64)> = world
         .spheres()
         .position
@@ -305,19 +304,24 @@ pub fn run_test(
         .iter()
         .filter_map(|(_, a)| a.map(|a| a.height_m))
         .collect();
-    let mean = |v: &[Option<f64>]| {
-        let ok: Vec<f64> = v.iter().flatten().copied().collect();
-        (ok.len() == v.len()).then(|| ok.iter().sum::<f64>() / ok.len() as f64)
-    };
     let mass_on_plate: f64 = world.bodies().mass.iter().sum();
     // No deposit: under 2 grain diameters high, or a direction without a flank.
+    let grain = inputs.measure.grain_diameter_m;
     let no_deposit =
-        heights.len() < 8 || heights.iter().fold(f64::MAX, |a, &b| a.min(b)) < 2.0 * d50;
+        heights.len() < 8 || heights.iter().fold(f64::MAX, |a, &b| a.min(b)) < 2.0 * grain;
     let (sphere_contacts, wall_contacts) = world.contact_count();
     Ok(TestResult {
         inputs: *inputs,
-        alpha1_mean_deg: if no_deposit { None } else { mean(&alpha1) },
-        alpha2_mean_deg: if no_deposit { None } else { mean(&alpha2) },
+        alpha1_mean_deg: if no_deposit {
+            None
+        } else {
+            mean_angle(&alpha1)
+        },
+        alpha2_mean_deg: if no_deposit {
+            None
+        } else {
+            mean_angle(&alpha2)
+        },
         alpha1_deg: alpha1,
         alpha2_deg: alpha2,
         no_deposit,

@@ -194,6 +194,5 @@ pub fn bundled_material(m: BundledMaterial) -> MaterialDefinition {
             fill_mass_kg: s.fill_kg,
             friction_range_deg: [10.0, 45.0],
         },
-        unknown: Default::default(),
     }
 }

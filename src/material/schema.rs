@@ -4,15 +4,15 @@
 //! them), angles in degrees, everything else SI. Clump templates are shapes only, in any
 //! consistent unit: they are scaled to size when particles are made.
 
-use std::collections::BTreeMap;
-
 use serde::{Deserialize, Serialize};
 
 /// The schema version this build reads.
 pub const SCHEMA_VERSION: u32 = 1;
 
-/// A material as submitted.
+/// A material as submitted. Unknown fields are found, all at once, before deserialisation
+/// (see [`unknown_fields`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MaterialDefinition {
     pub schema_version: u32,
     pub name: String,
@@ -41,13 +41,11 @@ pub struct MaterialDefinition {
     /// Geometry of the cylinder-lift test and the friction range to search.
     #[serde(default)]
     pub test: TestGeometry,
-    /// Fields this schema does not know (reported as errors).
-    #[serde(flatten, skip_serializing)]
-    pub unknown: BTreeMap<String, serde_json::Value>,
 }
 
 /// Elastic and frictional properties of the walls.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct WallProperties {
     /// Young's modulus [Pa]; default 2.1e11 (steel).
     #[serde(default = "default_wall_youngs")]
@@ -58,8 +56,6 @@ pub struct WallProperties {
     /// Grain-wall friction angle [deg]; default 20 (gravel on steel).
     #[serde(default = "default_wall_friction")]
     pub friction_deg: f64,
-    #[serde(flatten, skip_serializing)]
-    pub unknown: BTreeMap<String, serde_json::Value>,
 }
 
 fn default_wall_youngs() -> f64 {
@@ -78,7 +74,6 @@ impl Default for WallProperties {
             youngs_pa: default_wall_youngs(),
             poisson: default_wall_poisson(),
             friction_deg: default_wall_friction(),
-            unknown: BTreeMap::new(),
         }
     }
 }
@@ -190,4 +185,88 @@ impl Default for TestGeometry {
             friction_range_deg: default_friction_range(),
         }
     }
+}
+
+const TOP: &[&str] = &[
+    "schema_version",
+    "name",
+    "note",
+    "density_kg_m3",
+    "youngs_pa",
+    "poisson",
+    "wall",
+    "grading",
+    "clumps",
+    "deposit",
+    "restitution",
+    "test",
+];
+const WALL: &[&str] = &["youngs_pa", "poisson", "friction_deg"];
+const SIEVE: &[&str] = &["size_mm", "passing_pct"];
+const CLUMP: &[&str] = &["name", "spheres", "weight"];
+const DEPOSIT: &[&str] = &["alpha1_deg", "alpha2_deg"];
+const RESTITUTION: &[&str] = &["pendulum", "values"];
+const PENDULUM: &[&str] = &[
+    "m_a_kg",
+    "m_b_kg",
+    "v_a_before_m_s",
+    "v_b_before_m_s",
+    "v_a_after_m_s",
+    "v_b_after_m_s",
+];
+const TEST: &[&str] = &[
+    "cylinder_diameter_mm",
+    "plate_diameter_mm",
+    "fill_mass_kg",
+    "friction_range_deg",
+];
+
+/// Removes from `v` every field the schema does not know, at any depth, and returns their
+/// JSON paths, so that all of them are reported at once.
+pub fn unknown_fields(v: &mut serde_json::Value) -> Vec<String> {
+    fn strip(v: &mut serde_json::Value, known: &[&str], path: &str, out: &mut Vec<String>) {
+        if let Some(map) = v.as_object_mut() {
+            let unknown: Vec<String> = map
+                .keys()
+                .filter(|k| !known.contains(&k.as_str()))
+                .cloned()
+                .collect();
+            for k in unknown {
+                map.remove(&k);
+                out.push(if path.is_empty() {
+                    k
+                } else {
+                    format!("{path}.{k}")
+                });
+            }
+        }
+    }
+    fn each(v: &mut serde_json::Value, known: &[&str], path: &str, out: &mut Vec<String>) {
+        if let Some(items) = v.as_array_mut() {
+            for (i, item) in items.iter_mut().enumerate() {
+                strip(item, known, &format!("{path}[{i}]"), out);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    strip(v, TOP, "", &mut out);
+    if let Some(map) = v.as_object_mut() {
+        for (key, child) in map.iter_mut() {
+            match key.as_str() {
+                "wall" => strip(child, WALL, "wall", &mut out),
+                "grading" => each(child, SIEVE, "grading", &mut out),
+                "clumps" => each(child, CLUMP, "clumps", &mut out),
+                "deposit" => each(child, DEPOSIT, "deposit", &mut out),
+                "test" => strip(child, TEST, "test", &mut out),
+                "restitution" => {
+                    strip(child, RESTITUTION, "restitution", &mut out);
+                    if let Some(p) = child.get_mut("pendulum") {
+                        each(p, PENDULUM, "restitution.pendulum", &mut out);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    out
 }

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use super::schema::{MaterialDefinition, SCHEMA_VERSION};
+use super::schema::{MaterialDefinition, SCHEMA_VERSION, unknown_fields};
 use super::shape::is_connected;
 
 /// One problem of a material definition.
@@ -21,16 +21,24 @@ fn error(path: impl Into<String>, message: impl Into<String>) -> ValidationError
     }
 }
 
-/// Parses JSON text. A syntax or type error is reported alone (with its path), since the rest
-/// cannot be read reliably; otherwise every semantic problem is reported.
+/// Parses JSON text. Every unknown field, at any depth, is reported; a syntax or type error is
+/// reported with its path (after the unknown fields), since the rest cannot be read reliably;
+/// otherwise every semantic problem is reported too.
 pub fn parse(text: &str) -> Result<MaterialDefinition, Vec<ValidationError>> {
-    let mut de = serde_json::Deserializer::from_str(text);
-    let material: MaterialDefinition = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+    let mut value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| vec![error("", e.to_string())])?;
+    let mut errors: Vec<ValidationError> = unknown_fields(&mut value)
+        .into_iter()
+        .map(|path| error(path, "unknown field"))
+        .collect();
+    let material: MaterialDefinition = serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let path = if path == "." { String::new() } else { path };
-        vec![error(path, e.inner().to_string())]
+        let mut all = errors.clone();
+        all.push(error(path, e.inner().to_string()));
+        all
     })?;
-    let errors = validate(&material);
+    errors.extend(validate(&material));
     if errors.is_empty() {
         Ok(material)
     } else {
@@ -41,12 +49,6 @@ pub fn parse(text: &str) -> Result<MaterialDefinition, Vec<ValidationError>> {
 /// Every problem of a parsed definition.
 pub fn validate(m: &MaterialDefinition) -> Vec<ValidationError> {
     let mut e = Vec::new();
-    for key in m.unknown.keys() {
-        e.push(error(key.clone(), "unknown field"));
-    }
-    for key in m.wall.unknown.keys() {
-        e.push(error(format!("wall.{key}"), "unknown field"));
-    }
     if m.schema_version != SCHEMA_VERSION {
         e.push(error(
             "schema_version",
