@@ -398,36 +398,24 @@ fn run_material(which: MaterialCommand) -> ExitCode {
 }
 
 fn run_simulate(args: &SimulateArgs) -> ExitCode {
-    let (report, material) = match load_material(&args.material) {
+    let (_, material) = match load_material(&args.material) {
         Ok(m) => m,
         Err(code) => return code,
     };
-    let restitution = args.restitution.unwrap_or_else(|| {
-        report
-            .restitution
-            .as_ref()
-            .and_then(|r| r.summary)
-            .map_or(0.9, |s| s.mean)
-    });
-    let d50 = report.grading.map_or(0.01, |g| g.d50_mm * 1e-3);
-    let inputs = TestInputs {
-        friction_deg: args.friction_deg,
-        restitution,
-        seed: args.seed,
-        fidelity: Fidelity {
-            stiffness_scale: args.stiffness_scale,
-            time_step_fraction: args.time_step_fraction,
-            fill_mass_fraction: args.fill_mass_fraction,
-            lift_speed_m_s: args.lift_speed_m_s,
-            rest_speed_m_s: args.rest_speed_m_s,
-        },
-        particles: args.particles,
-        measure: MeasureConfig {
-            window_grains: args.window_grains,
-            mode: args.profile,
-            ..MeasureConfig::new(d50)
-        },
+    let fidelity = Fidelity {
+        stiffness_scale: args.stiffness_scale,
+        time_step_fraction: args.time_step_fraction,
+        fill_mass_fraction: args.fill_mass_fraction,
+        lift_speed_m_s: args.lift_speed_m_s,
+        rest_speed_m_s: args.rest_speed_m_s,
     };
+    let mut inputs = TestInputs::for_material(&material, args.friction_deg, args.seed, fidelity);
+    if let Some(e) = args.restitution {
+        inputs.restitution = e;
+    }
+    inputs.particles = args.particles;
+    inputs.measure.window_grains = args.window_grains;
+    inputs.measure.mode = args.profile;
     if let Some(problem) = check_inputs(&inputs) {
         println!("{}", serde_json::json!({ "error": problem }));
         return ExitCode::from(2);
@@ -442,7 +430,7 @@ fn run_simulate(args: &SimulateArgs) -> ExitCode {
             eprintln!("{phase}: simulated {t:.3} s in this phase, wall {wall:.0} s");
         }
     };
-    match deposit::run_test(&material, &inputs, &mut progress) {
+    match deposit::run_test(&material, &inputs, &mut progress, None) {
         Ok(result) => {
             if let Some(dir) = &args.out
                 && let Err(e) = deposit::write_state(&result, dir)

@@ -6,6 +6,8 @@
 //! past its rim and are removed and counted as spilled. "At rest" means the fastest grain moves
 //! slower than `rest_speed_m_s` at every check over `REST_DURATION_S`.
 
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use nalgebra::{UnitQuaternion, Vector3};
@@ -134,11 +136,41 @@ pub const REST_DURATION_S: f64 = 0.05;
 /// Progress of a running test: phase name, simulated time in the phase [s].
 pub type Progress<'a> = &'a mut dyn FnMut(&str, f64);
 
-/// Runs one cylinder-lift test.
+impl TestInputs {
+    /// The inputs of a test on `material` at `friction_deg` with `seed`: restitution the mean of
+    /// the material's pendulum results (0.9, the paper's value, when it has none), measurement
+    /// window in units of its d50.
+    pub fn for_material(
+        material: &Material,
+        friction_deg: f64,
+        seed: u64,
+        fidelity: Fidelity,
+    ) -> Self {
+        let report = material.report();
+        let restitution = report
+            .restitution
+            .as_ref()
+            .and_then(|r| r.summary)
+            .map_or(0.9, |s| s.mean);
+        let d50 = report.grading.map_or(0.01, |g| g.d50_mm * 1e-3);
+        Self {
+            friction_deg,
+            restitution,
+            seed,
+            fidelity,
+            particles: ParticleModel::Clumps,
+            measure: MeasureConfig::new(d50),
+        }
+    }
+}
+
+/// Runs one cylinder-lift test. Setting `cancel` stops it within one engine step
+/// (`EngineError::Cancelled`).
 pub fn run_test(
     material: &Material,
     inputs: &TestInputs,
     progress: Progress,
+    cancel: Option<Arc<AtomicBool>>,
 ) -> Result<TestResult, EngineError> {
     let def = &material.definition;
     let f = &inputs.fidelity;
@@ -154,6 +186,9 @@ pub fn run_test(
     };
     let mu = inputs.friction_deg.to_radians().tan();
     let mut world = World::new(solid, mu, inputs.restitution, WorldConfig::default())?;
+    if let Some(flag) = cancel {
+        world.set_cancel_flag(flag);
+    }
     let wall_mu = def.wall.friction_deg.to_radians().tan();
     let plate_r = 0.5e-3 * def.test.plate_diameter_mm;
     let cyl_r = 0.5e-3 * def.test.cylinder_diameter_mm;
