@@ -7,7 +7,8 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::bench::{self, BenchScene};
 use crate::deposit::{
-    self, DEFAULT_WINDOW_GRAINS, Fidelity, MeasureConfig, ParticleModel, ProfileMode, TestInputs,
+    self, DEFAULT_WINDOW_GRAINS, Fidelity, MeasureConfig, ParticleModel, ProfileMode,
+    ProgressUpdate, TestInputs,
 };
 use crate::material::{self, BundledMaterial};
 use crate::tables;
@@ -423,11 +424,18 @@ fn run_simulate(args: &SimulateArgs) -> ExitCode {
     let quiet = args.quiet;
     let started = std::time::Instant::now();
     let mut last = 0.0;
-    let mut progress = |phase: &str, t: f64| {
+    let mut progress = |u: &ProgressUpdate| {
         let wall = started.elapsed().as_secs_f64();
         if !quiet && wall - last > 2.0 {
             last = wall;
-            eprintln!("{phase}: simulated {t:.3} s in this phase, wall {wall:.0} s");
+            let eta = u.eta_wall_s.map_or_else(
+                || "ETA: when at rest".to_string(),
+                |s| format!("ETA {s:.0} s"),
+            );
+            eprintln!(
+                "{}: simulated {:.3} s in this phase, wall {wall:.0} s, {eta}",
+                u.phase, u.simulated_s
+            );
         }
     };
     match deposit::run_test(&material, &inputs, &mut progress, None) {

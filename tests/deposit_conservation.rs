@@ -20,7 +20,7 @@ fn reduced_m2_test_conserves_mass_and_repeats() {
         particles: ParticleModel::Clumps,
         measure: MeasureConfig::new(0.0124),
     };
-    let run = || run_test(&material, &inputs, &mut |_, _| {}, None).unwrap();
+    let run = || run_test(&material, &inputs, &mut |_| {}, None).unwrap();
     let a = run();
     assert!(
         (a.mass_on_plate_kg + a.spilled_mass_kg - a.fill_mass_kg).abs() < 1e-9 * a.fill_mass_kg

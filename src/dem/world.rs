@@ -558,6 +558,24 @@ impl World {
         Ok(())
     }
 
+    /// The deepest overlap of any listed contact, as a fraction of the smaller radius (of the
+    /// sphere's radius for walls) [-]: how far softened contacts are from the small-strain
+    /// regime Hertz assumes.
+    pub fn max_overlap_fraction(&self) -> f64 {
+        let s = &self.spheres;
+        let spheres = self.neighbors.pairs.iter().map(|p| {
+            let (a, b) = (p.a as usize, p.b as usize);
+            let overlap = s.radius[a] + s.radius[b] - (s.position[b] - s.position[a]).norm();
+            overlap / s.radius[a].min(s.radius[b])
+        });
+        let walls = self.neighbors.wall_pairs.iter().map(|p| {
+            let sp = p.sphere as usize;
+            let r = s.radius[sp];
+            (r - self.walls[p.wall as usize].probe(&s.position[sp]).distance) / r
+        });
+        spheres.chain(walls).fold(0.0, f64::max)
+    }
+
     /// The first (in list order) contact whose overlap exceeds the limit, as an error.
     fn deepest_overlap_error(&self) -> EngineError {
         let limit = self.config.max_overlap_fraction;

@@ -11,6 +11,6 @@ pub use measure::{
 };
 pub use output::write_state;
 pub use scene::{
-    ClumpState, Fidelity, FinalState, ParticleModel, PhaseTime, Progress, REST_DURATION_S,
-    TestInputs, TestResult, run_test,
+    ClumpState, FILL_SPEED_CAP_M_S, Fidelity, FinalState, ParticleModel, PhaseTime, Progress,
+    ProgressUpdate, REST_DURATION_S, TestInputs, TestResult, run_test,
 };

@@ -20,7 +20,7 @@ use super::measure::{MeasureConfig, Profile, mean_angle, measure};
 use crate::dem::{
     ClumpTemplate, EngineError, Material as Solid, Wall, WallShape, World, WorldConfig,
 };
-use crate::material::Material;
+use crate::material::{Grain, Material};
 
 /// Fidelity knobs of the scene, recorded with every result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -81,6 +81,9 @@ pub struct PhaseTime {
     pub wall_s: f64,
     pub simulated_s: f64,
     pub steps: u64,
+    /// Deepest overlap seen at the phase's checks, as a fraction of the smaller radius [-]
+    /// (softened contacts must stay well inside Hertz's small-strain regime).
+    pub max_overlap_fraction: f64,
 }
 
 /// The result of one test.
@@ -133,8 +136,22 @@ pub struct FinalState {
 /// How long grains must stay below the rest speed [s].
 pub const REST_DURATION_S: f64 = 0.05;
 
-/// Progress of a running test: phase name, simulated time in the phase [s].
-pub type Progress<'a> = &'a mut dyn FnMut(&str, f64);
+/// Where a running test stands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProgressUpdate<'a> {
+    /// "fill", "lift" or "rest".
+    pub phase: &'a str,
+    /// Simulated time in this phase so far [s].
+    pub simulated_s: f64,
+    /// Wall time left in this phase [s], where it is known ahead: in the lift, from the rim's
+    /// distance to the material's top at the lift speed and the phase's wall time per
+    /// simulated second so far. Settling ends when the grains come to rest, which is not
+    /// known ahead.
+    pub eta_wall_s: Option<f64>,
+}
+
+/// Receives progress updates of a running test (every few milliseconds of simulated time).
+pub type Progress<'a> = &'a mut dyn FnMut(&ProgressUpdate);
 
 impl TestInputs {
     /// The inputs of a test on `material` at `friction_deg` with `seed`: restitution the mean of
@@ -217,44 +234,12 @@ pub fn run_test(
             .map(|t| ClumpTemplate::sphere(t.equivalent_radius()))
             .collect::<Result<_, _>>()?,
     };
-    let pitch = grains
-        .iter()
-        .map(|g| 2.0 * templates[g.template].bounding_radius() * g.scale_m)
-        .fold(0.0, f64::max)
-        * 1.05;
-    // Loose lattice of columns inside the cylinder, layer after layer.
-    let mut sites = Vec::new();
-    let reach = cyl_r - 0.5 * pitch;
-    let n = (reach / pitch).floor() as i64;
-    for i in -n..=n {
-        for j in -n..=n {
-            let (x, y) = (i as f64 * pitch, j as f64 * pitch);
-            if (x * x + y * y).sqrt() <= reach {
-                sites.push((x, y));
-            }
-        }
-    }
-    if sites.is_empty() {
-        return Err(EngineError::InvalidInput(
-            "test.cylinder_diameter_mm: the cylinder is narrower than the largest grain"
-                .to_string(),
-        ));
-    }
-    let per_layer = sites.len();
-    for (k, g) in grains.iter().enumerate() {
-        let (x, y) = sites[k % per_layer];
-        let z = pitch * (0.5 + (k / per_layer) as f64);
-        let jitter = 0.02 * pitch;
-        let position = Vector3::new(
-            x + rng.random_range(-jitter..jitter),
-            y + rng.random_range(-jitter..jitter),
-            z,
-        );
-        let q = UnitQuaternion::from_euler_angles(
-            rng.random_range(0.0..std::f64::consts::TAU),
-            rng.random_range(0.0..std::f64::consts::TAU),
-            rng.random_range(0.0..std::f64::consts::TAU),
-        );
+    let placed = deposit_fill(&grains, &templates, cyl_r, &mut rng)?;
+    let (mut column_top, mut largest): (f64, f64) = (0.0, 0.0);
+    for (g, &(position, q)) in grains.iter().zip(&placed) {
+        let r = templates[g.template].bounding_radius() * g.scale_m;
+        column_top = column_top.max(position.z + r);
+        largest = largest.max(2.0 * r);
         world.add_body(
             &templates[g.template],
             g.template as u32,
@@ -265,12 +250,11 @@ pub fn run_test(
             Vector3::zeros(),
         );
     }
-    let column_top = pitch * (1.0 + (grains.len() / per_layer) as f64);
     let shell = world.add_wall(Wall::fixed(
         WallShape::CylinderShell {
             base: Vector3::zeros(),
             radius: cyl_r,
-            height: column_top + pitch,
+            height: column_top + largest,
         },
         wall_solid,
         wall_mu,
@@ -281,8 +265,11 @@ pub fn run_test(
     let mut spilled = 0.0;
     let fill = settle(
         &mut world,
-        f.rest_speed_m_s,
-        5.0,
+        Settle {
+            rest_speed: f.rest_speed_m_s,
+            max_time: 5.0,
+            speed_cap: Some(FILL_SPEED_CAP_M_S),
+        },
         plate_r,
         &mut spilled,
         "fill",
@@ -294,12 +281,21 @@ pub fn run_test(
     let t0 = world.time();
     let s0 = world.steps();
     world.set_wall_velocity(shell, Vector3::new(0.0, 0.0, f.lift_speed_m_s));
+    let mut lift_overlap: f64 = 0.0;
     loop {
         world.run(200)?;
+        lift_overlap = lift_overlap.max(world.max_overlap_fraction());
         spilled += remove_spilled(&mut world, plate_r);
         let top = top_of_material(&world);
         let rim = world.walls()[shell].offset.z;
-        progress("lift", world.time() - t0);
+        let elapsed = world.time() - t0;
+        progress(&ProgressUpdate {
+            phase: "lift",
+            simulated_s: elapsed,
+            eta_wall_s: (elapsed > 0.0).then(|| {
+                (top - rim).max(0.0) / f.lift_speed_m_s * start.elapsed().as_secs_f64() / elapsed
+            }),
+        });
         if rim > top {
             break;
         }
@@ -308,11 +304,15 @@ pub fn run_test(
         wall_s: start.elapsed().as_secs_f64(),
         simulated_s: world.time() - t0,
         steps: world.steps() - s0,
+        max_overlap_fraction: lift_overlap,
     };
     let rest_phase = settle(
         &mut world,
-        f.rest_speed_m_s,
-        10.0,
+        Settle {
+            rest_speed: f.rest_speed_m_s,
+            max_time: 10.0,
+            speed_cap: None,
+        },
         plate_r,
         &mut spilled,
         "rest",
@@ -390,14 +390,126 @@ pub fn run_test(
     })
 }
 
+/// Sphere gaps of the fill are this much larger than contact, so no two grains touch at the
+/// start [-].
+const FILL_CLEARANCE: f64 = 1.02;
+
+/// Random points of the cross-section tried per grain by the fill [-].
+const FILL_CANDIDATES: usize = 8;
+
+/// Places the grains, in their order and with uniformly random orientations (Shoemake's
+/// method), by deposition: each clump, as it is, drops straight down until one of its spheres
+/// rests on the floor or on a sphere placed before it, at the lowest of `FILL_CANDIDATES`
+/// random points of the cylinder's cross-section. The column is loose but without gaps to fall
+/// through, so grains settle by a fraction of their size instead of free-falling from a
+/// lattice (a lattice of the largest grain's pitch drops M3's grains ~15 cm, and their small
+/// tip spheres then overlap beyond the guard at softened stiffness; depositing bounding spheres
+/// instead of the clumps leaves spiky M3 grains a column 9x its settled height). Returns
+/// (centre of mass, orientation) per grain.
+fn deposit_fill(
+    grains: &[Grain],
+    templates: &[ClumpTemplate],
+    cyl_r: f64,
+    rng: &mut ChaCha8Rng,
+) -> Result<Vec<(Vector3<f64>, UnitQuaternion<f64>)>, EngineError> {
+    let r_max = grains
+        .iter()
+        .flat_map(|g| {
+            templates[g.template]
+                .spheres
+                .iter()
+                .map(|s| s.radius * g.scale_m)
+        })
+        .fold(0.0, f64::max);
+    // Columns of a 2D grid over the cross-section, each listing the spheres whose centre lies
+    // in it (at any height); a cell of 2 r_max makes the 3x3 block around a sphere hold every
+    // sphere it can touch.
+    let cell = 2.0 * r_max * FILL_CLEARANCE;
+    let side = (2.0 * cyl_r / cell).ceil() as usize + 1;
+    let index = |v: f64| (((v + cyl_r) / cell).floor().max(0.0) as usize).min(side - 1);
+    let mut columns: Vec<Vec<(Vector3<f64>, f64)>> = vec![Vec::new(); side * side];
+    let mut out = Vec::with_capacity(grains.len());
+    let tau = std::f64::consts::TAU;
+    for g in grains {
+        let template = &templates[g.template];
+        let reach = cyl_r - template.bounding_radius() * g.scale_m;
+        if reach <= 0.0 {
+            return Err(EngineError::InvalidInput(
+                "test.cylinder_diameter_mm: the cylinder is narrower than the largest grain"
+                    .to_string(),
+            ));
+        }
+        let (u1, u2, u3): (f64, f64, f64) = (rng.random(), rng.random(), rng.random());
+        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            u1.sqrt() * (tau * u3).cos(),
+            (1.0 - u1).sqrt() * (tau * u2).sin(),
+            (1.0 - u1).sqrt() * (tau * u2).cos(),
+            u1.sqrt() * (tau * u3).sin(),
+        ));
+        let offsets: Vec<(Vector3<f64>, f64)> = template
+            .spheres
+            .iter()
+            .map(|s| (q * (s.centre * g.scale_m), s.radius * g.scale_m))
+            .collect();
+        let mut best = Vector3::new(0.0, 0.0, f64::MAX);
+        for _ in 0..FILL_CANDIDATES {
+            let radial = reach * rng.random::<f64>().sqrt();
+            let angle = rng.random_range(0.0..tau);
+            let (x, y) = (radial * angle.cos(), radial * angle.sin());
+            // Lowest centre-of-mass height at which no sphere reaches below the floor or into
+            // a placed sphere.
+            let mut z: f64 = 0.0;
+            for (o, r) in &offsets {
+                let (sx, sy) = (x + o.x, y + o.y);
+                z = z.max(r * FILL_CLEARANCE - o.z);
+                let (ci, cj) = (index(sx), index(sy));
+                for i in ci.saturating_sub(1)..=(ci + 1).min(side - 1) {
+                    for j in cj.saturating_sub(1)..=(cj + 1).min(side - 1) {
+                        for (p, rp) in &columns[i * side + j] {
+                            let reach2 = ((r + rp) * FILL_CLEARANCE).powi(2);
+                            let d2 = (sx - p.x).powi(2) + (sy - p.y).powi(2);
+                            if d2 < reach2 {
+                                z = z.max(p.z + (reach2 - d2).sqrt() - o.z);
+                            }
+                        }
+                    }
+                }
+            }
+            if z < best.z {
+                best = Vector3::new(x, y, z);
+            }
+        }
+        for (o, r) in &offsets {
+            let centre = best + o;
+            columns[index(centre.x) * side + index(centre.y)].push((centre, *r));
+        }
+        out.push((best, q));
+    }
+    Ok(out)
+}
+
+/// Grains of the fill fall no faster than this [m/s], as if poured gently: free-falling into
+/// the loose column's voids (up to 1.3 m/s for M3), the angular grains' small tip spheres
+/// overlapped beyond the guard at softened stiffness. The cap is applied every settle check
+/// (5 ms), so speeds exceed it by at most g * 5 ms = 0.05 m/s; it acts only during the fill.
+pub const FILL_SPEED_CAP_M_S: f64 = 0.25;
+
+/// When a settle phase ends, and whether grains are slowed to a cap while it runs.
+struct Settle {
+    /// Rest speed [m/s].
+    rest_speed: f64,
+    /// Simulated time after which the phase ends anyway [s].
+    max_time: f64,
+    /// Speed cap [m/s].
+    speed_cap: Option<f64>,
+}
+
 /// Runs until every grain still over the plate (within its radius, above its level) is slower
-/// than `rest_speed` for `REST_DURATION_S` (after at least that long), or `max_time` simulated
-/// seconds; grains that fell past the rim are removed on the way and added to `spilled`.
-#[allow(clippy::too_many_arguments)]
+/// than the rest speed for `REST_DURATION_S` (after at least that long), or the phase's
+/// maximum time; grains that fell past the rim are removed on the way and added to `spilled`.
 fn settle(
     world: &mut World,
-    rest_speed: f64,
-    max_time: f64,
+    limits: Settle,
     plate_r: f64,
     spilled: &mut f64,
     phase: &str,
@@ -407,9 +519,22 @@ fn settle(
     let (t0, s0) = (world.time(), world.steps());
     let check = ((0.005 / world.time_step()).ceil() as u64).max(1);
     let mut calm_since: Option<f64> = None;
-    while world.time() - t0 < max_time {
+    let mut max_overlap: f64 = 0.0;
+    while world.time() - t0 < limits.max_time {
         world.run(check)?;
+        max_overlap = max_overlap.max(world.max_overlap_fraction());
         *spilled += remove_spilled(world, plate_r);
+        if let Some(cap) = limits.speed_cap {
+            for b in 0..world.bodies().len() {
+                let (v, w) = (
+                    world.bodies().velocity[b],
+                    world.bodies().angular_velocity[b],
+                );
+                if v.norm() > cap {
+                    world.set_body_velocity(b, v * (cap / v.norm()), w);
+                }
+            }
+        }
         let b = world.bodies();
         let fastest = (0..b.len())
             .filter(|&i| {
@@ -419,7 +544,7 @@ fn settle(
             .map(|i| b.velocity[i].norm())
             .fold(0.0, f64::max);
         let t = world.time();
-        if fastest < rest_speed {
+        if fastest < limits.rest_speed {
             let since = *calm_since.get_or_insert(t);
             if t - since >= REST_DURATION_S && t - t0 >= REST_DURATION_S {
                 break;
@@ -427,12 +552,17 @@ fn settle(
         } else {
             calm_since = None;
         }
-        progress(phase, t - t0);
+        progress(&ProgressUpdate {
+            phase,
+            simulated_s: t - t0,
+            eta_wall_s: None,
+        });
     }
     Ok(PhaseTime {
         wall_s: start.elapsed().as_secs_f64(),
         simulated_s: world.time() - t0,
         steps: world.steps() - s0,
+        max_overlap_fraction: max_overlap,
     })
 }
 
