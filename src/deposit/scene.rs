@@ -234,7 +234,7 @@ pub fn run_test(
             .map(|t| ClumpTemplate::sphere(t.equivalent_radius()))
             .collect::<Result<_, _>>()?,
     };
-    let placed = deposit_fill(&grains, &templates, cyl_r, &mut rng)?;
+    let placed = fill_column(&grains, &templates, cyl_r, &mut rng)?;
     let (mut column_top, mut largest): (f64, f64) = (0.0, 0.0);
     for (g, &(position, q)) in grains.iter().zip(&placed) {
         let r = templates[g.template].bounding_radius() * g.scale_m;
@@ -406,7 +406,7 @@ const FILL_CANDIDATES: usize = 8;
 /// tip spheres then overlap beyond the guard at softened stiffness; depositing bounding spheres
 /// instead of the clumps leaves spiky M3 grains a column 9x its settled height). Returns
 /// (centre of mass, orientation) per grain.
-fn deposit_fill(
+pub fn fill_column(
     grains: &[Grain],
     templates: &[ClumpTemplate],
     cyl_r: f64,
