@@ -1,15 +1,18 @@
 //! Command-line interface: argument parsing and the subcommands' output.
 
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::bench::{self, BenchScene};
+use crate::calibration::Objective;
 use crate::deposit::{
     self, DEFAULT_WINDOW_GRAINS, Fidelity, MeasureConfig, ParticleModel, ProfileMode, TestInputs,
 };
 use crate::material::{self, BundledMaterial};
+use crate::service::{self, Config, Database, Limits, request::JobRequest};
 use crate::tables;
 use crate::verify::{self, ImpactSetup, ImpactTarget};
 
@@ -45,6 +48,117 @@ pub enum Command {
         #[command(subcommand)]
         which: BenchCommand,
     },
+    /// Run the calibration service: REST API, SQLite job queue and worker in one process.
+    Serve(ServeArgs),
+    /// Run a calibration (or a sweep) locally, without a server, through the worker's code
+    /// path; writes runs.csv, summary.csv and job.json.
+    Calibrate(CalibrateArgs),
+    /// Ask a running service for GET /health (exit 0 when healthy): the Docker healthcheck.
+    Health {
+        /// Address of the service; an unspecified IP (0.0.0.0) means this host.
+        #[arg(long, env = "REPOSE_BIND", default_value = "127.0.0.1:8080")]
+        addr: SocketAddr,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LogFormat {
+    Text,
+    Json,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    /// SQLite database file, created when missing.
+    #[arg(long, env = "REPOSE_DB", default_value = "repose.db")]
+    pub db: PathBuf,
+    /// Address to listen on.
+    #[arg(long, env = "REPOSE_BIND", default_value = "127.0.0.1:8080")]
+    pub bind: SocketAddr,
+    /// Simulations run at once (default: the machine's cores).
+    #[arg(long, env = "REPOSE_WORKERS")]
+    pub workers: Option<usize>,
+    #[arg(long, env = "REPOSE_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+    /// Largest request body [bytes].
+    #[arg(long, env = "REPOSE_MAX_BODY_BYTES", default_value_t = Limits::default().max_body_bytes)]
+    pub max_body_bytes: usize,
+    /// Most simulations one job may ask for.
+    #[arg(long, env = "REPOSE_MAX_RUNS_PER_JOB", default_value_t = Limits::default().max_runs_per_job)]
+    pub max_runs_per_job: usize,
+    /// Most spheres one simulation may hold (estimated from the fill).
+    #[arg(long, env = "REPOSE_MAX_SPHERES_PER_RUN", default_value_t = Limits::default().max_spheres_per_run)]
+    pub max_spheres_per_run: usize,
+    /// Most jobs waiting in the queue.
+    #[arg(long, env = "REPOSE_MAX_QUEUED_JOBS", default_value_t = Limits::default().max_queued_jobs)]
+    pub max_queued_jobs: usize,
+}
+
+/// The scene's fidelity knobs (defaults: `Fidelity::default()`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct FidelityArgs {
+    /// Factor on the grains' Young's modulus [-].
+    #[arg(long, default_value_t = Fidelity::default().stiffness_scale)]
+    pub stiffness_scale: f64,
+    /// Time step as a fraction of the critical step [-].
+    #[arg(long, default_value_t = Fidelity::default().time_step_fraction)]
+    pub time_step_fraction: f64,
+    /// Share of the test's fill mass simulated [-].
+    #[arg(long, default_value_t = Fidelity::default().fill_mass_fraction)]
+    pub fill_mass_fraction: f64,
+    /// Lift speed of the cylinder [m/s].
+    #[arg(long, default_value_t = Fidelity::default().lift_speed_m_s)]
+    pub lift_speed_m_s: f64,
+    /// Speed below which a grain is at rest [m/s].
+    #[arg(long, default_value_t = Fidelity::default().rest_speed_m_s)]
+    pub rest_speed_m_s: f64,
+}
+
+impl FidelityArgs {
+    pub fn fidelity(&self) -> Fidelity {
+        Fidelity {
+            stiffness_scale: self.stiffness_scale,
+            time_step_fraction: self.time_step_fraction,
+            fill_mass_fraction: self.fill_mass_fraction,
+            lift_speed_m_s: self.lift_speed_m_s,
+            rest_speed_m_s: self.rest_speed_m_s,
+        }
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// Material file (JSON).
+    #[arg(long)]
+    pub material: PathBuf,
+    /// Sweep these friction angles [deg] instead of calibrating.
+    #[arg(long, value_delimiter = ',')]
+    pub friction_deg: Vec<f64>,
+    /// Seeds 1..=N at every friction angle (default 3).
+    #[arg(long)]
+    pub replicates: Option<u32>,
+    /// Calibration objective (default combined).
+    #[arg(long, value_enum)]
+    pub objective: Option<Objective>,
+    /// Range searched, LO,HI [deg] (default the material's test.friction_range_deg).
+    #[arg(long, value_delimiter = ',')]
+    pub friction_range_deg: Vec<f64>,
+    /// Evenly spaced angles of the first stage (default 5).
+    #[arg(long)]
+    pub design_points: Option<u32>,
+    /// Angles added around the first stage's estimate (default 2).
+    #[arg(long)]
+    pub refine_points: Option<u32>,
+    #[command(flatten)]
+    pub fidelity: FidelityArgs,
+    /// Simulations run at once (default: the machine's cores).
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// Folder for runs.csv, summary.csv and job.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
 }
 
 #[derive(Debug, Subcommand)]
@@ -88,16 +202,8 @@ pub struct SimulateArgs {
     /// Clumps, or their volume-equivalent spheres.
     #[arg(long, value_enum, default_value_t = ParticleModel::Clumps)]
     pub particles: ParticleModel,
-    #[arg(long, default_value_t = Fidelity::default().stiffness_scale)]
-    pub stiffness_scale: f64,
-    #[arg(long, default_value_t = Fidelity::default().time_step_fraction)]
-    pub time_step_fraction: f64,
-    #[arg(long, default_value_t = Fidelity::default().fill_mass_fraction)]
-    pub fill_mass_fraction: f64,
-    #[arg(long, default_value_t = Fidelity::default().lift_speed_m_s)]
-    pub lift_speed_m_s: f64,
-    #[arg(long, default_value_t = Fidelity::default().rest_speed_m_s)]
-    pub rest_speed_m_s: f64,
+    #[command(flatten)]
+    pub fidelity: FidelityArgs,
     /// alpha1 fitting window, in grain diameters (d50).
     #[arg(long, default_value_t = DEFAULT_WINDOW_GRAINS)]
     pub window_grains: f64,
@@ -193,6 +299,9 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Material { which } => run_material(which),
         Command::Simulate(args) => run_simulate(&args),
         Command::Measure(args) => run_measure(&args),
+        Command::Serve(args) => run_serve(args),
+        Command::Calibrate(args) => run_calibrate(&args),
+        Command::Health { addr } => run_health(addr),
         Command::Bench {
             which:
                 BenchCommand::Engine {
@@ -402,13 +511,7 @@ fn run_simulate(args: &SimulateArgs) -> ExitCode {
         Ok(m) => m,
         Err(code) => return code,
     };
-    let fidelity = Fidelity {
-        stiffness_scale: args.stiffness_scale,
-        time_step_fraction: args.time_step_fraction,
-        fill_mass_fraction: args.fill_mass_fraction,
-        lift_speed_m_s: args.lift_speed_m_s,
-        rest_speed_m_s: args.rest_speed_m_s,
-    };
+    let fidelity = args.fidelity.fidelity();
     let mut inputs = TestInputs::for_material(&material, args.friction_deg, args.seed, fidelity);
     if let Some(e) = args.restitution {
         inputs.restitution = e;
@@ -453,7 +556,6 @@ fn run_simulate(args: &SimulateArgs) -> ExitCode {
 
 /// The first out-of-range input, named as on the command line.
 fn check_inputs(i: &TestInputs) -> Option<String> {
-    let f = &i.fidelity;
     let checks = [
         (
             i.friction_deg > 0.0 && i.friction_deg < 90.0,
@@ -464,20 +566,6 @@ fn check_inputs(i: &TestInputs) -> Option<String> {
             "--restitution: must lie in (0, 1]",
         ),
         (
-            f.stiffness_scale > 0.0,
-            "--stiffness-scale: must be positive",
-        ),
-        (
-            f.time_step_fraction > 0.0 && f.time_step_fraction <= 1.0,
-            "--time-step-fraction: must lie in (0, 1]",
-        ),
-        (
-            f.fill_mass_fraction > 0.0 && f.fill_mass_fraction <= 1.0,
-            "--fill-mass-fraction: must lie in (0, 1]",
-        ),
-        (f.lift_speed_m_s > 0.0, "--lift-speed-m-s: must be positive"),
-        (f.rest_speed_m_s > 0.0, "--rest-speed-m-s: must be positive"),
-        (
             i.measure.window_grains > 0.0,
             "--window-grains: must be positive",
         ),
@@ -486,6 +574,12 @@ fn check_inputs(i: &TestInputs) -> Option<String> {
         .iter()
         .find(|(ok, _)| !ok)
         .map(|(_, m)| m.to_string())
+        .or_else(|| {
+            i.fidelity
+                .problems()
+                .first()
+                .map(|(knob, rule)| format!("--{}: {rule}", knob.replace('_', "-")))
+        })
 }
 
 fn run_measure(args: &MeasureArgs) -> ExitCode {
@@ -540,4 +634,231 @@ fn run_measure(args: &MeasureArgs) -> ExitCode {
         serde_json::to_string_pretty(&results).unwrap_or_default()
     );
     ExitCode::SUCCESS
+}
+
+fn init_logging(format: LogFormat) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    let _ = match format {
+        LogFormat::Text => builder.try_init(),
+        LogFormat::Json => builder.json().try_init(),
+    };
+}
+
+fn runtime() -> Result<tokio::runtime::Runtime, ExitCode> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| {
+            eprintln!("cannot start the async runtime: {e}");
+            ExitCode::from(1)
+        })
+}
+
+fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn run_serve(args: ServeArgs) -> ExitCode {
+    init_logging(args.log_format);
+    let config = Config {
+        database: Database::File(args.db),
+        bind: args.bind,
+        workers: args.workers.unwrap_or_else(default_workers),
+        limits: Limits {
+            max_body_bytes: args.max_body_bytes,
+            max_runs_per_job: args.max_runs_per_job,
+            max_spheres_per_run: args.max_spheres_per_run,
+            max_queued_jobs: args.max_queued_jobs,
+        },
+    };
+    let rt = match runtime() {
+        Ok(rt) => rt,
+        Err(code) => return code,
+    };
+    match rt.block_on(service::run(config)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("serve: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run_health(addr: SocketAddr) -> ExitCode {
+    let mut addr = addr;
+    if addr.ip().is_unspecified() {
+        addr.set_ip(std::net::Ipv4Addr::LOCALHOST.into());
+    }
+    let rt = match runtime() {
+        Ok(rt) => rt,
+        Err(code) => return code,
+    };
+    match rt.block_on(service::client::request(addr, "GET", "/health", None)) {
+        Ok(r) if r.status == 200 => {
+            println!("{}", r.text());
+            ExitCode::SUCCESS
+        }
+        Ok(r) => {
+            println!("{}", r.text());
+            ExitCode::from(1)
+        }
+        Err(e) => {
+            eprintln!("health: cannot reach {addr}: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The request `repose calibrate` submits, from its flags.
+fn calibrate_request(args: &CalibrateArgs, material_id: String) -> Result<JobRequest, String> {
+    let range = match args.friction_range_deg.as_slice() {
+        [] => None,
+        [lo, hi] => Some([*lo, *hi]),
+        _ => return Err("--friction-range-deg: give two angles, LO,HI".to_string()),
+    };
+    let sweep = !args.friction_deg.is_empty();
+    let fidelity = match serde_json::to_value(args.fidelity.fidelity()) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => return Err("the fidelity knobs cannot be written as JSON".to_string()),
+    };
+    Ok(JobRequest {
+        material_id,
+        kind: Some(if sweep {
+            service::request::JobKind::Sweep
+        } else {
+            service::request::JobKind::Calibration
+        }),
+        friction_deg: sweep.then(|| args.friction_deg.clone()),
+        replicates: args.replicates,
+        objective: args.objective,
+        friction_range_deg: range,
+        design_points: args.design_points,
+        refine_points: args.refine_points,
+        fidelity: Some(fidelity),
+    })
+}
+
+/// A request error as the command line names it: `fidelity.fill_mass_fraction` is
+/// `--fill-mass-fraction`.
+fn print_api_error(e: &service::error::ApiError) {
+    let mut body = e.body();
+    if let Some(field) = body.get("field").and_then(|f| f.as_str()) {
+        let flag = format!(
+            "--{}",
+            field.trim_start_matches("fidelity.").replace('_', "-")
+        );
+        body["flag"] = serde_json::Value::String(flag);
+    }
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&body).unwrap_or_default()
+    );
+}
+
+fn run_calibrate(args: &CalibrateArgs) -> ExitCode {
+    init_logging(args.log_format);
+    let text = match read(&args.material) {
+        Ok(t) => t,
+        Err(code) => return code,
+    };
+    let rt = match runtime() {
+        Ok(rt) => rt,
+        Err(code) => return code,
+    };
+    rt.block_on(async {
+        match calibrate_locally(args, &text).await {
+            Ok(succeeded) => {
+                if succeeded {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(1)
+                }
+            }
+            Err(code) => code,
+        }
+    })
+}
+
+/// Submits the job to an in-memory store and executes it with the service's worker; writes
+/// the files; returns whether the job succeeded.
+async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, ExitCode> {
+    let fail = |message: String| {
+        eprintln!("calibrate: {message}");
+        ExitCode::from(1)
+    };
+    let store = service::Store::open(&Database::Memory)
+        .await
+        .map_err(|e| fail(e.to_string()))?;
+    let worker = service::Worker::new(store.clone(), args.workers.unwrap_or_else(default_workers))
+        .map_err(|e| fail(e.to_string()))?;
+    // Local runs protect no shared host: only the queue of one job is bounded.
+    let state = service::AppState {
+        store: store.clone(),
+        limits: Limits {
+            max_body_bytes: usize::MAX,
+            max_runs_per_job: usize::MAX,
+            max_spheres_per_run: usize::MAX,
+            max_queued_jobs: 1,
+        },
+        worker: worker.clone(),
+    };
+    let (material, _) = service::app::submit_material(&store, text)
+        .await
+        .map_err(|e| {
+            print_api_error(&e);
+            ExitCode::from(2)
+        })?;
+    let request = calibrate_request(args, material.id).map_err(|m| {
+        println!("{}", serde_json::json!({ "error": m }));
+        ExitCode::from(2)
+    })?;
+    let job = service::app::submit_job(&state, &request)
+        .await
+        .map_err(|e| {
+            print_api_error(&e);
+            ExitCode::from(2)
+        })?;
+    worker
+        .execute_next()
+        .await
+        .map_err(|e| fail(e.to_string()))?;
+    let job = store
+        .job(&job.id)
+        .await
+        .map_err(|e| fail(e.to_string()))?
+        .ok_or_else(|| fail("the job vanished".to_string()))?;
+    let runs = store.runs(&job.id).await.map_err(|e| fail(e.to_string()))?;
+    let kind = if request.friction_deg.is_some() {
+        service::request::JobKind::Sweep
+    } else {
+        service::request::JobKind::Calibration
+    };
+    let summary = service::results::JobSummary::new(kind, &runs, None);
+    let succeeded = job.status == "succeeded";
+    let view = service::app::job_view(&state, job)
+        .await
+        .map_err(|e| fail(e.to_string()))?;
+    let json = serde_json::to_string_pretty(&view).unwrap_or_default();
+    let files = [
+        ("runs.csv", service::results::runs_csv(&runs)),
+        (
+            "summary.csv",
+            service::results::summary_csv(&summary.frictions),
+        ),
+        ("job.json", Ok(json.clone())),
+    ];
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| fail(format!("cannot create {}: {e}", args.out.display())))?;
+    for (name, content) in files {
+        let content = content.map_err(|e| fail(format!("cannot write {name}: {e}")))?;
+        let path = args.out.join(name);
+        std::fs::write(&path, content)
+            .map_err(|e| fail(format!("cannot write {}: {e}", path.display())))?;
+    }
+    println!("{json}");
+    Ok(succeeded)
 }

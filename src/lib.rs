@@ -4,9 +4,11 @@
 //! benchmark suite and the performance benchmarks; `cli` is the command line.
 
 pub mod bench;
+pub mod calibration;
 pub mod cli;
 pub mod dem;
 pub mod deposit;
 pub mod material;
+pub mod service;
 pub mod tables;
 pub mod verify;

@@ -14,7 +14,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::measure::{MeasureConfig, Profile, mean_angle, measure};
 use crate::dem::{
@@ -23,7 +23,8 @@ use crate::dem::{
 use crate::material::Material;
 
 /// Fidelity knobs of the scene, recorded with every result.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Fidelity {
     /// Factor on the grains' Young's modulus (softening) [-].
     pub stiffness_scale: f64,
@@ -51,6 +52,45 @@ impl Default for Fidelity {
             lift_speed_m_s: 0.05,
             rest_speed_m_s: 0.01,
         }
+    }
+}
+
+impl Fidelity {
+    /// Every knob outside its range, as (knob name, rule); empty when all are usable. The
+    /// engine's guard may still stop a run whose knobs pass (a too soft or too coarse scene).
+    pub fn problems(&self) -> Vec<(&'static str, &'static str)> {
+        let finite_positive = |v: f64| v.is_finite() && v > 0.0;
+        [
+            (
+                finite_positive(self.stiffness_scale),
+                "stiffness_scale",
+                "must be positive",
+            ),
+            (
+                self.time_step_fraction > 0.0 && self.time_step_fraction <= 1.0,
+                "time_step_fraction",
+                "must lie in (0, 1]",
+            ),
+            (
+                self.fill_mass_fraction > 0.0 && self.fill_mass_fraction <= 1.0,
+                "fill_mass_fraction",
+                "must lie in (0, 1]",
+            ),
+            (
+                finite_positive(self.lift_speed_m_s),
+                "lift_speed_m_s",
+                "must be positive",
+            ),
+            (
+                finite_positive(self.rest_speed_m_s),
+                "rest_speed_m_s",
+                "must be positive",
+            ),
+        ]
+        .into_iter()
+        .filter(|(ok, _, _)| !ok)
+        .map(|(_, knob, rule)| (knob, rule))
+        .collect()
     }
 }
 

@@ -1,0 +1,82 @@
+//! The Eq. 1 discrepancy between simulated and measured mean deposit angles.
+
+use serde::{Deserialize, Serialize};
+
+use crate::material::{DepositTest, Summary};
+
+/// Which discrepancy the search minimises. Eq. 1 takes the union of the alpha1 and alpha2
+/// criteria without saying how they combine when they disagree, so the choice is the user's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// |mu_alpha1(phi) - mu_alpha1,exp| alone.
+    Alpha1,
+    /// |mu_alpha2(phi) - mu_alpha2,exp| alone.
+    Alpha2,
+    /// Sum of both errors squared, each standardised by the lab's spread of that angle, so that
+    /// the angle the lab measures more precisely weighs more.
+    #[default]
+    Combined,
+}
+
+impl Objective {
+    pub const ALL: [Objective; 3] = [Objective::Alpha1, Objective::Alpha2, Objective::Combined];
+}
+
+/// Floor of the standardising spread [deg]: lab angles are read to about half a degree, and a
+/// zero spread (identical observations) must not divide by zero.
+pub const MIN_SCALE_DEG: f64 = 0.5;
+
+/// The lab's deposit observations the simulation must match [deg].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabTarget {
+    pub alpha1_deg: Vec<f64>,
+    pub alpha2_deg: Vec<f64>,
+}
+
+impl LabTarget {
+    /// All observations of all lab tests, pooled; None when either angle has none.
+    pub fn from_tests(tests: &[DepositTest]) -> Option<Self> {
+        let target = Self {
+            alpha1_deg: tests
+                .iter()
+                .flat_map(|t| t.alpha1_deg.iter().copied())
+                .collect(),
+            alpha2_deg: tests
+                .iter()
+                .flat_map(|t| t.alpha2_deg.iter().copied())
+                .collect(),
+        };
+        (!target.alpha1_deg.is_empty() && !target.alpha2_deg.is_empty()).then_some(target)
+    }
+
+    /// Statistics of the observations of alpha1 and of alpha2.
+    pub fn summaries(&self) -> (Summary, Summary) {
+        let of = |v: &[f64]| Summary::of(v).expect("a lab target has observations");
+        (of(&self.alpha1_deg), of(&self.alpha2_deg))
+    }
+
+    /// Standardising spreads of alpha1 and alpha2: the sample standard deviations of all
+    /// observations, floored at [`MIN_SCALE_DEG`] [deg].
+    pub fn scales(&self) -> (f64, f64) {
+        let (s1, s2) = self.summaries();
+        (s1.std.max(MIN_SCALE_DEG), s2.std.max(MIN_SCALE_DEG))
+    }
+}
+
+/// The discrepancy of simulated mean angles `(alpha1, alpha2)` from lab means `means`, with
+/// standardising spreads `scales` (all [deg]); dimensionless.
+pub fn discrepancy(
+    objective: Objective,
+    simulated: (f64, f64),
+    means: (f64, f64),
+    scales: (f64, f64),
+) -> f64 {
+    let e1 = ((simulated.0 - means.0) / scales.0).powi(2);
+    let e2 = ((simulated.1 - means.1) / scales.1).powi(2);
+    match objective {
+        Objective::Alpha1 => e1,
+        Objective::Alpha2 => e2,
+        Objective::Combined => e1 + e2,
+    }
+}

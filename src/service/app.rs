@@ -1,0 +1,221 @@
+//! The operations behind the routes, shared with `repose calibrate`: register a material,
+//! submit a job, describe a job.
+
+use serde::Serialize;
+use serde_json::Value;
+
+use super::config::Limits;
+use super::db::{JobRow, MaterialRow, Store};
+use super::error::{ApiError, FieldError, LimitExceeded};
+use super::request::{JobRequest, JobSpec, job_spec};
+use super::worker::{RunProgress, Worker};
+use crate::material::{self, CheckReport, Material};
+
+/// What every handler shares.
+#[derive(Clone)]
+pub struct AppState {
+    pub store: Store,
+    pub limits: Limits,
+    pub worker: Worker,
+}
+
+/// A random id with a prefix naming what it identifies (`m-` materials, `j-` jobs).
+fn new_id(prefix: &str) -> String {
+    format!("{prefix}{:012x}", rand::random::<u64>() >> 16)
+}
+
+/// Validates and stores a material (the JSON of a material file). Malformed JSON is a 400;
+/// an invalid material a 422 listing every problem with its JSON path.
+pub async fn submit_material(
+    store: &Store,
+    text: &str,
+) -> Result<(MaterialRow, CheckReport), ApiError> {
+    if let Err(e) = serde_json::from_str::<Value>(text) {
+        return Err(ApiError::malformed("body", format!("malformed JSON: {e}")));
+    }
+    let (report, material) = material::check(text);
+    let Some(material) = material else {
+        return Err(ApiError::Invalid(
+            report
+                .errors
+                .iter()
+                .map(|e| {
+                    let field = if e.path.is_empty() { "body" } else { &e.path };
+                    FieldError::new(field, &e.message)
+                })
+                .collect(),
+        ));
+    };
+    let id = new_id("m-");
+    store
+        .insert_material(&id, &material.definition.name, text)
+        .await?;
+    let row = store
+        .material(&id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("id", "the material vanished after it was stored"))?;
+    Ok((row, report))
+}
+
+/// A stored material, parsed.
+pub async fn load_material(
+    store: &Store,
+    id: &str,
+    field: &str,
+) -> Result<(MaterialRow, Material), ApiError> {
+    let row = store
+        .material(id)
+        .await?
+        .ok_or_else(|| ApiError::not_found(field, format!("no material with id `{id}`")))?;
+    match material::check(&row.json) {
+        (_, Some(m)) => Ok((row, m)),
+        (report, None) => Err(ApiError::Invalid(
+            report
+                .errors
+                .into_iter()
+                .map(|e| FieldError::new(e.path, e.message))
+                .collect(),
+        )),
+    }
+}
+
+/// Checks and queues a job; returns its row.
+pub async fn submit_job(state: &AppState, request: &JobRequest) -> Result<JobRow, ApiError> {
+    let (_, material) = load_material(&state.store, &request.material_id, "material_id").await?;
+    let spec = job_spec(request, &material, &state.limits)?;
+    let id = new_id("j-");
+    let kind = serde_json::to_value(spec.kind())
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    let stored = serde_json::to_string(&spec).unwrap_or_default();
+    let queued = state
+        .store
+        .insert_job(
+            &id,
+            &request.material_id,
+            &kind,
+            &stored,
+            spec.planned_runs(),
+            state.limits.max_queued_jobs,
+        )
+        .await?;
+    if !queued {
+        let max = state.limits.max_queued_jobs;
+        return Err(ApiError::Limit {
+            status: axum::http::StatusCode::TOO_MANY_REQUESTS,
+            error: FieldError::new(
+                "kind",
+                format!("the queue is full (limit max_queued_jobs = {max}); try again later"),
+            ),
+            limit: LimitExceeded {
+                limit: "max_queued_jobs",
+                max: max as u64,
+                requested: None,
+            },
+        });
+    }
+    state.worker.wake.notify_one();
+    state
+        .store
+        .job(&id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("id", "the job vanished after it was queued"))
+}
+
+/// Progress of a job.
+#[derive(Debug, Clone, Serialize)]
+pub struct Progress {
+    pub runs_done: i64,
+    pub runs_total: i64,
+    pub runs_failed: usize,
+    /// Simulations in flight, with their phase.
+    pub running: Vec<RunProgress>,
+    /// Remaining runs x mean wall time of the finished ones / simulations at once [s]; None
+    /// before the first run finishes or once the job is over.
+    pub eta_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Links {
+    #[serde(rename = "self")]
+    pub this: String,
+    pub runs_csv: String,
+    pub summary_csv: String,
+    pub cancel: String,
+}
+
+impl Links {
+    fn of(id: &str) -> Self {
+        Self {
+            this: format!("/v1/jobs/{id}"),
+            runs_csv: format!("/v1/jobs/{id}/runs.csv"),
+            summary_csv: format!("/v1/jobs/{id}/summary.csv"),
+            cancel: format!("/v1/jobs/{id}/cancel"),
+        }
+    }
+}
+
+/// `GET /v1/jobs/{id}`.
+#[derive(Debug, Clone, Serialize)]
+pub struct JobView {
+    pub id: String,
+    pub material_id: String,
+    pub kind: String,
+    pub status: String,
+    pub request: Option<JobSpec>,
+    pub error: Option<String>,
+    pub cancel_requested: bool,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+    pub progress: Progress,
+    pub summary: Option<Value>,
+    pub links: Links,
+}
+
+pub async fn job_view(state: &AppState, job: JobRow) -> Result<JobView, ApiError> {
+    let runs = state.store.runs(&job.id).await?;
+    let walls: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.status == "succeeded")
+        .map(|r| r.wall_s)
+        .collect();
+    let remaining = (job.runs_total - job.runs_done).max(0);
+    let active = matches!(job.status.as_str(), "queued" | "running");
+    let eta_s = (active && !walls.is_empty()).then(|| {
+        let mean = walls.iter().sum::<f64>() / walls.len() as f64;
+        let parallel = state.worker.workers().min(remaining.max(1) as usize) as f64;
+        remaining as f64 * mean / parallel
+    });
+    let running = state
+        .worker
+        .live
+        .get(&job.id)
+        .map(|l| l.running())
+        .unwrap_or_default();
+    Ok(JobView {
+        links: Links::of(&job.id),
+        request: serde_json::from_str(&job.request).ok(),
+        summary: job
+            .summary
+            .as_deref()
+            .and_then(|s| serde_json::from_str(s).ok()),
+        progress: Progress {
+            runs_done: job.runs_done,
+            runs_total: job.runs_total,
+            runs_failed: runs.iter().filter(|r| r.status == "failed").count(),
+            running,
+            eta_s,
+        },
+        id: job.id,
+        material_id: job.material_id,
+        kind: job.kind,
+        status: job.status,
+        error: job.error,
+        cancel_requested: job.cancel_requested,
+        created_at: job.created_at,
+        started_at: job.started_at,
+        finished_at: job.finished_at,
+    })
+}

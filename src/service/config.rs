@@ -1,0 +1,52 @@
+//! Service configuration: where the database is, where to listen, how many simulations run at
+//! once, and the limits that protect the host.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+/// Where the SQLite database lives.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Database {
+    /// A file, created when missing (WAL mode).
+    File(PathBuf),
+    /// A private in-memory database, gone with the process (`repose calibrate`).
+    Memory,
+}
+
+/// Limits that protect the host; exceeding one is a 4xx naming it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest request body [bytes].
+    pub max_body_bytes: usize,
+    /// Most simulations one job may ask for.
+    pub max_runs_per_job: usize,
+    /// Most spheres one simulation may hold, estimated from the job's fill (the population of
+    /// seed 1 at the requested fill mass, spheres per grain from its clump template).
+    pub max_spheres_per_run: usize,
+    /// Most jobs waiting in the queue.
+    pub max_queued_jobs: usize,
+}
+
+impl Default for Limits {
+    /// 1 MiB bodies (the bundled materials are 20-30 kB), 500 runs per job, 100,000 spheres per
+    /// run (a full 8 kg M2 test is about 30,000), 100 queued jobs.
+    fn default() -> Self {
+        Self {
+            max_body_bytes: 1 << 20,
+            max_runs_per_job: 500,
+            max_spheres_per_run: 100_000,
+            max_queued_jobs: 100,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Config {
+    pub database: Database,
+    /// Address to listen on; port 0 picks a free one (tests).
+    pub bind: SocketAddr,
+    /// Simulations run at once: the size of the rayon pool they run on (each simulation also
+    /// parallelises its own steps over the same pool).
+    pub workers: usize,
+    pub limits: Limits,
+}

@@ -1,0 +1,415 @@
+//! The SQLite store: materials, jobs and runs. Every write is one statement or one short
+//! transaction; nothing is held open across a simulation.
+
+use std::str::FromStr;
+use std::time::Duration;
+
+use serde::Serialize;
+use sqlx::Row;
+use sqlx::sqlite::{
+    SqliteConnectOptions, SqliteJournalMode, SqlitePool, SqlitePoolOptions, SqliteRow,
+    SqliteSynchronous,
+};
+
+use super::config::Database;
+
+/// How long a connection waits for another writer's lock before failing.
+const BUSY_TIMEOUT: Duration = Duration::from_secs(10);
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("database: {0}")]
+    Sql(#[from] sqlx::Error),
+    #[error("database migration: {0}")]
+    Migrate(#[from] sqlx::migrate::MigrateError),
+    #[error("stored JSON of {what} is unreadable: {message}")]
+    Corrupt { what: String, message: String },
+}
+
+/// A stored material.
+#[derive(Debug, Clone, Serialize)]
+pub struct MaterialRow {
+    pub id: String,
+    pub name: String,
+    #[serde(skip)]
+    pub json: String,
+    pub created_at: String,
+}
+
+/// A stored job.
+#[derive(Debug, Clone)]
+pub struct JobRow {
+    pub id: String,
+    pub material_id: String,
+    pub kind: String,
+    pub request: String,
+    pub status: String,
+    pub error: Option<String>,
+    pub cancel_requested: bool,
+    pub runs_total: i64,
+    pub runs_done: i64,
+    pub summary: Option<String>,
+    pub created_at: String,
+    pub started_at: Option<String>,
+    pub finished_at: Option<String>,
+}
+
+/// A finished simulation as stored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunRow {
+    pub friction_deg: f64,
+    pub seed: u64,
+    /// `succeeded` or `failed`.
+    pub status: String,
+    /// The `TestResult` as JSON, when it succeeded.
+    pub result: Option<String>,
+    pub alpha1_mean_deg: Option<f64>,
+    pub alpha2_mean_deg: Option<f64>,
+    pub no_deposit: Option<bool>,
+    pub mass_on_plate_kg: Option<f64>,
+    pub spilled_mass_kg: Option<f64>,
+    pub error: Option<String>,
+    /// Wall time of the simulation [s].
+    pub wall_s: f64,
+    /// Set by the database when the row is written.
+    pub finished_at: String,
+}
+
+/// Job statuses; the last three are final.
+pub const STATUSES: [&str; 5] = ["queued", "running", "succeeded", "failed", "cancelled"];
+
+#[derive(Debug, Clone)]
+pub struct Store {
+    pool: SqlitePool,
+}
+
+fn job_row(r: &SqliteRow) -> Result<JobRow, sqlx::Error> {
+    Ok(JobRow {
+        id: r.try_get("id")?,
+        material_id: r.try_get("material_id")?,
+        kind: r.try_get("kind")?,
+        request: r.try_get("request")?,
+        status: r.try_get("status")?,
+        error: r.try_get("error")?,
+        cancel_requested: r.try_get::<i64, _>("cancel_requested")? != 0,
+        runs_total: r.try_get("runs_total")?,
+        runs_done: r.try_get("runs_done")?,
+        summary: r.try_get("summary")?,
+        created_at: r.try_get("created_at")?,
+        started_at: r.try_get("started_at")?,
+        finished_at: r.try_get("finished_at")?,
+    })
+}
+
+fn run_row(r: &SqliteRow) -> Result<RunRow, sqlx::Error> {
+    Ok(RunRow {
+        friction_deg: r.try_get("friction_deg")?,
+        seed: r.try_get::<i64, _>("seed")? as u64,
+        status: r.try_get("status")?,
+        result: r.try_get("result")?,
+        alpha1_mean_deg: r.try_get("alpha1_mean_deg")?,
+        alpha2_mean_deg: r.try_get("alpha2_mean_deg")?,
+        no_deposit: r.try_get::<Option<i64>, _>("no_deposit")?.map(|v| v != 0),
+        mass_on_plate_kg: r.try_get("mass_on_plate_kg")?,
+        spilled_mass_kg: r.try_get("spilled_mass_kg")?,
+        error: r.try_get("error")?,
+        wall_s: r.try_get("wall_s")?,
+        finished_at: r.try_get("finished_at")?,
+    })
+}
+
+const JOB_COLUMNS: &str = "id, material_id, kind, request, status, error, cancel_requested, \
+    runs_total, runs_done, summary, created_at, started_at, finished_at";
+
+impl Store {
+    /// Opens (creating when missing) and migrates the database. A file database runs in WAL
+    /// mode, so that readers (the HTTP side) never wait for the worker's writes.
+    pub async fn open(database: &Database) -> Result<Self, StoreError> {
+        let pool = match database {
+            Database::File(path) => {
+                let options = SqliteConnectOptions::new()
+                    .filename(path)
+                    .create_if_missing(true)
+                    .journal_mode(SqliteJournalMode::Wal)
+                    .synchronous(SqliteSynchronous::Normal)
+                    .busy_timeout(BUSY_TIMEOUT)
+                    .foreign_keys(true);
+                SqlitePoolOptions::new()
+                    .max_connections(8)
+                    .connect_with(options)
+                    .await?
+            }
+            Database::Memory => {
+                // One connection that never closes: each in-memory connection is a database
+                // of its own.
+                let options = SqliteConnectOptions::from_str("sqlite::memory:")?.foreign_keys(true);
+                SqlitePoolOptions::new()
+                    .max_connections(1)
+                    .min_connections(1)
+                    .idle_timeout(None)
+                    .max_lifetime(None)
+                    .connect_with(options)
+                    .await?
+            }
+        };
+        sqlx::migrate!().run(&pool).await?;
+        Ok(Self { pool })
+    }
+
+    /// After a restart: jobs that were running go back to the queue (their finished runs stay
+    /// and are not recomputed), or to cancelled when a cancel had been asked for. Returns the
+    /// number requeued.
+    pub async fn recover(&self) -> Result<u64, StoreError> {
+        sqlx::query(
+            "UPDATE jobs SET status = 'cancelled', \
+             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
+             WHERE status = 'running' AND cancel_requested = 1",
+        )
+        .execute(&self.pool)
+        .await?;
+        let requeued = sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'")
+            .execute(&self.pool)
+            .await?;
+        Ok(requeued.rows_affected())
+    }
+
+    pub async fn insert_material(
+        &self,
+        id: &str,
+        name: &str,
+        json: &str,
+    ) -> Result<(), StoreError> {
+        sqlx::query("INSERT INTO materials (id, name, json) VALUES (?, ?, ?)")
+            .bind(id)
+            .bind(name)
+            .bind(json)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    pub async fn material(&self, id: &str) -> Result<Option<MaterialRow>, StoreError> {
+        let row = sqlx::query("SELECT id, name, json, created_at FROM materials WHERE id = ?")
+            .bind(id)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(row.map(|r| material_row(&r)).transpose()?)
+    }
+
+    /// A page of materials, oldest first, and how many there are.
+    pub async fn materials(
+        &self,
+        limit: i64,
+        offset: i64,
+    ) -> Result<(Vec<MaterialRow>, i64), StoreError> {
+        let rows = sqlx::query(
+            "SELECT id, name, '' AS json, created_at FROM materials ORDER BY rowid LIMIT ? OFFSET ?",
+        )
+        .bind(limit)
+        .bind(offset)
+        .fetch_all(&self.pool)
+        .await?;
+        let total: i64 = sqlx::query_scalar("SELECT COUNT(*) FROM materials")
+            .fetch_one(&self.pool)
+            .await?;
+        Ok((
+            rows.iter().map(material_row).collect::<Result<_, _>>()?,
+            total,
+        ))
+    }
+
+    /// Queues a job unless `max_queued` jobs already wait (one statement, so two submissions
+    /// cannot both take the last place). Returns false when the queue is full.
+    pub async fn insert_job(
+        &self,
+        id: &str,
+        material_id: &str,
+        kind: &str,
+        request: &str,
+        runs_total: usize,
+        max_queued: usize,
+    ) -> Result<bool, StoreError> {
+        let done = sqlx::query(
+            "INSERT INTO jobs (id, material_id, kind, request, status, runs_total) \
+             SELECT ?, ?, ?, ?, 'queued', ? \
+             WHERE (SELECT COUNT(*) FROM jobs WHERE status = 'queued') < ?",
+        )
+        .bind(id)
+        .bind(material_id)
+        .bind(kind)
+        .bind(request)
+        .bind(runs_total as i64)
+        .bind(max_queued as i64)
+        .execute(&self.pool)
+        .await?;
+        Ok(done.rows_affected() == 1)
+    }
+
+    pub async fn job(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
+        let sql = sqlx::AssertSqlSafe(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?"));
+        let row = sqlx::query(sql).bind(id).fetch_optional(&self.pool).await?;
+        Ok(row.map(|r| job_row(&r)).transpose()?)
+    }
+
+    /// A page of jobs in submission order, optionally of one status, and how many match.
+    pub async fn jobs(
+        &self,
+        status: Option<&str>,
+        limit: i64,
+        offset: i64,
+    ) -> Result<(Vec<JobRow>, i64), StoreError> {
+        let sql = sqlx::AssertSqlSafe(format!(
+            "SELECT {JOB_COLUMNS} FROM jobs WHERE (?1 IS NULL OR status = ?1) \
+             ORDER BY rowid LIMIT ?2 OFFSET ?3"
+        ));
+        let rows = sqlx::query(sql)
+            .bind(status)
+            .bind(limit)
+            .bind(offset)
+            .fetch_all(&self.pool)
+            .await?;
+        let total: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM jobs WHERE (?1 IS NULL OR status = ?1)")
+                .bind(status)
+                .fetch_one(&self.pool)
+                .await?;
+        Ok((rows.iter().map(job_row).collect::<Result<_, _>>()?, total))
+    }
+
+    /// The oldest queued job.
+    pub async fn next_queued(&self) -> Result<Option<JobRow>, StoreError> {
+        let sql = sqlx::AssertSqlSafe(format!(
+            "SELECT {JOB_COLUMNS} FROM jobs WHERE status = 'queued' ORDER BY rowid LIMIT 1"
+        ));
+        let row = sqlx::query(sql).fetch_optional(&self.pool).await?;
+        Ok(row.map(|r| job_row(&r)).transpose()?)
+    }
+
+    /// Marks a queued job running; false when it is no longer queued (cancelled meanwhile).
+    pub async fn claim(&self, id: &str) -> Result<bool, StoreError> {
+        let done = sqlx::query(
+            "UPDATE jobs SET status = 'running', \
+             started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')) \
+             WHERE id = ? AND status = 'queued'",
+        )
+        .bind(id)
+        .execute(&self.pool)
+        .await?;
+        Ok(done.rows_affected() == 1)
+    }
+
+    /// Cancels a job that is still queued; false when it is not queued.
+    pub async fn cancel_queued(&self, id: &str) -> Result<bool, StoreError> {
+        let done = sqlx::query(
+            "UPDATE jobs SET status = 'cancelled', cancel_requested = 1, \
+             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
+             WHERE id = ? AND status = 'queued'",
+        )
+        .bind(id)
+        .execute(&self.pool)
+        .await?;
+        Ok(done.rows_affected() == 1)
+    }
+
+    /// Records that a running job is to be cancelled (survives a restart).
+    pub async fn request_cancel(&self, id: &str) -> Result<(), StoreError> {
+        sqlx::query("UPDATE jobs SET cancel_requested = 1 WHERE id = ? AND status = 'running'")
+            .bind(id)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    pub async fn set_runs_total(&self, id: &str, total: usize) -> Result<(), StoreError> {
+        sqlx::query("UPDATE jobs SET runs_total = ? WHERE id = ?")
+            .bind(total as i64)
+            .bind(id)
+            .execute(&self.pool)
+            .await?;
+        Ok(())
+    }
+
+    /// Ends a job: `status` is succeeded, failed or cancelled.
+    pub async fn finish_job(
+        &self,
+        id: &str,
+        status: &str,
+        error: Option<&str>,
+        summary: Option<&str>,
+    ) -> Result<(), StoreError> {
+        sqlx::query(
+            "UPDATE jobs SET status = ?, error = ?, summary = ?, \
+             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?",
+        )
+        .bind(status)
+        .bind(error)
+        .bind(summary)
+        .bind(id)
+        .execute(&self.pool)
+        .await?;
+        Ok(())
+    }
+
+    /// Stores a finished simulation and counts it, in one short transaction. A run already
+    /// stored under the same (job, friction, seed) is kept as it is.
+    pub async fn insert_run(&self, job_id: &str, run: &RunRow) -> Result<(), StoreError> {
+        let mut tx = self.pool.begin().await?;
+        sqlx::query(
+            "INSERT INTO runs (job_id, friction_deg, seed, status, result, alpha1_mean_deg, \
+             alpha2_mean_deg, no_deposit, mass_on_plate_kg, spilled_mass_kg, error, wall_s) \
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) \
+             ON CONFLICT (job_id, friction_deg, seed) DO NOTHING",
+        )
+        .bind(job_id)
+        .bind(run.friction_deg)
+        .bind(run.seed as i64)
+        .bind(&run.status)
+        .bind(&run.result)
+        .bind(run.alpha1_mean_deg)
+        .bind(run.alpha2_mean_deg)
+        .bind(run.no_deposit.map(i64::from))
+        .bind(run.mass_on_plate_kg)
+        .bind(run.spilled_mass_kg)
+        .bind(&run.error)
+        .bind(run.wall_s)
+        .execute(&mut *tx)
+        .await?;
+        sqlx::query(
+            "UPDATE jobs SET runs_done = (SELECT COUNT(*) FROM runs WHERE job_id = ?1) \
+             WHERE id = ?1",
+        )
+        .bind(job_id)
+        .execute(&mut *tx)
+        .await?;
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// The job's runs ordered by friction angle, then seed.
+    pub async fn runs(&self, job_id: &str) -> Result<Vec<RunRow>, StoreError> {
+        let rows = sqlx::query(
+            "SELECT friction_deg, seed, status, result, alpha1_mean_deg, alpha2_mean_deg, \
+             no_deposit, mass_on_plate_kg, spilled_mass_kg, error, wall_s, finished_at \
+             FROM runs WHERE job_id = ? ORDER BY friction_deg, seed",
+        )
+        .bind(job_id)
+        .fetch_all(&self.pool)
+        .await?;
+        Ok(rows.iter().map(run_row).collect::<Result<_, _>>()?)
+    }
+
+    /// Whether the database answers (`GET /health`).
+    pub async fn ping(&self) -> Result<(), StoreError> {
+        sqlx::query("SELECT 1").execute(&self.pool).await?;
+        Ok(())
+    }
+}
+
+fn material_row(r: &SqliteRow) -> Result<MaterialRow, sqlx::Error> {
+    Ok(MaterialRow {
+        id: r.try_get("id")?,
+        name: r.try_get("name")?,
+        json: r.try_get("json")?,
+        created_at: r.try_get("created_at")?,
+    })
+}

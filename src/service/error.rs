@@ -1,0 +1,132 @@
+//! The HTTP layer's error: every 4xx is JSON naming the field at fault.
+
+use axum::Json;
+use axum::http::StatusCode;
+use axum::response::{IntoResponse, Response};
+use serde::Serialize;
+
+use super::db::StoreError;
+
+/// One problem of a request, at a JSON path (`fidelity.stiffness_scale`, `grading[2].size_mm`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FieldError {
+    pub field: String,
+    pub message: String,
+}
+
+impl FieldError {
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// A limit that protects the host.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LimitExceeded {
+    /// Name of the limit (`max_runs_per_job`, ...), as `repose serve --help` spells it.
+    pub limit: &'static str,
+    pub max: u64,
+    pub requested: Option<u64>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    /// 400: the body is not JSON (or not UTF-8), or a query parameter cannot be read.
+    #[error("{}", .0.message)]
+    Malformed(FieldError),
+    /// 422: readable, but wrong: every problem found.
+    #[error("{}", .0.first().map_or("invalid request", |e| e.message.as_str()))]
+    Invalid(Vec<FieldError>),
+    /// 404: no such material, job or route.
+    #[error("{}", .0.message)]
+    NotFound(FieldError),
+    /// 405
+    #[error("method not allowed")]
+    MethodNotAllowed,
+    /// 409: the job is already finished.
+    #[error("{}", .0.message)]
+    Conflict(FieldError),
+    /// 413 (body), 422 (runs, spheres) or 429 (queue).
+    #[error("{}", .error.message)]
+    Limit {
+        status: StatusCode,
+        error: FieldError,
+        limit: LimitExceeded,
+    },
+    /// 500: something the client cannot fix.
+    #[error("internal error: {0}")]
+    Internal(String),
+    /// 500: the database failed; logged, not detailed to the client.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+}
+
+impl ApiError {
+    pub fn malformed(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::Malformed(FieldError::new(field, message))
+    }
+
+    pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::Invalid(vec![FieldError::new(field, message)])
+    }
+
+    pub fn not_found(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::NotFound(FieldError::new(field, message))
+    }
+
+    pub fn status(&self) -> StatusCode {
+        match self {
+            Self::Malformed(_) => StatusCode::BAD_REQUEST,
+            Self::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
+            Self::NotFound(_) => StatusCode::NOT_FOUND,
+            Self::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
+            Self::Conflict(_) => StatusCode::CONFLICT,
+            Self::Limit { status, .. } => *status,
+            Self::Internal(_) | Self::Store(_) => StatusCode::INTERNAL_SERVER_ERROR,
+        }
+    }
+}
+
+impl ApiError {
+    /// The JSON body: `error` (the message) and `field` (the JSON path or parameter at fault,
+    /// null when none is), plus `errors` (every problem) or the limit's name and values.
+    pub fn body(&self) -> serde_json::Value {
+        let message = self.to_string();
+        match self {
+            Self::Malformed(e) | Self::NotFound(e) | Self::Conflict(e) => {
+                serde_json::json!({ "error": message, "field": e.field })
+            }
+            Self::Invalid(errors) => serde_json::json!({
+                "error": message,
+                "field": errors.first().map(|e| e.field.as_str()),
+                "errors": errors,
+            }),
+            Self::Limit { error, limit, .. } => serde_json::json!({
+                "error": message,
+                "field": error.field,
+                "limit": limit.limit,
+                "max": limit.max,
+                "requested": limit.requested,
+            }),
+            Self::MethodNotAllowed | Self::Internal(_) => {
+                serde_json::json!({ "error": message, "field": null })
+            }
+            Self::Store(_) => serde_json::json!({
+                "error": "internal error (database); see the server log",
+                "field": null,
+            }),
+        }
+    }
+}
+
+impl IntoResponse for ApiError {
+    fn into_response(self) -> Response {
+        if self.status().is_server_error() {
+            tracing::error!(error = %self, "request failed");
+        }
+        (self.status(), Json(self.body())).into_response()
+    }
+}

@@ -1,0 +1,171 @@
+//! What a job's stored runs add up to: the per-friction summary, the CSV files.
+
+use serde::{Deserialize, Serialize};
+
+use super::db::RunRow;
+use super::request::JobKind;
+use crate::calibration::{Calibration, FrictionSummary, RunAngles, summarise_by_friction};
+use crate::material::Summary;
+
+/// Observation directions of a deposit (the lab's eight).
+pub const DIRECTIONS: usize = 8;
+
+/// The job's summary, stored when it succeeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct JobSummary {
+    pub kind: JobKind,
+    pub runs: usize,
+    pub no_deposit_runs: usize,
+    /// Per friction angle, ascending: box-plot statistics of alpha1 and alpha2 (paper Figure 3).
+    pub frictions: Vec<FrictionSummary>,
+    /// Calibrations only: the chosen friction angle with its interval, and the estimate of
+    /// each objective.
+    pub calibration: Option<Calibration>,
+}
+
+impl JobSummary {
+    pub fn new(kind: JobKind, runs: &[RunRow], calibration: Option<Calibration>) -> Self {
+        let angles = angles(runs);
+        Self {
+            kind,
+            runs: runs.len(),
+            no_deposit_runs: angles.iter().filter(|a| a.means().is_none()).count(),
+            frictions: summarise_by_friction(&angles),
+            calibration,
+        }
+    }
+}
+
+/// The per-direction angles inside a stored result.
+#[derive(Deserialize)]
+struct StoredAngles {
+    alpha1_deg: Vec<Option<f64>>,
+    alpha2_deg: Vec<Option<f64>>,
+}
+
+/// The angles of the succeeded runs.
+pub fn angles(runs: &[RunRow]) -> Vec<RunAngles> {
+    runs.iter()
+        .filter_map(|r| {
+            let stored: StoredAngles = serde_json::from_str(r.result.as_deref()?).ok()?;
+            Some(RunAngles {
+                friction_deg: r.friction_deg,
+                seed: r.seed,
+                alpha1_deg: stored.alpha1_deg,
+                alpha2_deg: stored.alpha2_deg,
+                alpha1_mean_deg: r.alpha1_mean_deg,
+                alpha2_mean_deg: r.alpha2_mean_deg,
+            })
+        })
+        .collect()
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// `runs.csv`: one row per simulation; angles [deg], masses [kg], wall time [s]; empty cells
+/// where there is no value (a direction without a flank, a run without a deposit or that
+/// failed).
+pub fn runs_csv(runs: &[RunRow]) -> Result<String, csv::Error> {
+    let angles = angles(runs);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["friction_deg".to_string(), "seed".into(), "status".into()];
+    for angle in ["alpha1", "alpha2"] {
+        header.extend((1..=DIRECTIONS).map(|d| format!("{angle}_{d}_deg")));
+    }
+    header.extend(
+        [
+            "alpha1_mean_deg",
+            "alpha2_mean_deg",
+            "no_deposit",
+            "mass_on_plate_kg",
+            "spilled_mass_kg",
+            "wall_s",
+            "finished_at",
+            "error",
+        ]
+        .map(String::from),
+    );
+    w.write_record(&header)?;
+    for r in runs {
+        let a = angles
+            .iter()
+            .find(|a| a.friction_deg == r.friction_deg && a.seed == r.seed);
+        let mut row = vec![
+            r.friction_deg.to_string(),
+            r.seed.to_string(),
+            r.status.clone(),
+        ];
+        for directions in [a.map(|a| &a.alpha1_deg), a.map(|a| &a.alpha2_deg)] {
+            row.extend(
+                (0..DIRECTIONS).map(|d| cell(directions.and_then(|v| v.get(d).copied().flatten()))),
+            );
+        }
+        row.extend([
+            cell(r.alpha1_mean_deg),
+            cell(r.alpha2_mean_deg),
+            r.no_deposit.map(|b| b.to_string()).unwrap_or_default(),
+            cell(r.mass_on_plate_kg),
+            cell(r.spilled_mass_kg),
+            r.wall_s.to_string(),
+            r.finished_at.clone(),
+            r.error.clone().unwrap_or_default(),
+        ]);
+        w.write_record(&row)?;
+    }
+    into_string(w)
+}
+
+/// `summary.csv`: one row per friction angle, the box-plot statistics of alpha1 and alpha2
+/// over every direction of every run with a deposit [deg].
+pub fn summary_csv(frictions: &[FrictionSummary]) -> Result<String, csv::Error> {
+    let stats = ["n", "min", "q1", "median", "q3", "max", "mean", "std"];
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec![
+        "friction_deg".to_string(),
+        "runs".into(),
+        "deposit_runs".into(),
+    ];
+    for angle in ["alpha1", "alpha2"] {
+        header.extend(stats.iter().map(|&s| {
+            if s == "n" {
+                format!("{angle}_n")
+            } else {
+                format!("{angle}_{s}_deg")
+            }
+        }));
+    }
+    w.write_record(&header)?;
+    for f in frictions {
+        let mut row = vec![
+            f.friction_deg.to_string(),
+            f.runs.to_string(),
+            f.deposit_runs.to_string(),
+        ];
+        for s in [&f.alpha1_deg, &f.alpha2_deg] {
+            let values = |s: &Summary| {
+                vec![
+                    s.n.to_string(),
+                    s.min.to_string(),
+                    s.q1.to_string(),
+                    s.median.to_string(),
+                    s.q3.to_string(),
+                    s.max.to_string(),
+                    s.mean.to_string(),
+                    s.std.to_string(),
+                ]
+            };
+            row.extend(s.as_ref().map_or(vec![String::new(); stats.len()], values));
+        }
+        w.write_record(&row)?;
+    }
+    into_string(w)
+}
+
+fn into_string(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error> {
+    let bytes = w
+        .into_inner()
+        .map_err(|e| csv::Error::from(e.into_error()))?;
+    String::from_utf8(bytes).map_err(|e| csv::Error::from(std::io::Error::other(e)))
+}

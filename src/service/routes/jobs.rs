@@ -1,0 +1,134 @@
+use axum::Json;
+use axum::extract::{Path, RawQuery, State};
+use axum::http::{StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde_json::json;
+
+use super::{Body, page, query};
+use crate::service::app::{AppState, job_view, submit_job};
+use crate::service::db::{JobRow, STATUSES};
+use crate::service::error::{ApiError, FieldError};
+use crate::service::request::{JobRequest, parse_json};
+use crate::service::results::{JobSummary, runs_csv as write_runs, summary_csv as write_summary};
+
+async fn find(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
+    state
+        .store
+        .job(id)
+        .await?
+        .ok_or_else(|| ApiError::not_found("id", format!("no job with id `{id}`")))
+}
+
+/// `POST /v1/jobs`: 202 with the job's id and where to poll it.
+pub async fn create(
+    State(state): State<AppState>,
+    Body(body): Body,
+) -> Result<impl IntoResponse, ApiError> {
+    let request: JobRequest = parse_json(&body)?;
+    let job = submit_job(&state, &request).await?;
+    let url = format!("/v1/jobs/{}", job.id);
+    Ok((
+        StatusCode::ACCEPTED,
+        [(header::LOCATION, url.clone())],
+        Json(json!({
+            "id": job.id,
+            "status": job.status,
+            "status_url": url,
+            "runs_total": job.runs_total,
+        })),
+    ))
+}
+
+/// `GET /v1/jobs?status=&limit=&offset=`, in submission order.
+pub async fn list(
+    State(state): State<AppState>,
+    RawQuery(raw): RawQuery,
+) -> Result<impl IntoResponse, ApiError> {
+    let q = query(raw.as_deref(), &["status", "limit", "offset"])?;
+    let page = page(&q)?;
+    let status = q.get("status").map(String::as_str);
+    if let Some(s) = status
+        && !STATUSES.contains(&s)
+    {
+        return Err(ApiError::malformed(
+            "status",
+            format!("unknown status `{s}`; one of {}", STATUSES.join(", ")),
+        ));
+    }
+    let (rows, total) = state.store.jobs(status, page.limit, page.offset).await?;
+    let jobs: Vec<_> = rows
+        .iter()
+        .map(|j| {
+            json!({
+                "id": j.id, "material_id": j.material_id, "kind": j.kind, "status": j.status,
+                "runs_done": j.runs_done, "runs_total": j.runs_total,
+                "created_at": j.created_at, "finished_at": j.finished_at,
+                "status_url": format!("/v1/jobs/{}", j.id),
+            })
+        })
+        .collect();
+    Ok(Json(
+        json!({ "jobs": jobs, "total": total, "limit": page.limit, "offset": page.offset }),
+    ))
+}
+
+/// `GET /v1/jobs/{id}`.
+pub async fn show(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<impl IntoResponse, ApiError> {
+    let job = find(&state, &id).await?;
+    Ok(Json(job_view(&state, job).await?))
+}
+
+fn csv_response(name: &str, body: Result<String, csv::Error>) -> Result<Response, ApiError> {
+    let body = body.map_err(|e| ApiError::Internal(format!("cannot write {name}: {e}")))?;
+    Ok(([(header::CONTENT_TYPE, "text/csv; charset=utf-8")], body).into_response())
+}
+
+/// `GET /v1/jobs/{id}/runs.csv`: the runs stored so far, one row each.
+pub async fn runs_csv(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    find(&state, &id).await?;
+    let runs = state.store.runs(&id).await?;
+    csv_response("runs.csv", write_runs(&runs))
+}
+
+/// `GET /v1/jobs/{id}/summary.csv`: per friction angle, from the runs stored so far.
+pub async fn summary_csv(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let job = find(&state, &id).await?;
+    let runs = state.store.runs(&id).await?;
+    let kind = serde_json::from_value(json!(job.kind))
+        .map_err(|e| ApiError::Internal(format!("stored job kind unreadable: {e}")))?;
+    let summary = JobSummary::new(kind, &runs, None);
+    csv_response("summary.csv", write_summary(&summary.frictions))
+}
+
+/// `POST /v1/jobs/{id}/cancel`: a queued job is cancelled at once; a running one stops within
+/// about a second (the engine checks the flag every step) and keeps its finished runs.
+pub async fn cancel(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<impl IntoResponse, ApiError> {
+    let job = find(&state, &id).await?;
+    if !state.store.cancel_queued(&id).await? {
+        if job.status != "running" && job.status != "queued" {
+            return Err(ApiError::Conflict(FieldError::new(
+                "id",
+                format!("the job is already {} and cannot be cancelled", job.status),
+            )));
+        }
+        state.store.request_cancel(&id).await?;
+        if let Some(live) = state.worker.live.get(&id) {
+            live.cancel
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+    let job = find(&state, &id).await?;
+    Ok((StatusCode::ACCEPTED, Json(job_view(&state, job).await?)))
+}

@@ -1,0 +1,176 @@
+//! The HTTP routes. [`table`] is the one list of routes: the router is built from it, and the
+//! test against `openapi.yaml` reads it through [`routes`].
+
+mod health;
+mod jobs;
+mod materials;
+
+use std::collections::HashMap;
+
+use axum::Router;
+use axum::body::Bytes;
+use axum::extract::{FromRequest, Request};
+use axum::handler::Handler;
+use axum::http::{Method, StatusCode, header};
+use axum::routing::{MethodFilter, MethodRouter, on};
+
+use super::app::AppState;
+use super::error::{ApiError, FieldError, LimitExceeded};
+
+struct Entry {
+    method: &'static str,
+    path: &'static str,
+    router: MethodRouter<AppState>,
+}
+
+fn entry<H, T>(method: &'static str, path: &'static str, handler: H) -> Entry
+where
+    H: Handler<T, AppState>,
+    T: 'static,
+{
+    let filter = Method::from_bytes(method.as_bytes())
+        .ok()
+        .and_then(|m| MethodFilter::try_from(m).ok())
+        .unwrap_or_else(|| panic!("route table: unknown method {method}"));
+    Entry {
+        method,
+        path,
+        router: on(filter, handler),
+    }
+}
+
+fn table() -> Vec<Entry> {
+    vec![
+        entry("GET", "/health", health::health),
+        entry("POST", "/v1/materials", materials::create),
+        entry("GET", "/v1/materials", materials::list),
+        entry("GET", "/v1/materials/{id}", materials::show),
+        entry("POST", "/v1/jobs", jobs::create),
+        entry("GET", "/v1/jobs", jobs::list),
+        entry("GET", "/v1/jobs/{id}", jobs::show),
+        entry("GET", "/v1/jobs/{id}/runs.csv", jobs::runs_csv),
+        entry("GET", "/v1/jobs/{id}/summary.csv", jobs::summary_csv),
+        entry("POST", "/v1/jobs/{id}/cancel", jobs::cancel),
+    ]
+}
+
+/// Every route as (method, path), paths in OpenAPI's template syntax.
+pub fn routes() -> Vec<(&'static str, &'static str)> {
+    table().into_iter().map(|e| (e.method, e.path)).collect()
+}
+
+/// The service's router.
+pub fn router(state: AppState) -> Router {
+    let mut paths: HashMap<&'static str, MethodRouter<AppState>> = HashMap::new();
+    for e in table() {
+        let merged = match paths.remove(e.path) {
+            Some(r) => r.merge(e.router),
+            None => e.router,
+        };
+        paths.insert(e.path, merged);
+    }
+    paths
+        .into_iter()
+        .fold(Router::new(), |r, (path, m)| {
+            r.route(path, m.fallback(method_not_allowed))
+        })
+        .fallback(not_found)
+        .with_state(state)
+}
+
+async fn not_found(method: Method, uri: axum::http::Uri) -> ApiError {
+    ApiError::not_found("path", format!("no route {method} {}", uri.path()))
+}
+
+async fn method_not_allowed() -> ApiError {
+    ApiError::MethodNotAllowed
+}
+
+/// A request body read under the `max_body_bytes` limit.
+pub struct Body(pub Bytes);
+
+impl FromRequest<AppState> for Body {
+    type Rejection = ApiError;
+
+    async fn from_request(req: Request, state: &AppState) -> Result<Self, ApiError> {
+        let max = state.limits.max_body_bytes;
+        let too_large = |requested: Option<u64>| ApiError::Limit {
+            status: StatusCode::PAYLOAD_TOO_LARGE,
+            error: FieldError::new(
+                "body",
+                format!("the request body is larger than the limit max_body_bytes = {max}"),
+            ),
+            limit: LimitExceeded {
+                limit: "max_body_bytes",
+                max: max as u64,
+                requested,
+            },
+        };
+        let declared = req
+            .headers()
+            .get(header::CONTENT_LENGTH)
+            .and_then(|v| v.to_str().ok())
+            .and_then(|v| v.parse::<u64>().ok());
+        if declared.is_some_and(|n| n > max as u64) {
+            return Err(too_large(declared));
+        }
+        axum::body::to_bytes(req.into_body(), max)
+            .await
+            .map(Body)
+            .map_err(|e| {
+                let over = std::error::Error::source(&e)
+                    .is_some_and(|s| s.is::<http_body_util::LengthLimitError>());
+                if over {
+                    too_large(None)
+                } else {
+                    ApiError::malformed("body", format!("the body could not be read: {e}"))
+                }
+            })
+    }
+}
+
+/// Paging of list routes: `limit` (1..=1000, default 50) and `offset` (default 0).
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Page {
+    pub limit: i64,
+    pub offset: i64,
+}
+
+/// Reads a query string with the keys `allowed`; an unknown key or an unreadable value is a
+/// 400 naming it.
+fn query(raw: Option<&str>, allowed: &[&str]) -> Result<HashMap<String, String>, ApiError> {
+    let mut out = HashMap::new();
+    for pair in raw.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
+        let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
+        if !allowed.contains(&k) {
+            return Err(ApiError::malformed(
+                k,
+                format!("unknown query parameter; known: {}", allowed.join(", ")),
+            ));
+        }
+        out.insert(k.to_string(), v.to_string());
+    }
+    Ok(out)
+}
+
+fn page(q: &HashMap<String, String>) -> Result<Page, ApiError> {
+    let number = |key: &str, default: i64, lo: i64, hi: i64| -> Result<i64, ApiError> {
+        match q.get(key) {
+            None => Ok(default),
+            Some(v) => v
+                .parse::<i64>()
+                .ok()
+                .filter(|n| (lo..=hi).contains(n))
+                .ok_or_else(|| {
+                    ApiError::malformed(
+                        key,
+                        format!("must be an integer in {lo}..={hi}, got `{v}`"),
+                    )
+                }),
+        }
+    };
+    Ok(Page {
+        limit: number("limit", 50, 1, 1000)?,
+        offset: number("offset", 0, 0, i64::MAX)?,
+    })
+}

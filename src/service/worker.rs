@@ -1,0 +1,451 @@
+//! The worker: one dispatcher task serves queued jobs in submission order; a job's simulations
+//! run on a rayon pool (never on a tokio thread) and come back through a channel, each stored
+//! the moment it finishes.
+//!
+//! Failure policy: a simulation that fails (the engine's guard, a panic) is stored as a failed
+//! run with its message, and fails its job at once: the engine is deterministic, so the same
+//! inputs would fail again, and a sweep or calibration with a hole is not what was asked for.
+//! The job's other simulations in flight are stopped; their runs are not stored.
+
+use std::collections::{HashMap, VecDeque};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use tokio::sync::{Notify, mpsc};
+use tracing::{Instrument, info, info_span, warn};
+
+use super::db::{JobRow, RunRow, Store, StoreError};
+use super::request::{JobSpec, Plan, design};
+use super::results::{JobSummary, angles};
+use crate::calibration::{CalibrationSettings, LabTarget, best_friction, calibrate, refine_points};
+use crate::dem::EngineError;
+use crate::deposit::{TestInputs, TestResult, run_test};
+use crate::material::{self, Material};
+
+/// How long the dispatcher sleeps when the queue is empty and nobody wakes it.
+const IDLE_POLL: Duration = Duration::from_secs(1);
+
+/// What a simulation in flight is doing.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunProgress {
+    pub friction_deg: f64,
+    pub seed: u64,
+    /// `starting`, `fill`, `lift` or `rest`.
+    pub phase: String,
+    /// Simulated time in the phase [s].
+    pub simulated_s: f64,
+}
+
+/// A job being executed: its cancel flag and its simulations in flight.
+#[derive(Debug, Default)]
+pub struct LiveJob {
+    pub cancel: Arc<AtomicBool>,
+    running: Mutex<Vec<Arc<Mutex<RunProgress>>>>,
+}
+
+impl LiveJob {
+    pub fn running(&self) -> Vec<RunProgress> {
+        self.running
+            .lock()
+            .map(|r| {
+                r.iter()
+                    .filter_map(|p| p.lock().ok().map(|p| p.clone()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+}
+
+/// The jobs being executed, shared with the HTTP side (progress, cancel).
+#[derive(Debug, Clone, Default)]
+pub struct Live(Arc<Mutex<HashMap<String, Arc<LiveJob>>>>);
+
+impl Live {
+    pub fn get(&self, id: &str) -> Option<Arc<LiveJob>> {
+        self.0.lock().ok()?.get(id).cloned()
+    }
+
+    fn insert(&self, id: &str, job: Arc<LiveJob>) {
+        if let Ok(mut m) = self.0.lock() {
+            m.insert(id.to_string(), job);
+        }
+    }
+
+    fn remove(&self, id: &str) {
+        if let Ok(mut m) = self.0.lock() {
+            m.remove(id);
+        }
+    }
+}
+
+/// Why a job did not succeed.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error("cancelled")]
+    Cancelled,
+    #[error("{0}")]
+    Failed(String),
+    #[error(transparent)]
+    Store(#[from] StoreError),
+}
+
+/// How one simulation ended.
+enum RunEnd {
+    Done(Box<TestResult>),
+    Cancelled,
+    Failed(String),
+}
+
+struct Outcome {
+    friction_deg: f64,
+    seed: u64,
+    end: RunEnd,
+    wall_s: f64,
+}
+
+/// Executes jobs.
+#[derive(Clone)]
+pub struct Worker {
+    store: Store,
+    pool: Arc<rayon::ThreadPool>,
+    workers: usize,
+    pub live: Live,
+    pub wake: Arc<Notify>,
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".to_string())
+}
+
+impl Worker {
+    /// A worker running `workers` simulations at once on a rayon pool of that size.
+    pub fn new(store: Store, workers: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
+        let workers = workers.max(1);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(workers)
+            .thread_name(|i| format!("repose-sim-{i}"))
+            .build()?;
+        Ok(Self {
+            store,
+            pool: Arc::new(pool),
+            workers,
+            live: Live::default(),
+            wake: Arc::new(Notify::new()),
+        })
+    }
+
+    pub fn workers(&self) -> usize {
+        self.workers
+    }
+
+    /// Serves the queue for ever.
+    pub async fn dispatch(self) {
+        loop {
+            match self.execute_next().await {
+                Ok(true) => {}
+                Ok(false) => {
+                    let _ = tokio::time::timeout(IDLE_POLL, self.wake.notified()).await;
+                }
+                Err(e) => {
+                    warn!(error = %e, "the dispatcher could not read the queue; retrying");
+                    tokio::time::sleep(IDLE_POLL).await;
+                }
+            }
+        }
+    }
+
+    /// Executes the oldest queued job, if any; returns whether there was one.
+    pub async fn execute_next(&self) -> Result<bool, StoreError> {
+        let Some(job) = self.store.next_queued().await? else {
+            return Ok(false);
+        };
+        let live = Arc::new(LiveJob::default());
+        self.live.insert(&job.id, live.clone());
+        if !self.store.claim(&job.id).await? {
+            self.live.remove(&job.id);
+            return Ok(true);
+        }
+        let span = info_span!("job", id = %job.id, kind = %job.kind);
+        let outcome = self.run_job(&job, &live).instrument(span.clone()).await;
+        // Stops whatever may still run (only after an early error).
+        live.cancel.store(true, Ordering::Relaxed);
+        let _enter = span.enter();
+        let finished = match outcome {
+            Ok(summary) => {
+                info!(runs = summary.runs, "job succeeded");
+                let json = serde_json::to_string(&summary).ok();
+                self.store
+                    .finish_job(&job.id, "succeeded", None, json.as_deref())
+                    .await
+            }
+            Err(JobError::Cancelled) => {
+                info!("job cancelled");
+                self.store
+                    .finish_job(&job.id, "cancelled", None, None)
+                    .await
+            }
+            Err(e) => {
+                warn!(error = %e, "job failed");
+                let message = match &e {
+                    JobError::Store(s) => format!("internal error: {s}"),
+                    other => other.to_string(),
+                };
+                self.store
+                    .finish_job(&job.id, "failed", Some(&message), None)
+                    .await
+            }
+        };
+        self.live.remove(&job.id);
+        finished.map(|()| true)
+    }
+
+    async fn run_job(&self, job: &JobRow, live: &LiveJob) -> Result<JobSummary, JobError> {
+        let spec: JobSpec = serde_json::from_str(&job.request)
+            .map_err(|e| JobError::Failed(format!("the stored request is unreadable: {e}")))?;
+        let row = self
+            .store
+            .material(&job.material_id)
+            .await?
+            .ok_or_else(|| JobError::Failed(format!("material {} is gone", job.material_id)))?;
+        let material = match material::check(&row.json) {
+            (_, Some(m)) => Arc::new(m),
+            (report, None) => {
+                return Err(JobError::Failed(format!(
+                    "the stored material is invalid: {:?}",
+                    report.errors
+                )));
+            }
+        };
+        let first = design(&spec.plan);
+        let mut runs = self.run_batch(job, &material, &spec, &first, live).await?;
+        let calibration = match spec.plan {
+            Plan::Sweep { .. } => None,
+            Plan::Calibration {
+                objective,
+                friction_range_deg: range,
+                design_points,
+                refine_points: refine,
+            } => {
+                let lab = LabTarget::from_tests(&material.definition.deposit).ok_or_else(|| {
+                    JobError::Failed("the material has no deposit measurements".to_string())
+                })?;
+                let failed = |e: crate::calibration::CalibrationError| {
+                    JobError::Failed(format!("calibration: {e}"))
+                };
+                let best = best_friction(&angles(&runs), &lab, objective, range).map_err(failed)?;
+                let spacing = (range[1] - range[0]) / (design_points.max(2) - 1) as f64;
+                let more = refine_points(range, spacing, &first, best, refine as usize);
+                let total = (first.len() + more.len()) * spec.replicates as usize;
+                self.store.set_runs_total(&job.id, total).await?;
+                info!(best_deg = best, refine = ?more, "first stage done");
+                runs.extend(self.run_batch(job, &material, &spec, &more, live).await?);
+                let settings = CalibrationSettings::new(objective, range);
+                Some(calibrate(&angles(&runs), &lab, &settings).map_err(failed)?)
+            }
+        };
+        Ok(JobSummary::new(spec.kind(), &runs, calibration))
+    }
+
+    /// Runs every (friction, seed) of `frictions` x the job's seeds that is not stored yet,
+    /// `workers` at a time, storing each as it finishes; returns the batch's runs.
+    async fn run_batch(
+        &self,
+        job: &JobRow,
+        material: &Arc<Material>,
+        spec: &JobSpec,
+        frictions: &[f64],
+        live: &LiveJob,
+    ) -> Result<Vec<RunRow>, JobError> {
+        let wanted: Vec<(f64, u64)> = frictions
+            .iter()
+            .flat_map(|&phi| spec.seeds().map(move |s| (phi, s)))
+            .collect();
+        let is_wanted = |r: &RunRow| wanted.contains(&(r.friction_deg, r.seed));
+        let stored = self.store.runs(&job.id).await?;
+        if let Some(f) = stored.iter().find(|r| r.status == "failed") {
+            return Err(JobError::Failed(failure_text(
+                f.friction_deg,
+                f.seed,
+                f.error.as_deref(),
+            )));
+        }
+        let mut pending: VecDeque<(f64, u64)> = wanted
+            .iter()
+            .copied()
+            .filter(|&(phi, s)| !stored.iter().any(|r| r.friction_deg == phi && r.seed == s))
+            .collect();
+        let (tx, mut rx) = mpsc::unbounded_channel();
+        let mut in_flight = 0;
+        let mut failure: Option<String> = None;
+        loop {
+            while failure.is_none()
+                && !live.cancel.load(Ordering::Relaxed)
+                && in_flight < self.workers
+            {
+                let Some((phi, seed)) = pending.pop_front() else {
+                    break;
+                };
+                self.spawn_run(material, spec, phi, seed, live, tx.clone());
+                in_flight += 1;
+            }
+            if in_flight == 0 {
+                break;
+            }
+            let Some(outcome) = rx.recv().await else {
+                break;
+            };
+            in_flight -= 1;
+            if let Ok(mut r) = live.running.lock() {
+                r.retain(|p| {
+                    p.lock().is_ok_and(|p| {
+                        (p.friction_deg, p.seed) != (outcome.friction_deg, outcome.seed)
+                    })
+                });
+            }
+            match &outcome.end {
+                RunEnd::Done(result) => {
+                    self.store
+                        .insert_run(&job.id, &succeeded_row(&outcome, &result))
+                        .await?;
+                }
+                RunEnd::Cancelled => {}
+                RunEnd::Failed(message) => {
+                    let row = RunRow {
+                        friction_deg: outcome.friction_deg,
+                        seed: outcome.seed,
+                        status: "failed".to_string(),
+                        result: None,
+                        alpha1_mean_deg: None,
+                        alpha2_mean_deg: None,
+                        no_deposit: None,
+                        mass_on_plate_kg: None,
+                        spilled_mass_kg: None,
+                        error: Some(message.clone()),
+                        wall_s: outcome.wall_s,
+                        finished_at: String::new(),
+                    };
+                    self.store.insert_run(&job.id, &row).await?;
+                    if failure.is_none() {
+                        failure = Some(failure_text(
+                            outcome.friction_deg,
+                            outcome.seed,
+                            Some(message),
+                        ));
+                        // Stop the job's other simulations: the job has failed.
+                        live.cancel.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+        }
+        if let Some(f) = failure {
+            return Err(JobError::Failed(f));
+        }
+        if live.cancel.load(Ordering::Relaxed) {
+            return Err(JobError::Cancelled);
+        }
+        Ok(self
+            .store
+            .runs(&job.id)
+            .await?
+            .into_iter()
+            .filter(is_wanted)
+            .collect())
+    }
+
+    fn spawn_run(
+        &self,
+        material: &Arc<Material>,
+        spec: &JobSpec,
+        friction_deg: f64,
+        seed: u64,
+        live: &LiveJob,
+        tx: mpsc::UnboundedSender<Outcome>,
+    ) {
+        let material = material.clone();
+        let inputs = TestInputs::for_material(&material, friction_deg, seed, spec.fidelity);
+        let cancel = live.cancel.clone();
+        let progress = Arc::new(Mutex::new(RunProgress {
+            friction_deg,
+            seed,
+            phase: "starting".to_string(),
+            simulated_s: 0.0,
+        }));
+        if let Ok(mut r) = live.running.lock() {
+            r.push(progress.clone());
+        }
+        let span = info_span!("run", friction_deg, seed);
+        self.pool.spawn(move || {
+            let _enter = span.enter();
+            let start = Instant::now();
+            let mut report = |phase: &str, t: f64| {
+                if let Ok(mut p) = progress.lock() {
+                    if p.phase != phase {
+                        p.phase = phase.to_string();
+                    }
+                    p.simulated_s = t;
+                }
+            };
+            let end = match catch_unwind(AssertUnwindSafe(|| {
+                run_test(&material, &inputs, &mut report, Some(cancel))
+            })) {
+                Ok(Ok(result)) => RunEnd::Done(Box::new(result)),
+                Ok(Err(EngineError::Cancelled { .. })) => RunEnd::Cancelled,
+                Ok(Err(e)) => RunEnd::Failed(e.to_string()),
+                Err(payload) => RunEnd::Failed(format!(
+                    "the simulation panicked: {}",
+                    panic_message(payload.as_ref())
+                )),
+            };
+            let wall_s = start.elapsed().as_secs_f64();
+            match &end {
+                RunEnd::Done(r) => info!(
+                    wall_s,
+                    alpha1_mean_deg = r.alpha1_mean_deg,
+                    alpha2_mean_deg = r.alpha2_mean_deg,
+                    no_deposit = r.no_deposit,
+                    "run finished"
+                ),
+                RunEnd::Cancelled => info!(wall_s, "run cancelled"),
+                RunEnd::Failed(m) => warn!(wall_s, error = %m, "run failed"),
+            }
+            // The job may have gone (a database error ended it): nothing to report to then.
+            let _ = tx.send(Outcome {
+                friction_deg,
+                seed,
+                end,
+                wall_s,
+            });
+        });
+    }
+}
+
+fn failure_text(friction_deg: f64, seed: u64, error: Option<&str>) -> String {
+    format!(
+        "the simulation at friction {friction_deg} deg, seed {seed} failed: {}",
+        error.unwrap_or("no message")
+    )
+}
+
+fn succeeded_row(outcome: &Outcome, result: &TestResult) -> RunRow {
+    RunRow {
+        friction_deg: outcome.friction_deg,
+        seed: outcome.seed,
+        status: "succeeded".to_string(),
+        result: serde_json::to_string(result).ok(),
+        alpha1_mean_deg: result.alpha1_mean_deg,
+        alpha2_mean_deg: result.alpha2_mean_deg,
+        no_deposit: Some(result.no_deposit),
+        mass_on_plate_kg: Some(result.mass_on_plate_kg),
+        spilled_mass_kg: Some(result.spilled_mass_kg),
+        error: None,
+        wall_s: outcome.wall_s,
+        finished_at: String::new(),
+    }
+}
