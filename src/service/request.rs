@@ -101,23 +101,21 @@ impl JobSpec {
 }
 
 /// Reads a JSON body: malformed JSON is a 400 naming `body`; a wrong type or an unknown field
-/// is a 422 naming its path.
+/// is a 422 naming its path (`friction_deg[1]`, `extra`).
 pub fn parse_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     let text = std::str::from_utf8(bytes)
         .map_err(|e| ApiError::malformed("body", format!("the body is not UTF-8 text: {e}")))?;
     let value: Value = serde_json::from_str(text)
         .map_err(|e| ApiError::malformed("body", format!("malformed JSON: {e}")))?;
     serde_path_to_error::deserialize(value).map_err(|e| {
+        // The path of an unknown field ends in the field itself.
         let path = e.path().to_string();
-        let inner = e.into_inner().to_string();
-        // An unknown field is reported at its parent; name the field itself.
-        let field = match (inner.strip_prefix("unknown field `"), path.as_str()) {
-            (Some(rest), ".") => rest.split('`').next().unwrap_or("body").to_string(),
-            (Some(rest), p) => format!("{p}.{}", rest.split('`').next().unwrap_or("")),
-            (None, ".") => "body".to_string(),
-            (None, p) => p.to_string(),
+        let field = if path == "." {
+            "body".to_string()
+        } else {
+            path
         };
-        ApiError::invalid(field, inner)
+        ApiError::invalid(field, e.into_inner().to_string())
     })
 }
 

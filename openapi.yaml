@@ -1,0 +1,327 @@
+openapi: 3.0.3
+info:
+  title: repose calibration service
+  version: 0.1.0
+  description: |
+    Submit a material, queue a sweep or a calibration of its contact friction angle against
+    the cylinder-lift deposit test (Zarattini & Gabrieli, Eq. 1), poll, download CSV.
+    Every 4xx body is JSON with `error` (message) and `field` (the JSON path or parameter at
+    fault, null when none is); 422s add `errors` (every problem); limit errors add `limit`,
+    `max` and `requested`.
+servers:
+  - url: http://127.0.0.1:8080
+paths:
+  /health:
+    get:
+      summary: Liveness and database check
+      responses:
+        "200":
+          description: Healthy
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  status: { type: string, example: ok }
+                  version: { type: string }
+        "503":
+          description: The database does not answer
+  /v1/materials:
+    post:
+      summary: Register a material (the JSON of a material file, schema_version 1)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { type: object, description: "see README, Materials" }
+      responses:
+        "201":
+          description: Stored; the body has the id and the derived report
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  id: { type: string }
+                  name: { type: string }
+                  url: { type: string }
+                  created_at: { type: string }
+                  report: { type: object }
+        "400": { $ref: "#/components/responses/Malformed" }
+        "413": { $ref: "#/components/responses/Limit" }
+        "422": { $ref: "#/components/responses/Invalid" }
+    get:
+      summary: List materials, oldest first
+      parameters:
+        - $ref: "#/components/parameters/limit"
+        - $ref: "#/components/parameters/offset"
+      responses:
+        "200":
+          description: A page of materials
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  materials:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        id: { type: string }
+                        name: { type: string }
+                        created_at: { type: string }
+                  total: { type: integer }
+                  limit: { type: integer }
+                  offset: { type: integer }
+        "400": { $ref: "#/components/responses/Malformed" }
+  /v1/materials/{id}:
+    get:
+      summary: A material with its derived grading, restitution and deposit statistics
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "200":
+          description: The definition and its report
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  id: { type: string }
+                  name: { type: string }
+                  created_at: { type: string }
+                  material: { type: object }
+                  report: { type: object }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /v1/jobs:
+    post:
+      summary: Queue a sweep or a calibration
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/JobRequest" }
+      responses:
+        "202":
+          description: Queued
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  id: { type: string }
+                  status: { type: string, example: queued }
+                  status_url: { type: string }
+                  runs_total: { type: integer }
+        "400": { $ref: "#/components/responses/Malformed" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "413": { $ref: "#/components/responses/Limit" }
+        "422": { $ref: "#/components/responses/Invalid" }
+        "429": { $ref: "#/components/responses/Limit" }
+    get:
+      summary: List jobs in submission order
+      parameters:
+        - name: status
+          in: query
+          schema: { $ref: "#/components/schemas/Status" }
+        - $ref: "#/components/parameters/limit"
+        - $ref: "#/components/parameters/offset"
+      responses:
+        "200":
+          description: A page of jobs
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  jobs: { type: array, items: { type: object } }
+                  total: { type: integer }
+                  limit: { type: integer }
+                  offset: { type: integer }
+        "400": { $ref: "#/components/responses/Malformed" }
+  /v1/jobs/{id}:
+    get:
+      summary: Status, progress, timestamps, error, and the summary when done
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "200":
+          description: The job
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Job" }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /v1/jobs/{id}/runs.csv:
+    get:
+      summary: One row per stored simulation
+      description: |
+        friction_deg, seed, status, alpha1_1_deg..alpha1_8_deg, alpha2_1_deg..alpha2_8_deg,
+        alpha1_mean_deg, alpha2_mean_deg, no_deposit, mass_on_plate_kg, spilled_mass_kg,
+        wall_s, finished_at, error. Empty cells where there is no value.
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "200":
+          description: CSV
+          content:
+            text/csv:
+              schema: { type: string }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /v1/jobs/{id}/summary.csv:
+    get:
+      summary: Per friction angle, box-plot statistics of alpha1 and alpha2
+      description: |
+        friction_deg, runs, deposit_runs, then for alpha1 and alpha2: n, min, q1, median, q3,
+        max, mean, std [deg] over every direction of every run with a deposit.
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "200":
+          description: CSV
+          content:
+            text/csv:
+              schema: { type: string }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /v1/jobs/{id}/cancel:
+    post:
+      summary: Cancel a queued or running job (finished runs are kept)
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "202":
+          description: Cancelled, or cancelling (a running simulation stops within a second)
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Job" }
+        "404": { $ref: "#/components/responses/NotFound" }
+        "409":
+          description: The job is already finished
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
+components:
+  parameters:
+    id:
+      name: id
+      in: path
+      required: true
+      schema: { type: string }
+    limit:
+      name: limit
+      in: query
+      schema: { type: integer, minimum: 1, maximum: 1000, default: 50 }
+    offset:
+      name: offset
+      in: query
+      schema: { type: integer, minimum: 0, default: 0 }
+  responses:
+    Malformed:
+      description: Malformed JSON or an unreadable query parameter
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    Invalid:
+      description: Readable but invalid; every problem with its JSON path
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    NotFound:
+      description: No such material, job or route
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    Limit:
+      description: A limit that protects the host (413 body size, 422 runs or spheres, 429 queue)
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+  schemas:
+    Status:
+      type: string
+      enum: [queued, running, succeeded, failed, cancelled]
+    Error:
+      type: object
+      required: [error, field]
+      properties:
+        error: { type: string }
+        field: { type: string, nullable: true }
+        errors:
+          type: array
+          items:
+            type: object
+            properties:
+              field: { type: string }
+              message: { type: string }
+        limit: { type: string, enum: [max_body_bytes, max_runs_per_job, max_spheres_per_run, max_queued_jobs] }
+        max: { type: integer }
+        requested: { type: integer, nullable: true }
+    Fidelity:
+      type: object
+      additionalProperties: false
+      description: Scene knobs; missing ones take the defaults
+      properties:
+        stiffness_scale: { type: number, description: "factor on Young's modulus [-]" }
+        time_step_fraction: { type: number, description: "fraction of the critical step, (0, 1]" }
+        fill_mass_fraction: { type: number, description: "share of the test's fill mass, (0, 1]" }
+        lift_speed_m_s: { type: number, description: "[m/s]" }
+        rest_speed_m_s: { type: number, description: "[m/s]" }
+    JobRequest:
+      type: object
+      additionalProperties: false
+      required: [material_id, kind]
+      properties:
+        material_id: { type: string }
+        kind: { type: string, enum: [sweep, calibration] }
+        friction_deg:
+          type: array
+          items: { type: number }
+          description: "sweep only: friction angles [deg]"
+        replicates: { type: integer, minimum: 1, default: 3, description: "seeds 1..=n at every angle" }
+        objective: { type: string, enum: [alpha1, alpha2, combined], default: combined }
+        friction_range_deg:
+          type: array
+          items: { type: number }
+          minItems: 2
+          maxItems: 2
+          description: "calibration only; default the material's test.friction_range_deg"
+        design_points: { type: integer, minimum: 2, maximum: 50, default: 5 }
+        refine_points: { type: integer, minimum: 0, maximum: 10, default: 2 }
+        fidelity: { $ref: "#/components/schemas/Fidelity" }
+    Job:
+      type: object
+      properties:
+        id: { type: string }
+        material_id: { type: string }
+        kind: { type: string, enum: [sweep, calibration] }
+        status: { $ref: "#/components/schemas/Status" }
+        request: { type: object, description: "the request with every default filled in" }
+        error: { type: string, nullable: true }
+        cancel_requested: { type: boolean }
+        created_at: { type: string }
+        started_at: { type: string, nullable: true }
+        finished_at: { type: string, nullable: true }
+        progress:
+          type: object
+          properties:
+            runs_done: { type: integer }
+            runs_total: { type: integer }
+            runs_failed: { type: integer }
+            running:
+              type: array
+              items:
+                type: object
+                properties:
+                  friction_deg: { type: number }
+                  seed: { type: integer }
+                  phase: { type: string, enum: [starting, fill, lift, rest] }
+                  simulated_s: { type: number }
+            eta_s: { type: number, nullable: true }
+        summary:
+          type: object
+          nullable: true
+          description: |
+            When succeeded: per friction angle the box-plot statistics of alpha1 and alpha2
+            (n, mean, std, median, q1, q3, min, max [deg]); for calibrations the chosen
+            friction_deg with interval_deg, and the estimate of each objective.
+        links: { type: object }

@@ -1,0 +1,198 @@
+//! The calibration's pure mathematics: fits, the argmin search, the Eq. 1 estimate, the
+//! bootstrap's determinism, per-friction statistics, the design of a calibration.
+
+use repose::calibration::{
+    CalibrationError, CalibrationSettings, LabTarget, Objective, Polynomial, RunAngles, calibrate,
+    design_points, minimise, refine_points, summarise_by_friction,
+};
+use repose::material::DepositTest;
+
+/// A run whose eight directions all read the given angles.
+fn run(friction_deg: f64, seed: u64, a1: Option<f64>, a2: Option<f64>) -> RunAngles {
+    RunAngles {
+        friction_deg,
+        seed,
+        alpha1_deg: vec![a1; 8],
+        alpha2_deg: vec![a2; 8],
+        alpha1_mean_deg: a1,
+        alpha2_mean_deg: a2,
+    }
+}
+
+/// alpha1 = 10 + 0.5 phi, alpha2 = 8 + 0.4 phi, plus a seed-dependent offset.
+fn linear_runs(frictions: &[f64], seeds: u64) -> Vec<RunAngles> {
+    frictions
+        .iter()
+        .flat_map(|&phi| {
+            (1..=seeds).map(move |s| {
+                let noise = [0.0, 0.6, -0.6, 0.3, -0.3][(s as usize - 1) % 5];
+                run(
+                    phi,
+                    s,
+                    Some(10.0 + 0.5 * phi + noise),
+                    Some(8.0 + 0.4 * phi - noise),
+                )
+            })
+        })
+        .collect()
+}
+
+fn lab(a1: f64, a2: f64) -> LabTarget {
+    let spread = [-1.0, -0.5, 0.0, 0.5, 1.0, 0.0, -0.25, 0.25];
+    LabTarget::from_tests(&[DepositTest {
+        alpha1_deg: spread.iter().map(|d| a1 + d).collect(),
+        alpha2_deg: spread.iter().map(|d| a2 + d).collect(),
+    }])
+    .unwrap()
+}
+
+#[test]
+fn least_squares_recovers_a_quadratic() {
+    let points: Vec<(f64, f64)> = (0..7)
+        .map(|i| {
+            let x = 10.0 + 5.0 * i as f64;
+            (x, 3.0 - 0.2 * x + 0.01 * x * x)
+        })
+        .collect();
+    let p = Polynomial::fit(&points, 2).unwrap();
+    for (c, want) in p.coefficients.iter().zip([3.0, -0.2, 0.01]) {
+        assert!((c - want).abs() < 1e-9, "{:?}", p.coefficients);
+    }
+    // A line through noisy points: least squares, not interpolation.
+    let line = Polynomial::fit(&[(0.0, 0.0), (1.0, 1.0), (2.0, 1.0)], 1).unwrap();
+    assert!(
+        (line.eval(0.0) - 1.0 / 6.0).abs() < 1e-12 && (line.coefficients[1] - 0.5).abs() < 1e-12
+    );
+    assert!(
+        Polynomial::fit(&[(1.0, 1.0), (1.0, 2.0)], 1).is_none(),
+        "one distinct x"
+    );
+}
+
+#[test]
+fn argmin_finds_the_minimum_of_a_known_quadratic() {
+    let x = minimise(|x| (x - 27.3).powi(2) + 4.0, 10.0, 45.0).unwrap();
+    assert!((x - 27.3).abs() < 1e-6, "{x}");
+    // Outside the range: the nearest end.
+    let x = minimise(|x| (x - 50.0).powi(2), 10.0, 45.0).unwrap();
+    assert!((x - 45.0).abs() < 1e-6, "{x}");
+    // Two local minima: the global one.
+    let x = minimise(
+        |x| ((x - 15.0) * (x - 40.0)).powi(2) + 0.1 * (x - 40.0).abs(),
+        10.0,
+        45.0,
+    )
+    .unwrap();
+    assert!((x - 40.0).abs() < 1e-3, "{x}");
+}
+
+#[test]
+fn calibration_recovers_the_friction_of_linear_trends() {
+    // Lab means from phi = 27: alpha1 = 23.5, alpha2 = 18.8.
+    let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 3);
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    let c = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
+    for e in [c.estimates.alpha1, c.estimates.alpha2, c.estimates.combined] {
+        assert!((e.friction_deg - 27.0).abs() < 0.05, "{e:?}");
+        assert!(
+            e.interval_deg[0] <= 27.0 && 27.0 <= e.interval_deg[1],
+            "{e:?}"
+        );
+        assert!(!e.at_bound);
+    }
+    assert_eq!(c.friction_deg, c.estimates.combined.friction_deg);
+    assert_eq!(c.fit.degree, 2);
+    assert_eq!(c.points.len(), 4);
+    assert_eq!(c.bootstrap.used, settings.bootstrap_resamples);
+    // Disagreeing angles: alpha1 says 27, alpha2 says 17 (18.8 - 4 = 14.8 = 8 + 0.4 * 17);
+    // the combined estimate lies between.
+    let c = calibrate(&runs, &lab(23.5, 14.8), &settings).unwrap();
+    let (e1, e2, ec) = (c.estimates.alpha1, c.estimates.alpha2, c.estimates.combined);
+    assert!((e1.friction_deg - 27.0).abs() < 0.1 && (e2.friction_deg - 17.0).abs() < 0.1);
+    assert!(
+        e2.friction_deg < ec.friction_deg && ec.friction_deg < e1.friction_deg,
+        "{c:?}"
+    );
+    // A target beyond the range: the end, flagged.
+    let c = calibrate(&runs, &lab(40.0, 30.0), &settings).unwrap();
+    assert!(c.estimates.alpha1.at_bound && (c.estimates.alpha1.friction_deg - 45.0).abs() < 1e-6);
+}
+
+#[test]
+fn bootstrap_is_deterministic_and_seeded() {
+    let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 5);
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    let a = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
+    let b = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
+    assert_eq!(a, b);
+    let other = CalibrationSettings {
+        bootstrap_seed: 2,
+        ..settings
+    };
+    let c = calibrate(&runs, &lab(23.5, 18.8), &other).unwrap();
+    assert_eq!(
+        a.friction_deg, c.friction_deg,
+        "the estimate does not depend on the draws"
+    );
+    assert_ne!(a.interval_deg, c.interval_deg, "the interval does");
+}
+
+#[test]
+fn runs_without_deposit_cannot_calibrate() {
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    let none: Vec<RunAngles> = [10.0, 20.0]
+        .iter()
+        .map(|&p| run(p, 1, None, None))
+        .collect();
+    assert_eq!(
+        calibrate(&none, &lab(23.5, 18.8), &settings),
+        Err(CalibrationError::NoDeposit { runs: 2 })
+    );
+    let mut one = none.clone();
+    one.push(run(30.0, 1, Some(25.0), Some(20.0)));
+    assert_eq!(
+        calibrate(&one, &lab(23.5, 18.8), &settings),
+        Err(CalibrationError::TooFewPoints { found: 1 })
+    );
+    assert!(
+        CalibrationError::NoDeposit { runs: 2 }
+            .to_string()
+            .contains("fill_mass_fraction")
+    );
+}
+
+#[test]
+fn per_friction_statistics_pool_directions_of_deposit_runs() {
+    let mut runs = vec![
+        run(20.0, 1, Some(20.0), Some(15.0)),
+        run(20.0, 2, Some(22.0), Some(17.0)),
+        run(30.0, 1, None, None),
+    ];
+    runs[1].alpha1_deg[0] = Some(30.0);
+    let s = summarise_by_friction(&runs);
+    assert_eq!(s.len(), 2);
+    assert_eq!((s[0].runs, s[0].deposit_runs), (2, 2));
+    let a1 = s[0].alpha1_deg.unwrap();
+    assert_eq!((a1.n, a1.min, a1.max), (16, 20.0, 30.0));
+    assert!((a1.mean - (8.0 * 20.0 + 7.0 * 22.0 + 30.0) / 16.0).abs() < 1e-12);
+    assert_eq!((s[1].runs, s[1].deposit_runs), (1, 0));
+    assert!(s[1].alpha1_deg.is_none());
+}
+
+#[test]
+fn design_and_refinement_angles() {
+    assert_eq!(
+        design_points([10.0, 45.0], 5),
+        vec![10.0, 18.75, 27.5, 36.25, 45.0]
+    );
+    let design = design_points([10.0, 40.0], 4);
+    assert_eq!(
+        refine_points([10.0, 40.0], 10.0, &design, 27.0, 2),
+        vec![24.5, 29.5]
+    );
+    assert_eq!(
+        refine_points([10.0, 40.0], 10.0, &design, 39.0, 2),
+        vec![36.5]
+    );
+    assert!(refine_points([10.0, 40.0], 10.0, &design, 20.0, 1).is_empty());
+}

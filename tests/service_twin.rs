@@ -1,0 +1,81 @@
+//! The twin experiment: deposit angles simulated at a known friction angle serve as the lab's
+//! "measurements"; a calibration through the service must recover that angle within the
+//! interval it reports.
+
+mod common;
+
+use common::*;
+use repose::service::Limits;
+use serde_json::{Value, json};
+
+/// The friction angle the twin's "lab" deposits were simulated at [deg]; not one of the
+/// calibration's design angles (15, 25, 35, 45).
+const TRUE_FRICTION_DEG: f64 = 30.0;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn twin_experiment_recovers_the_friction_angle() {
+    let dir = temp_dir("twin");
+    let server = start(dir.join("repose.db"), 2, Limits::default()).await;
+    let addr = server.addr;
+    let m2_id = add_material(addr, &m2()).await;
+
+    // The twin's lab: two deposits (seeds 1 and 2) at the true friction angle.
+    let lab = submit(
+        addr,
+        &json!({ "material_id": m2_id, "kind": "sweep", "friction_deg": [TRUE_FRICTION_DEG],
+                 "replicates": 2, "fidelity": heap_fidelity() }),
+    )
+    .await;
+    assert_eq!(wait_for(addr, &lab, is_final).await["status"], "succeeded");
+    let deposits: Vec<Value> =
+        csv_rows(&get(addr, &format!("/v1/jobs/{lab}/runs.csv")).await.text())
+            .iter()
+            .filter(|r| r["no_deposit"] == "false")
+            .map(|r| {
+                let angles = |a: &str| -> Vec<f64> {
+                    (1..=8)
+                        .map(|d| r[&format!("{a}_{d}_deg")].parse().expect("an angle"))
+                        .collect()
+                };
+                json!({ "alpha1_deg": angles("alpha1"), "alpha2_deg": angles("alpha2") })
+            })
+            .collect();
+    assert!(!deposits.is_empty(), "the twin's scene must heap");
+    let mut twin: Value = serde_json::from_str(&m2()).unwrap();
+    twin["name"] = json!("M2 twin");
+    twin["deposit"] = Value::Array(deposits);
+    let twin_id = add_material(addr, &twin.to_string()).await;
+
+    let job = submit(
+        addr,
+        &json!({ "material_id": twin_id, "kind": "calibration", "replicates": 2,
+                 "friction_range_deg": [15, 45], "design_points": 4, "refine_points": 1,
+                 "fidelity": heap_fidelity() }),
+    )
+    .await;
+    let done = wait_for(addr, &job, is_final).await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let c = &done["summary"]["calibration"];
+    println!(
+        "twin calibration: {}",
+        serde_json::to_string_pretty(c).unwrap()
+    );
+    assert_eq!(c["objective"], "combined");
+    let phi = c["friction_deg"].as_f64().unwrap();
+    let [lo, hi] = [0, 1].map(|i| c["interval_deg"][i].as_f64().unwrap());
+    assert!((15.0..=45.0).contains(&phi));
+    assert!(
+        lo <= TRUE_FRICTION_DEG && TRUE_FRICTION_DEG <= hi,
+        "{phi} in [{lo}, {hi}]"
+    );
+    for objective in ["alpha1", "alpha2", "combined"] {
+        assert!(c["estimates"][objective]["friction_deg"].is_number());
+    }
+    assert_eq!(
+        done["progress"]["runs_done"],
+        done["progress"]["runs_total"]
+    );
+    let frictions = done["summary"]["frictions"].as_array().unwrap();
+    assert!(frictions.len() >= 4, "{frictions:?}");
+    server.stop().await.unwrap();
+}
