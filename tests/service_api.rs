@@ -49,10 +49,7 @@ fn router_matches_openapi() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn sweep_submit_poll_download() {
-    let dir = temp_dir("sweep");
-    let server = start(dir.join("repose.db"), 2, Limits::default()).await;
-    let addr = server.addr;
-    let id = add_material(addr, &m2()).await;
+    let (server, addr, id) = start_with_m2("sweep", 2, Limits::default()).await;
     let material = get(addr, &format!("/v1/materials/{id}")).await.json();
     assert_eq!(material["report"]["valid"], true);
     assert!(material["report"]["grading"]["d50_mm"].as_f64().unwrap() > 12.0);
@@ -75,7 +72,10 @@ async fn sweep_submit_poll_download() {
     assert_eq!(get(addr, "/v1/jobs?status=queued").await.json()["total"], 0);
 
     let summary = &done["summary"]["frictions"][0];
-    assert!(summary["deposit_runs"].as_u64() >= Some(1), "the heap scene must heap: {summary}");
+    assert!(
+        summary["deposit_runs"].as_u64() >= Some(1),
+        "the heap scene must heap: {summary}"
+    );
     let runs = csv_rows(&get(addr, &format!("/v1/jobs/{job}/runs.csv")).await.text());
     assert_eq!(runs.len(), 2);
     // The summary's box plot pools every direction of every run with a deposit.
@@ -412,10 +412,7 @@ async fn bad_input_is_4xx_naming_the_field() {
 /// step) with no run stored; the worker then serves the next job.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cancel_queued_and_running_jobs() {
-    let dir = temp_dir("cancel");
-    let server = start(dir.join("repose.db"), 1, Limits::default()).await;
-    let addr = server.addr;
-    let id = add_material(addr, &m2()).await;
+    let (server, addr, id) = start_with_m2("cancel", 1, Limits::default()).await;
     // One long run (about 20 s alone at 8% of the fill).
     let long = submit(
         addr,
@@ -464,10 +461,7 @@ async fn cancel_queued_and_running_jobs() {
 /// A calibration whose runs all leave no deposit fails with a readable reason.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn failed_simulation_and_calibration_without_deposit() {
-    let dir = temp_dir("failed");
-    let server = start(dir.join("repose.db"), 2, Limits::default()).await;
-    let addr = server.addr;
-    let id = add_material(addr, &m2()).await;
+    let (server, addr, id) = start_with_m2("failed", 2, Limits::default()).await;
     let job = submit(
         addr,
         &json!({ "material_id": id, "kind": "sweep", "friction_deg": [30], "replicates": 1,

@@ -14,10 +14,7 @@ const TRUE_FRICTION_DEG: f64 = 30.0;
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn twin_experiment_recovers_the_friction_angle() {
-    let dir = temp_dir("twin");
-    let server = start(dir.join("repose.db"), 2, Limits::default()).await;
-    let addr = server.addr;
-    let m2_id = add_material(addr, &m2()).await;
+    let (server, addr, m2_id) = start_with_m2("twin", 2, Limits::default()).await;
 
     // The twin's lab: two deposits (seeds 1 and 2) at the true friction angle.
     let lab = submit(

@@ -207,30 +207,15 @@ pub fn job_spec(
             None
         }
         Some(JobKind::Sweep) => {
-            only(
-                "objective",
-                request.objective.is_some(),
-                "calibration",
-                &mut errors,
-            );
-            only(
-                "friction_range_deg",
-                request.friction_range_deg.is_some(),
-                "calibration",
-                &mut errors,
-            );
-            only(
-                "design_points",
-                request.design_points.is_some(),
-                "calibration",
-                &mut errors,
-            );
-            only(
-                "refine_points",
-                request.refine_points.is_some(),
-                "calibration",
-                &mut errors,
-            );
+            let calibration_only = [
+                ("objective", request.objective.is_some()),
+                ("friction_range_deg", request.friction_range_deg.is_some()),
+                ("design_points", request.design_points.is_some()),
+                ("refine_points", request.refine_points.is_some()),
+            ];
+            for (field, present) in calibration_only {
+                only(field, present, "calibration", &mut errors);
+            }
             match &request.friction_deg {
                 None => errors.push(FieldError::new(
                     "friction_deg",

@@ -312,7 +312,7 @@ impl Worker {
             match &outcome.end {
                 RunEnd::Done(result) => {
                     self.store
-                        .insert_run(&job.id, &succeeded_row(&outcome, &result))
+                        .insert_run(&job.id, &succeeded_row(&outcome, result))
                         .await?;
                 }
                 RunEnd::Cancelled => {}

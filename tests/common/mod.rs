@@ -32,6 +32,19 @@ pub async fn start(db: PathBuf, workers: usize, limits: Limits) -> Server {
     .expect("the service starts")
 }
 
+/// A server on a fresh database (`workers` simulations at once) with bundled M2 registered;
+/// returns the server, its address and M2's id.
+pub async fn start_with_m2(
+    name: &str,
+    workers: usize,
+    limits: Limits,
+) -> (Server, SocketAddr, String) {
+    let server = start(temp_dir(name).join("repose.db"), workers, limits).await;
+    let addr = server.addr;
+    let id = add_material(addr, &m2()).await;
+    (server, addr, id)
+}
+
 pub async fn call(addr: SocketAddr, method: &str, path: &str, body: Option<&str>) -> Response {
     request(addr, method, path, body.map(str::as_bytes))
         .await

@@ -1,0 +1,58 @@
+//! `repose calibrate`: a local job through the worker's code path, writing the service's CSVs.
+
+mod common;
+
+use std::process::Command;
+
+use common::{csv_rows, temp_dir};
+
+fn calibrate(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_repose"))
+        .arg("calibrate")
+        .args([
+            "--material",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/examples/materials/m2.json"),
+        ])
+        .args(args)
+        .output()
+        .expect("repose calibrate runs")
+}
+
+#[test]
+fn local_sweep_writes_the_csvs() {
+    let out = temp_dir("cli-calibrate");
+    let o = calibrate(&[
+        "--friction-deg",
+        "25,35",
+        "--replicates",
+        "1",
+        "--fill-mass-fraction",
+        "0.01",
+        "--rest-speed-m-s",
+        "0.05",
+        "--workers",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let job: serde_json::Value = serde_json::from_slice(&o.stdout).expect("job JSON on stdout");
+    assert_eq!(job["status"], "succeeded");
+    assert_eq!(job["request"]["fidelity"]["fill_mass_fraction"], 0.01);
+    let runs = csv_rows(&std::fs::read_to_string(out.join("runs.csv")).unwrap());
+    let frictions: Vec<&str> = runs.iter().map(|r| r["friction_deg"].as_str()).collect();
+    assert_eq!(frictions, ["25", "35"]);
+    let summary = csv_rows(&std::fs::read_to_string(out.join("summary.csv")).unwrap());
+    assert_eq!(summary.len(), 2);
+    assert!(out.join("job.json").exists());
+}
+
+#[test]
+fn invalid_options_name_their_flag() {
+    let out = temp_dir("cli-calibrate-bad");
+    let o = calibrate(&["--fill-mass-fraction", "2", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).expect("error JSON");
+    assert_eq!(e["field"], "fidelity.fill_mass_fraction");
+    assert_eq!(e["flag"], "--fill-mass-fraction");
+}
