@@ -6,7 +6,7 @@ use serde_json::Value;
 
 use super::config::Limits;
 use super::db::{JobRow, MaterialRow, Store};
-use super::error::{ApiError, FieldError, LimitExceeded};
+use super::error::{ApiError, FieldError};
 use super::request::{JobRequest, JobSpec, job_spec};
 use super::worker::{RunProgress, Worker};
 use crate::material::{self, CheckReport, Material};
@@ -102,18 +102,14 @@ pub async fn submit_job(state: &AppState, request: &JobRequest) -> Result<JobRow
         .await?;
     if !queued {
         let max = state.limits.max_queued_jobs;
-        return Err(ApiError::Limit {
-            status: axum::http::StatusCode::TOO_MANY_REQUESTS,
-            error: FieldError::new(
-                "kind",
-                format!("the queue is full (limit max_queued_jobs = {max}); try again later"),
-            ),
-            limit: LimitExceeded {
-                limit: "max_queued_jobs",
-                max: max as u64,
-                requested: None,
-            },
-        });
+        return Err(ApiError::limit(
+            axum::http::StatusCode::TOO_MANY_REQUESTS,
+            "kind",
+            format!("the queue is full (limit max_queued_jobs = {max}); try again later"),
+            "max_queued_jobs",
+            max,
+            None,
+        ));
     }
     state.worker.wake.notify_one();
     state

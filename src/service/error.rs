@@ -73,6 +73,26 @@ impl ApiError {
         Self::Invalid(vec![FieldError::new(field, message)])
     }
 
+    /// A limit exceeded: `limit` names it, `max` is its value, `requested` what was asked.
+    pub fn limit(
+        status: StatusCode,
+        field: &str,
+        message: String,
+        limit: &'static str,
+        max: usize,
+        requested: Option<u64>,
+    ) -> Self {
+        Self::Limit {
+            status,
+            error: FieldError::new(field, message),
+            limit: LimitExceeded {
+                limit,
+                max: max as u64,
+                requested,
+            },
+        }
+    }
+
     pub fn not_found(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self::NotFound(FieldError::new(field, message))
     }

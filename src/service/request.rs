@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use super::config::Limits;
-use super::error::{ApiError, FieldError, LimitExceeded};
+use axum::http::StatusCode;
+
+use super::error::{ApiError, FieldError};
 use crate::calibration::{Objective, design_points, round_friction};
 use crate::deposit::Fidelity;
 use crate::material::Material;
@@ -311,41 +313,33 @@ pub fn job_spec(
     };
     let runs = spec.planned_runs();
     if runs > limits.max_runs_per_job {
-        return Err(ApiError::Limit {
-            status: axum::http::StatusCode::UNPROCESSABLE_ENTITY,
-            error: FieldError::new(
-                "replicates",
-                format!(
-                    "the job asks for {runs} simulations, more than the limit max_runs_per_job = \
-                     {}: fewer angles or replicates",
-                    limits.max_runs_per_job
-                ),
+        return Err(ApiError::limit(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "replicates",
+            format!(
+                "the job asks for {runs} simulations, more than the limit max_runs_per_job = {}: \
+                 fewer angles or replicates",
+                limits.max_runs_per_job
             ),
-            limit: LimitExceeded {
-                limit: "max_runs_per_job",
-                max: limits.max_runs_per_job as u64,
-                requested: Some(runs as u64),
-            },
-        });
+            "max_runs_per_job",
+            limits.max_runs_per_job,
+            Some(runs as u64),
+        ));
     }
     let spheres = estimated_spheres(material, &spec.fidelity);
     if spheres > limits.max_spheres_per_run {
-        return Err(ApiError::Limit {
-            status: axum::http::StatusCode::UNPROCESSABLE_ENTITY,
-            error: FieldError::new(
-                "fidelity.fill_mass_fraction",
-                format!(
-                    "one simulation would hold about {spheres} spheres, more than the limit \
-                     max_spheres_per_run = {}: a smaller fill_mass_fraction",
-                    limits.max_spheres_per_run
-                ),
+        return Err(ApiError::limit(
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "fidelity.fill_mass_fraction",
+            format!(
+                "one simulation would hold about {spheres} spheres, more than the limit \
+                 max_spheres_per_run = {}: a smaller fill_mass_fraction",
+                limits.max_spheres_per_run
             ),
-            limit: LimitExceeded {
-                limit: "max_spheres_per_run",
-                max: limits.max_spheres_per_run as u64,
-                requested: Some(spheres as u64),
-            },
-        });
+            "max_spheres_per_run",
+            limits.max_spheres_per_run,
+            Some(spheres as u64),
+        ));
     }
     Ok(spec)
 }

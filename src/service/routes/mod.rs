@@ -15,7 +15,7 @@ use axum::http::{Method, StatusCode, header};
 use axum::routing::{MethodFilter, MethodRouter, on};
 
 use super::app::AppState;
-use super::error::{ApiError, FieldError, LimitExceeded};
+use super::error::ApiError;
 
 struct Entry {
     method: &'static str,
@@ -94,17 +94,15 @@ impl FromRequest<AppState> for Body {
 
     async fn from_request(req: Request, state: &AppState) -> Result<Self, ApiError> {
         let max = state.limits.max_body_bytes;
-        let too_large = |requested: Option<u64>| ApiError::Limit {
-            status: StatusCode::PAYLOAD_TOO_LARGE,
-            error: FieldError::new(
+        let too_large = |requested: Option<u64>| {
+            ApiError::limit(
+                StatusCode::PAYLOAD_TOO_LARGE,
                 "body",
                 format!("the request body is larger than the limit max_body_bytes = {max}"),
-            ),
-            limit: LimitExceeded {
-                limit: "max_body_bytes",
-                max: max as u64,
+                "max_body_bytes",
+                max,
                 requested,
-            },
+            )
         };
         let declared = req
             .headers()
