@@ -22,7 +22,7 @@ use super::request::{JobSpec, Plan, design};
 use super::results::{JobSummary, angles};
 use crate::calibration::{CalibrationSettings, LabTarget, best_friction, calibrate, refine_points};
 use crate::dem::EngineError;
-use crate::deposit::{TestInputs, TestResult, run_test};
+use crate::deposit::{ProgressUpdate, TestInputs, TestResult, run_test};
 use crate::material::{self, Material};
 
 /// How long the dispatcher sleeps when the queue is empty and nobody wakes it.
@@ -384,12 +384,12 @@ impl Worker {
         self.pool.spawn(move || {
             let _enter = span.enter();
             let start = Instant::now();
-            let mut report = |phase: &str, t: f64| {
+            let mut report = |u: &ProgressUpdate| {
                 if let Ok(mut p) = progress.lock() {
-                    if p.phase != phase {
-                        p.phase = phase.to_string();
+                    if p.phase != u.phase {
+                        p.phase = u.phase.to_string();
                     }
-                    p.simulated_s = t;
+                    p.simulated_s = u.simulated_s;
                 }
             };
             let end = match catch_unwind(AssertUnwindSafe(|| {
