@@ -465,7 +465,7 @@ async fn failed_simulation_and_calibration_without_deposit() {
     let job = submit(
         addr,
         &json!({ "material_id": id, "kind": "sweep", "friction_deg": [30], "replicates": 1,
-                 "fidelity": { "fill_mass_fraction": 0.01, "stiffness_scale": 1e-6 } }),
+                 "fidelity": { "fill_mass_fraction": 0.02, "stiffness_scale": 1e-7 } }),
     )
     .await;
     let failed = wait_for(addr, &job, is_final).await;
