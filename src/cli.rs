@@ -129,9 +129,9 @@ impl FidelityArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
-    /// Material file (JSON).
+    /// Material file (JSON); default the bundled M2 (embedded in the binary).
     #[arg(long)]
-    pub material: PathBuf,
+    pub material: Option<PathBuf>,
     /// Sweep these friction angles [deg] instead of calibrating.
     #[arg(long, value_delimiter = ',')]
     pub friction_deg: Vec<f64>,
@@ -156,7 +156,7 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub workers: Option<usize>,
     /// Folder for runs.csv, summary.csv and job.json.
-    #[arg(long)]
+    #[arg(long, default_value = "out/calibration")]
     pub out: PathBuf,
     #[arg(long, value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
@@ -770,9 +770,12 @@ fn print_api_error(e: &service::error::ApiError) {
 
 fn run_calibrate(args: &CalibrateArgs) -> ExitCode {
     init_logging(args.log_format);
-    let text = match read(&args.material) {
-        Ok(t) => t,
-        Err(code) => return code,
+    let text = match &args.material {
+        Some(file) => match read(file) {
+            Ok(t) => t,
+            Err(code) => return code,
+        },
+        None => material::bundled_json(BundledMaterial::M2),
     };
     let rt = match runtime() {
         Ok(rt) => rt,

@@ -124,6 +124,9 @@ pub struct PhaseTime {
     /// Deepest overlap seen at the phase's checks, as a fraction of the smaller radius [-]
     /// (softened contacts must stay well inside Hertz's small-strain regime).
     pub max_overlap_fraction: f64,
+    /// The phase stopped at its simulated-time limit, not at its criterion (rest reached, or
+    /// the cylinder clear of the material): the state it leaves may still be moving.
+    pub ended_by_limit: bool,
 }
 
 /// The result of one test.
@@ -316,7 +319,10 @@ pub fn run_test(
         progress,
     )?;
 
-    // Lift until the cylinder's bottom rim clears the highest grain.
+    // Lift until the cylinder's bottom rim clears the highest grain, or (grains wedged against
+    // the shell riding up with it) until the shell has risen its own height.
+    let lift_limit = column_top + largest;
+    let mut lift_by_limit = false;
     let start = Instant::now();
     let t0 = world.time();
     let s0 = world.steps();
@@ -339,12 +345,17 @@ pub fn run_test(
         if rim > top {
             break;
         }
+        if rim > lift_limit {
+            lift_by_limit = true;
+            break;
+        }
     }
     let lift = PhaseTime {
         wall_s: start.elapsed().as_secs_f64(),
         simulated_s: world.time() - t0,
         steps: world.steps() - s0,
         max_overlap_fraction: lift_overlap,
+        ended_by_limit: lift_by_limit,
     };
     let rest_phase = settle(
         &mut world,
@@ -560,6 +571,7 @@ fn settle(
     let check = ((0.005 / world.time_step()).ceil() as u64).max(1);
     let mut calm_since: Option<f64> = None;
     let mut max_overlap: f64 = 0.0;
+    let mut ended_by_limit = true;
     while world.time() - t0 < limits.max_time {
         world.run(check)?;
         max_overlap = max_overlap.max(world.max_overlap_fraction());
@@ -587,6 +599,7 @@ fn settle(
         if fastest < limits.rest_speed {
             let since = *calm_since.get_or_insert(t);
             if t - since >= REST_DURATION_S && t - t0 >= REST_DURATION_S {
+                ended_by_limit = false;
                 break;
             }
         } else {
@@ -603,6 +616,7 @@ fn settle(
         simulated_s: world.time() - t0,
         steps: world.steps() - s0,
         max_overlap_fraction: max_overlap,
+        ended_by_limit,
     })
 }
 
