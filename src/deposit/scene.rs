@@ -445,6 +445,9 @@ pub fn run_test(
 /// start [-].
 const FILL_CLEARANCE: f64 = 1.02;
 
+/// Where the fill puts a grain: centre of mass [m] and orientation of its principal frame.
+pub type Placement = (Vector3<f64>, UnitQuaternion<f64>);
+
 /// Random points of the cross-section tried per grain by the fill [-].
 const FILL_CANDIDATES: usize = 8;
 
@@ -462,7 +465,7 @@ pub fn fill_column(
     templates: &[ClumpTemplate],
     cyl_r: f64,
     rng: &mut ChaCha8Rng,
-) -> Result<Vec<(Vector3<f64>, UnitQuaternion<f64>)>, EngineError> {
+) -> Result<Vec<Placement>, EngineError> {
     let r_max = grains
         .iter()
         .flat_map(|g| {
