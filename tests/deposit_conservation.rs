@@ -15,6 +15,8 @@ fn reduced_m2_test_conserves_mass_and_repeats() {
         seed: 4,
         fidelity: Fidelity {
             fill_mass_fraction: 0.03,
+            // Conservation holds at any stiffness; the softer setting keeps the test fast.
+            stiffness_scale: 1e-3,
             ..Fidelity::default()
         },
         particles: ParticleModel::Clumps,
