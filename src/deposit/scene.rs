@@ -2,9 +2,11 @@
 //! lift the cylinder, let the deposit come to rest, measure it.
 //!
 //! Scene: a disc (the plate) at z = 0 and a cylindrical shell of the test's inner diameter
-//! standing on it; nothing else. Grains below the plate (z < -plate radius / 4) have fallen
-//! past its rim and are removed and counted as spilled. "At rest" means the fastest grain moves
-//! slower than `rest_speed_m_s` at every check over `REST_DURATION_S`.
+//! standing on it; nothing else. The grains are deposited down the cylinder ([`fill_column`]) and
+//! settle no faster than `FILL_SPEED_CAP_M_S`. Grains below the plate (z < -plate radius / 4)
+//! have fallen past its rim and are removed and counted as spilled. "At rest" means the fastest
+//! grain over the plate moves slower than `rest_speed_m_s` at every check over
+//! `REST_DURATION_S`.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
