@@ -531,10 +531,11 @@ fn run_simulate(args: &SimulateArgs) -> ExitCode {
         let wall = started.elapsed().as_secs_f64();
         if !quiet && wall - last > 2.0 {
             last = wall;
-            let eta = u.eta_wall_s.map_or_else(
-                || "ETA: when at rest".to_string(),
-                |s| format!("ETA {s:.0} s"),
-            );
+            let eta = match (u.eta_wall_s, u.eta_bound_wall_s) {
+                (Some(s), _) => format!("ETA {s:.0} s"),
+                (None, Some(b)) => format!("ETA: when at rest, at most {b:.0} s"),
+                (None, None) => "ETA: when at rest".to_string(),
+            };
             eprintln!(
                 "{}: simulated {:.3} s in this phase, wall {wall:.0} s, {eta}",
                 u.phase, u.simulated_s

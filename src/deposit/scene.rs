@@ -194,6 +194,8 @@ pub struct ProgressUpdate<'a> {
     /// simulated second so far. Settling ends when the grains come to rest, which is not
     /// known ahead.
     pub eta_wall_s: Option<f64>,
+    /// Wall time left at most [s]: until the phase's simulated-time limit at the rate so far.
+    pub eta_bound_wall_s: Option<f64>,
 }
 
 /// Receives progress updates of a running test (every few milliseconds of simulated time).
@@ -343,6 +345,10 @@ pub fn run_test(
             simulated_s: elapsed,
             eta_wall_s: (elapsed > 0.0).then(|| {
                 (top - rim).max(0.0) / f.lift_speed_m_s * start.elapsed().as_secs_f64() / elapsed
+            }),
+            eta_bound_wall_s: (elapsed > 0.0).then(|| {
+                (lift_limit - rim).max(0.0) / f.lift_speed_m_s * start.elapsed().as_secs_f64()
+                    / elapsed
             }),
         });
         if rim > top {
@@ -611,10 +617,14 @@ fn settle(
         } else {
             calm_since = None;
         }
+        let elapsed = t - t0;
         progress(&ProgressUpdate {
             phase,
-            simulated_s: t - t0,
+            simulated_s: elapsed,
             eta_wall_s: None,
+            eta_bound_wall_s: (elapsed > 0.0).then(|| {
+                (limits.max_time - elapsed).max(0.0) * start.elapsed().as_secs_f64() / elapsed
+            }),
         });
     }
     Ok(PhaseTime {
