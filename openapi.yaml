@@ -266,6 +266,11 @@ components:
         fill_mass_fraction: { type: number, description: "share of the test's fill mass, (0, 1]" }
         lift_speed_m_s: { type: number, description: "[m/s]" }
         rest_speed_m_s: { type: number, description: "[m/s]" }
+        spheres_per_clump:
+          type: integer
+          nullable: true
+          minimum: 1
+          description: "at most this many spheres per clump (templates reduced, volume kept); null: as defined"
     JobRequest:
       type: object
       additionalProperties: false

@@ -113,6 +113,10 @@ pub struct FidelityArgs {
     /// Speed below which a grain is at rest [m/s].
     #[arg(long, default_value_t = Fidelity::default().rest_speed_m_s)]
     pub rest_speed_m_s: f64,
+    /// At most this many spheres per clump (templates reduced, keeping their volume); default
+    /// the templates as they are.
+    #[arg(long)]
+    pub spheres_per_clump: Option<u32>,
 }
 
 impl FidelityArgs {
@@ -123,6 +127,7 @@ impl FidelityArgs {
             fill_mass_fraction: self.fill_mass_fraction,
             lift_speed_m_s: self.lift_speed_m_s,
             rest_speed_m_s: self.rest_speed_m_s,
+            spheres_per_clump: self.spheres_per_clump,
         }
     }
 }
@@ -182,6 +187,36 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Speed against error: the cylinder-lift test at a reference fidelity and at cheaper
+    /// settings, on the same seeds; writes fidelity.csv, runs.csv, fidelity.md and
+    /// fidelity.svg.
+    Fidelity(FidelityBenchArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct FidelityBenchArgs {
+    /// Material file (JSON).
+    #[arg(long)]
+    pub material: PathBuf,
+    /// Contact friction angle phi_mu [deg].
+    #[arg(long, default_value_t = 30.0)]
+    pub friction_deg: f64,
+    /// Seeds 1..=N per setting (default 2 with --quick, 5 without).
+    #[arg(long)]
+    pub seeds: Option<u64>,
+    /// The reduced scene with the defaults as reference (minutes); without it the reference is
+    /// the real stiffness at half the default time step (hours).
+    #[arg(long)]
+    pub quick: bool,
+    /// Fill mass fraction of the settings that do not vary it (default 0.06 quick, 0.15 full).
+    #[arg(long)]
+    pub fill_mass_fraction: Option<f64>,
+    /// Output folder.
+    #[arg(long, default_value = "out/fidelity")]
+    pub out: PathBuf,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -335,7 +370,82 @@ pub fn run(cli: Cli) -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        Command::Bench {
+            which: BenchCommand::Fidelity(args),
+        } => run_fidelity_bench(&args),
     }
+}
+
+fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
+    let (_, material) = match load_material(&args.material) {
+        Ok(m) => m,
+        Err(code) => return code,
+    };
+    let mode = if args.quick {
+        bench::FidelityMode::Quick
+    } else {
+        bench::FidelityMode::Full
+    };
+    let settings = bench::fidelity_plan(mode, args.fill_mass_fraction);
+    for s in &settings {
+        if let Some((knob, rule)) = s.fidelity.problems().first() {
+            eprintln!("{knob}: {rule}");
+            return ExitCode::from(2);
+        }
+    }
+    let n = args.seeds.unwrap_or(if args.quick { 2 } else { 5 });
+    if n == 0 {
+        eprintln!("seeds: must be at least 1");
+        return ExitCode::from(2);
+    }
+    let seeds: Vec<u64> = (1..=n).collect();
+    if let Err(e) = std::fs::create_dir_all(&args.out) {
+        eprintln!("cannot create {}: {e}", args.out.display());
+        return ExitCode::from(1);
+    }
+    let partial = args.out.join("runs.partial.csv");
+    let quiet = args.quiet;
+    let progress = |r: &bench::RunRecord, done: usize, total: usize| {
+        if !quiet {
+            let angle = |a: Option<f64>| a.map_or("-".to_string(), |a| format!("{a:.2}"));
+            eprintln!(
+                "fidelity: {done}/{total} {} seed {}: {} alpha1 {} alpha2 {} ({:.0} s){}",
+                r.setting,
+                r.seed,
+                r.status,
+                angle(r.alpha1_mean_deg),
+                angle(r.alpha2_mean_deg),
+                r.wall_s,
+                if r.error.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {}", r.error)
+                }
+            );
+        }
+    };
+    let report = match bench::run_fidelity(
+        &material,
+        &settings,
+        args.friction_deg,
+        &seeds,
+        Some(&partial),
+        &progress,
+    ) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("cannot write {}: {e}", partial.display());
+            return ExitCode::from(1);
+        }
+    };
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    if let Err(e) = bench::write_fidelity_report(&report, &args.out, &command) {
+        eprintln!("cannot write the report to {}: {e}", args.out.display());
+        return ExitCode::from(1);
+    }
+    let _ = std::fs::remove_file(&partial);
+    print!("{}", bench::fidelity_markdown(&report, &command));
+    ExitCode::SUCCESS
 }
 
 fn run_verify(json: bool) -> ExitCode {

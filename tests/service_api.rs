@@ -230,6 +230,13 @@ async fn bad_input_is_4xx_naming_the_field() {
         (
             "POST",
             "/v1/jobs".into(),
+            Some(sweep(json!({ "fidelity": { "spheres_per_clump": 0 } }))),
+            422,
+            "fidelity.spheres_per_clump",
+        ),
+        (
+            "POST",
+            "/v1/jobs".into(),
             Some(sweep(json!({ "material_id": "m-none" }))),
             404,
             "material_id",

@@ -22,7 +22,7 @@ use super::measure::{MeasureConfig, Profile, mean_angle, measure};
 use crate::dem::{
     ClumpTemplate, EngineError, Material as Solid, Wall, WallShape, World, WorldConfig,
 };
-use crate::material::{Grain, Material};
+use crate::material::{Grain, Material, reduce_template};
 
 /// Fidelity knobs of the scene, recorded with every result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -38,6 +38,10 @@ pub struct Fidelity {
     pub lift_speed_m_s: f64,
     /// Speed below which a grain counts as at rest [m/s].
     pub rest_speed_m_s: f64,
+    /// At most this many spheres per clump (templates with more are reduced, keeping their
+    /// volume; `None`: the material's templates as they are).
+    #[serde(default)]
+    pub spheres_per_clump: Option<u32>,
 }
 
 impl Default for Fidelity {
@@ -54,6 +58,7 @@ impl Default for Fidelity {
             fill_mass_fraction: 1.0,
             lift_speed_m_s: 0.05,
             rest_speed_m_s: 0.01,
+            spheres_per_clump: None,
         }
     }
 }
@@ -88,6 +93,11 @@ impl Fidelity {
                 finite_positive(self.rest_speed_m_s),
                 "rest_speed_m_s",
                 "must be positive",
+            ),
+            (
+                self.spheres_per_clump != Some(0),
+                "spheres_per_clump",
+                "must be at least 1 (or null for the templates as they are)",
             ),
         ]
         .into_iter()
@@ -275,7 +285,14 @@ pub fn run_test(
         grains.swap(i, rng.random_range(0..=i));
     }
     let templates: Vec<ClumpTemplate> = match inputs.particles {
-        ParticleModel::Clumps => material.templates.clone(),
+        ParticleModel::Clumps => match f.spheres_per_clump {
+            None => material.templates.clone(),
+            Some(k) => material
+                .templates
+                .iter()
+                .map(|t| reduce_template(t, k as usize))
+                .collect::<Result<_, _>>()?,
+        },
         ParticleModel::Spheres => material
             .templates
             .iter()

@@ -5,6 +5,7 @@
 mod bundled;
 mod grading;
 mod population;
+mod reduce;
 mod restitution;
 mod schema;
 mod shape;
@@ -14,6 +15,7 @@ mod validate;
 pub use bundled::{BundledMaterial, bundled_material};
 pub use grading::{Grading, GradingSummary, uscs};
 pub use population::{Grain, Population, RelativeErrors, SieveComparison, TemplateSize, generate};
+pub use reduce::reduce_template;
 pub use restitution::{
     ESTIMATE_TOLERANCE, MOMENTUM_TOLERANCE, PendulumResult, RestitutionSummary, evaluate, summarise,
 };

@@ -175,7 +175,12 @@ pub fn estimated_spheres(material: &Material, fidelity: &Fidelity) -> usize {
         .population(fill, 1)
         .grains
         .iter()
-        .map(|g| material.templates[g.template].spheres.len())
+        .map(|g| {
+            let spheres = material.templates[g.template].spheres.len();
+            fidelity
+                .spheres_per_clump
+                .map_or(spheres, |k| spheres.min(k as usize))
+        })
         .sum()
 }
 

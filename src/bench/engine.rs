@@ -1,5 +1,5 @@
-//! Engine performance benchmark: sphere-steps and contacts per second on a dense pile of
-//! spheres and a pile of 10-sphere clumps, on 1 and 2 threads, with a per-phase breakdown.
+//! Engine speed: sphere-steps and contacts per second on a dense pile of spheres and a pile of
+//! 10-sphere clumps, on 1 and 2 threads, with a per-phase breakdown.
 
 use std::time::Instant;
 

@@ -1,0 +1,691 @@
+//! The fidelity report: the cylinder-lift test at a reference fidelity and at cheaper settings
+//! (one knob at a time, and in combinations), every setting on the same seeds; the wall time and
+//! steps of each against the change of the mean deposit angles, with the seed-to-seed spread at
+//! the reference as the noise floor (a change smaller than the spread cannot be told from
+//! noise with these seeds).
+
+use std::fs::File;
+use std::path::Path;
+use std::sync::Mutex;
+
+use plotters::prelude::*;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::deposit::{Fidelity, TestInputs, run_test};
+use crate::material::{Material, Summary};
+
+/// The largest change of a mean angle the report accepts for a default [deg].
+pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
+
+/// How much the report runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FidelityMode {
+    /// A reduced scene (6% of the fill) with the default knobs as the reference, and seven
+    /// cheaper variants: rerun after every engine change.
+    Quick,
+    /// The real stiffness with half the default time step as the reference, every knob of
+    /// issue 6 one at a time and two combinations, on a larger fill: hours.
+    Full,
+}
+
+/// One setting of the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Setting {
+    /// What differs from the reference.
+    pub label: String,
+    pub fidelity: Fidelity,
+}
+
+/// The settings of `mode`, the reference first; `fill` replaces the mode's fill mass fraction
+/// (quick 0.06, full 0.15) in every setting that does not vary it.
+pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
+    let defaults = Fidelity::default();
+    let mut settings = Vec::new();
+    let mut add = |label: String, fidelity: Fidelity| settings.push(Setting { label, fidelity });
+    match mode {
+        FidelityMode::Quick => {
+            let r = Fidelity {
+                fill_mass_fraction: fill.unwrap_or(0.06),
+                ..defaults
+            };
+            add("reference".into(), r);
+            for k in [1e-1, 1e-3] {
+                add(
+                    format!("stiffness_scale {k:e}"),
+                    Fidelity {
+                        stiffness_scale: k,
+                        ..r
+                    },
+                );
+            }
+            add(
+                "time_step_fraction 0.4".into(),
+                Fidelity {
+                    time_step_fraction: 0.4,
+                    ..r
+                },
+            );
+            for n in [4, 1] {
+                add(
+                    format!("spheres_per_clump {n}"),
+                    Fidelity {
+                        spheres_per_clump: Some(n),
+                        ..r
+                    },
+                );
+            }
+            add(
+                "lift_speed_m_s 0.2".into(),
+                Fidelity {
+                    lift_speed_m_s: 0.2,
+                    ..r
+                },
+            );
+            add(
+                "rest_speed_m_s 0.02".into(),
+                Fidelity {
+                    rest_speed_m_s: 0.02,
+                    ..r
+                },
+            );
+            add(
+                "stiffness 1e-3 + time step 0.4 + lift 0.2".into(),
+                Fidelity {
+                    stiffness_scale: 1e-3,
+                    time_step_fraction: 0.4,
+                    lift_speed_m_s: 0.2,
+                    ..r
+                },
+            );
+        }
+        FidelityMode::Full => {
+            let r = Fidelity {
+                stiffness_scale: 1.0,
+                time_step_fraction: 0.1,
+                fill_mass_fraction: fill.unwrap_or(0.15),
+                rest_speed_m_s: 0.005,
+                ..defaults
+            };
+            add("reference".into(), r);
+            for k in [1e-1, 1e-2, 1e-3] {
+                add(
+                    format!("stiffness_scale {k:e}"),
+                    Fidelity {
+                        stiffness_scale: k,
+                        ..r
+                    },
+                );
+            }
+            for dt in [0.05, 0.2, 0.4] {
+                add(
+                    format!("time_step_fraction {dt}"),
+                    Fidelity {
+                        time_step_fraction: dt,
+                        ..r
+                    },
+                );
+            }
+            for n in [4, 2, 1] {
+                add(
+                    format!("spheres_per_clump {n}"),
+                    Fidelity {
+                        spheres_per_clump: Some(n),
+                        ..r
+                    },
+                );
+            }
+            let half = 0.5 * r.fill_mass_fraction;
+            add(
+                format!("fill_mass_fraction {half}"),
+                Fidelity {
+                    fill_mass_fraction: half,
+                    ..r
+                },
+            );
+            for v in [0.1, 0.2] {
+                add(
+                    format!("lift_speed_m_s {v}"),
+                    Fidelity {
+                        lift_speed_m_s: v,
+                        ..r
+                    },
+                );
+            }
+            for v in [0.01, 0.02] {
+                add(
+                    format!("rest_speed_m_s {v}"),
+                    Fidelity {
+                        rest_speed_m_s: v,
+                        ..r
+                    },
+                );
+            }
+            let at_fill = Fidelity {
+                fill_mass_fraction: r.fill_mass_fraction,
+                ..defaults
+            };
+            add("the defaults".into(), at_fill);
+            add(
+                "stiffness 1e-3 + time step 0.4 + lift 0.2 + 4 spheres".into(),
+                Fidelity {
+                    stiffness_scale: 1e-3,
+                    time_step_fraction: 0.4,
+                    lift_speed_m_s: 0.2,
+                    spheres_per_clump: Some(4),
+                    ..at_fill
+                },
+            );
+        }
+    }
+    settings
+}
+
+/// One test of the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    pub setting: String,
+    pub seed: u64,
+    /// "ok", or "failed" with the engine's reason in `error`.
+    pub status: &'static str,
+    pub error: String,
+    pub alpha1_mean_deg: Option<f64>,
+    pub alpha2_mean_deg: Option<f64>,
+    pub no_deposit: bool,
+    pub spheres: usize,
+    pub steps: u64,
+    pub simulated_s: f64,
+    pub wall_s: f64,
+}
+
+/// One setting's line of the report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SettingRow {
+    pub setting: String,
+    pub stiffness_scale: f64,
+    pub time_step_fraction: f64,
+    pub fill_mass_fraction: f64,
+    pub lift_speed_m_s: f64,
+    pub rest_speed_m_s: f64,
+    pub spheres_per_clump: Option<u32>,
+    /// Tests run / with a measured deposit.
+    pub runs: usize,
+    pub measured: usize,
+    /// Median wall time of one test [s] and mean steps.
+    pub wall_s: f64,
+    pub steps: f64,
+    pub alpha1_mean_deg: Option<f64>,
+    pub alpha2_mean_deg: Option<f64>,
+    /// Seed-to-seed standard deviation of the tests' mean angles [deg].
+    pub alpha1_sd_deg: Option<f64>,
+    pub alpha2_sd_deg: Option<f64>,
+    /// Change of the mean angles against the reference [deg].
+    pub d_alpha1_deg: Option<f64>,
+    pub d_alpha2_deg: Option<f64>,
+    /// The larger of the two changes, in magnitude [deg].
+    pub error_deg: Option<f64>,
+    pub pareto: bool,
+    pub verdict: String,
+}
+
+/// The report: the reference's spread and one row per setting (the reference first).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FidelityReport {
+    pub material: String,
+    pub friction_deg: f64,
+    pub seeds: Vec<u64>,
+    pub rows: Vec<SettingRow>,
+    pub runs: Vec<RunRecord>,
+    /// The cheapest setting whose changes stay under `ACCEPTED_ERROR_DEG` and under the
+    /// reference's spread, if any.
+    pub choice: Option<String>,
+}
+
+/// Runs every setting on every seed (all tests in parallel on the current rayon pool; each
+/// result is appended to `partial` as it finishes, so a crash keeps the finished tests), and
+/// compares each setting with the first.
+pub fn run_fidelity(
+    material: &Material,
+    settings: &[Setting],
+    friction_deg: f64,
+    seeds: &[u64],
+    partial: Option<&Path>,
+    report_progress: &(dyn Fn(&RunRecord, usize, usize) + Sync),
+) -> std::io::Result<FidelityReport> {
+    let writer = partial
+        .map(|p| File::create(p).map(|f| Mutex::new(csv::Writer::from_writer(f))))
+        .transpose()?;
+    let jobs: Vec<(&Setting, u64)> = settings
+        .iter()
+        .flat_map(|s| seeds.iter().map(move |&seed| (s, seed)))
+        .collect();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let runs: Vec<RunRecord> = jobs
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(setting, seed)| {
+            let record = run_one(material, setting, friction_deg, seed);
+            if let Some(w) = &writer
+                && let Ok(mut w) = w.lock()
+            {
+                // A lost line of the crash file only costs a rerun of that test.
+                let _ = w.serialize(&record).and_then(|()| Ok(w.flush()?));
+            }
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            report_progress(&record, n, jobs.len());
+            record
+        })
+        .collect();
+    let rows = compare(settings, &runs);
+    let choice = rows
+        .iter()
+        .skip(1)
+        .filter(|r| r.verdict.starts_with("accepted"))
+        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
+        .map(|r| r.setting.clone());
+    Ok(FidelityReport {
+        material: material.definition.name.clone(),
+        friction_deg,
+        seeds: seeds.to_vec(),
+        rows,
+        runs,
+        choice,
+    })
+}
+
+fn run_one(material: &Material, setting: &Setting, friction_deg: f64, seed: u64) -> RunRecord {
+    let inputs = TestInputs::for_material(material, friction_deg, seed, setting.fidelity);
+    let mut record = RunRecord {
+        setting: setting.label.clone(),
+        seed,
+        status: "ok",
+        error: String::new(),
+        alpha1_mean_deg: None,
+        alpha2_mean_deg: None,
+        no_deposit: false,
+        spheres: 0,
+        steps: 0,
+        simulated_s: 0.0,
+        wall_s: 0.0,
+    };
+    match run_test(material, &inputs, &mut |_| {}, None) {
+        Ok(r) => {
+            let phases = [r.fill, r.lift, r.rest];
+            record.alpha1_mean_deg = r.alpha1_mean_deg;
+            record.alpha2_mean_deg = r.alpha2_mean_deg;
+            record.no_deposit = r.no_deposit;
+            record.spheres = r.spheres;
+            record.steps = phases.iter().map(|p| p.steps).sum();
+            record.simulated_s = phases.iter().map(|p| p.simulated_s).sum();
+            record.wall_s = phases.iter().map(|p| p.wall_s).sum();
+        }
+        Err(e) => {
+            record.status = "failed";
+            record.error = e.to_string();
+        }
+    }
+    record
+}
+
+/// Mean and (with two or more values) sample standard deviation.
+fn mean_sd(values: &[f64]) -> (Option<f64>, Option<f64>) {
+    let summary = Summary::of(values);
+    (
+        summary.map(|s| s.mean),
+        summary.filter(|s| s.n > 1).map(|s| s.std),
+    )
+}
+
+/// The rows of the report from the runs (in plan order): statistics, changes against the first
+/// setting, Pareto front of (wall time, error) and verdicts.
+fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
+    let mut rows: Vec<SettingRow> = settings
+        .iter()
+        .map(|s| {
+            let mine: Vec<&RunRecord> = runs.iter().filter(|r| r.setting == s.label).collect();
+            let measured: Vec<&RunRecord> = mine
+                .iter()
+                .copied()
+                .filter(|r| r.status == "ok" && !r.no_deposit && r.alpha1_mean_deg.is_some())
+                .collect();
+            let a1: Vec<f64> = measured.iter().filter_map(|r| r.alpha1_mean_deg).collect();
+            let a2: Vec<f64> = measured.iter().filter_map(|r| r.alpha2_mean_deg).collect();
+            let (alpha1_mean_deg, alpha1_sd_deg) = mean_sd(&a1);
+            let (alpha2_mean_deg, alpha2_sd_deg) = mean_sd(&a2);
+            let walls: Vec<f64> = mine
+                .iter()
+                .filter(|r| r.status == "ok")
+                .map(|r| r.wall_s)
+                .collect();
+            let f = &s.fidelity;
+            SettingRow {
+                setting: s.label.clone(),
+                stiffness_scale: f.stiffness_scale,
+                time_step_fraction: f.time_step_fraction,
+                fill_mass_fraction: f.fill_mass_fraction,
+                lift_speed_m_s: f.lift_speed_m_s,
+                rest_speed_m_s: f.rest_speed_m_s,
+                spheres_per_clump: f.spheres_per_clump,
+                runs: mine.len(),
+                measured: measured.len(),
+                wall_s: Summary::of(&walls).map_or(f64::NAN, |s| s.median),
+                steps: mine.iter().map(|r| r.steps as f64).sum::<f64>() / mine.len().max(1) as f64,
+                alpha1_mean_deg,
+                alpha2_mean_deg,
+                alpha1_sd_deg,
+                alpha2_sd_deg,
+                d_alpha1_deg: None,
+                d_alpha2_deg: None,
+                error_deg: None,
+                pareto: false,
+                verdict: String::new(),
+            }
+        })
+        .collect();
+    let Some(reference) = rows.first().cloned() else {
+        return rows;
+    };
+    for (i, row) in rows.iter_mut().enumerate() {
+        let failed: Vec<&RunRecord> = runs
+            .iter()
+            .filter(|r| r.setting == row.setting && r.status == "failed")
+            .collect();
+        if i > 0 {
+            row.d_alpha1_deg = row
+                .alpha1_mean_deg
+                .zip(reference.alpha1_mean_deg)
+                .map(|(a, b)| a - b);
+            row.d_alpha2_deg = row
+                .alpha2_mean_deg
+                .zip(reference.alpha2_mean_deg)
+                .map(|(a, b)| a - b);
+        } else if reference.measured > 0 {
+            row.d_alpha1_deg = Some(0.0);
+            row.d_alpha2_deg = Some(0.0);
+        }
+        row.error_deg = row
+            .d_alpha1_deg
+            .zip(row.d_alpha2_deg)
+            .map(|(a, b)| a.abs().max(b.abs()));
+        row.verdict = if let Some(first) = failed.first() {
+            format!(
+                "failed in {} of {} tests: {}",
+                failed.len(),
+                row.runs,
+                first.error
+            )
+        } else if row.measured < row.runs {
+            format!(
+                "no deposit in {} of {} tests",
+                row.runs - row.measured,
+                row.runs
+            )
+        } else if i == 0 {
+            "reference".to_string()
+        } else {
+            verdict(row, &reference)
+        };
+    }
+    let points: Vec<(usize, f64, f64)> = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.wall_s.is_finite() && !r.verdict.starts_with("failed"))
+        .filter_map(|(i, r)| r.error_deg.map(|e| (i, r.wall_s, e)))
+        .collect();
+    for &(i, wall, error) in &points {
+        let dominated = points
+            .iter()
+            .any(|&(j, w, e)| j != i && w <= wall && e <= error && (w < wall || e < error));
+        rows[i].pareto = !dominated;
+    }
+    rows
+}
+
+fn verdict(row: &SettingRow, reference: &SettingRow) -> String {
+    let (Some(d1), Some(d2)) = (row.d_alpha1_deg, row.d_alpha2_deg) else {
+        return "no comparison".to_string();
+    };
+    let (Some(sd1), Some(sd2)) = (reference.alpha1_sd_deg, reference.alpha2_sd_deg) else {
+        return "no spread at the reference (one seed)".to_string();
+    };
+    let small = d1.abs() < ACCEPTED_ERROR_DEG && d2.abs() < ACCEPTED_ERROR_DEG;
+    let noise = d1.abs() < sd1 && d2.abs() < sd2;
+    match (small, noise) {
+        (true, true) => "accepted: under 0.5 deg and under the spread".to_string(),
+        (true, false) => "under 0.5 deg but above the spread".to_string(),
+        (false, true) => "above 0.5 deg but under the spread: noise, more seeds needed".to_string(),
+        (false, false) => "shifted: above 0.5 deg and above the spread".to_string(),
+    }
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_string(), |v| format!("{v:.2}"))
+}
+
+/// The report as Markdown: the command, the reference's spread, the table and the choice.
+pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
+    let mut s = format!(
+        "Fidelity report: {}, phi_mu = {} deg, seeds {:?}.\n\n`{command}`\n\n",
+        report.material, report.friction_deg, report.seeds
+    );
+    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | Pareto | verdict |\n";
+    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for r in &report.rows {
+        s += &format!(
+            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {} |\n",
+            r.setting,
+            r.stiffness_scale,
+            r.time_step_fraction,
+            r.fill_mass_fraction,
+            r.lift_speed_m_s,
+            r.rest_speed_m_s,
+            r.spheres_per_clump
+                .map_or_else(|| "all".to_string(), |n| n.to_string()),
+            r.runs,
+            r.measured,
+            r.wall_s,
+            r.steps,
+            cell(r.alpha1_mean_deg),
+            cell(r.alpha1_sd_deg),
+            cell(r.alpha2_mean_deg),
+            cell(r.alpha2_sd_deg),
+            cell(r.d_alpha1_deg),
+            cell(r.d_alpha2_deg),
+            if r.pareto { "yes" } else { "" },
+            r.verdict
+        );
+    }
+    s += &match &report.choice {
+        Some(c) => format!(
+            "\nCheapest setting under {ACCEPTED_ERROR_DEG} deg and under the reference's spread: **{c}**.\n"
+        ),
+        None => format!(
+            "\nNo cheaper setting stays under {ACCEPTED_ERROR_DEG} deg and under the reference's spread.\n"
+        ),
+    };
+    s
+}
+
+/// Writes `fidelity.csv`, `runs.csv`, `fidelity.md` and `fidelity.svg` into `dir`.
+pub fn write_fidelity_report(
+    report: &FidelityReport,
+    dir: &Path,
+    command: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir)?;
+    let mut w = csv::Writer::from_path(dir.join("fidelity.csv"))?;
+    for r in &report.rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    let mut w = csv::Writer::from_path(dir.join("runs.csv"))?;
+    for r in &report.runs {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    std::fs::write(dir.join("fidelity.md"), fidelity_markdown(report, command))?;
+    plot(report, &dir.join("fidelity.svg"))?;
+    Ok(())
+}
+
+/// Wall time against error, the Pareto front joined, the 0.5 deg line and the reference's
+/// spread (the smaller of the two angles' sd) dashed.
+fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let points: Vec<(&SettingRow, f64, f64)> = report
+        .rows
+        .iter()
+        .filter(|r| r.wall_s.is_finite() && r.wall_s > 0.0)
+        .filter_map(|r| r.error_deg.map(|e| (r, r.wall_s, e)))
+        .collect();
+    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (w_lo, w_hi) = points.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.1), hi.max(p.1))
+    });
+    let (w_lo, w_hi) = if points.is_empty() {
+        (1.0, 10.0)
+    } else {
+        (0.7 * w_lo, 1.4 * w_hi)
+    };
+    let spread = report
+        .rows
+        .first()
+        .and_then(|r| r.alpha1_sd_deg.zip(r.alpha2_sd_deg))
+        .map(|(a, b)| a.min(b));
+    let e_hi = points
+        .iter()
+        .map(|p| p.2)
+        .chain(spread)
+        .fold(ACCEPTED_ERROR_DEG, f64::max)
+        * 1.15;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{}: wall time per test against the change of the mean angles",
+                report.material
+            ),
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d((w_lo..w_hi).log_scale(), 0.0..e_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("median wall time of one test [s]")
+        .y_desc("max |change| of mean alpha1, alpha2 [deg]")
+        .draw()?;
+    let mut front: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.0.pareto)
+        .map(|p| (p.1, p.2))
+        .collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart.draw_series(LineSeries::new(front, RED.stroke_width(2)))?;
+    chart.draw_series(LineSeries::new(
+        [(w_lo, ACCEPTED_ERROR_DEG), (w_hi, ACCEPTED_ERROR_DEG)],
+        BLACK.mix(0.5),
+    ))?;
+    if let Some(sd) = spread {
+        chart.draw_series(DashedLineSeries::new(
+            [(w_lo, sd), (w_hi, sd)],
+            6,
+            4,
+            BLUE.mix(0.6).into(),
+        ))?;
+    }
+    chart.draw_series(points.iter().map(|p| {
+        let colour = if p.0.pareto { RED } else { BLUE };
+        Circle::new((p.1, p.2), 5, colour.filled())
+    }))?;
+    chart.draw_series(
+        points
+            .iter()
+            .map(|p| Text::new(p.0.setting.clone(), (p.1, p.2), ("sans-serif", 12))),
+    )?;
+    root.present()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setting(label: &str, dt: f64) -> Setting {
+        Setting {
+            label: label.to_string(),
+            fidelity: Fidelity {
+                time_step_fraction: dt,
+                ..Fidelity::default()
+            },
+        }
+    }
+
+    fn run(setting: &str, seed: u64, a1: f64, a2: f64, wall_s: f64) -> RunRecord {
+        RunRecord {
+            setting: setting.to_string(),
+            seed,
+            status: "ok",
+            error: String::new(),
+            alpha1_mean_deg: Some(a1),
+            alpha2_mean_deg: Some(a2),
+            no_deposit: false,
+            spheres: 100,
+            steps: 1000,
+            simulated_s: 1.0,
+            wall_s,
+        }
+    }
+
+    /// Cross-check of the comparison on made-up runs whose statistics are known by hand:
+    /// reference alpha1 26 +- 1.41 (sd), alpha2 22 +- 1.41; "close" moves alpha1 by +0.3
+    /// (accepted), "far" by +2.0 (shifted), "noisy" by 0.8 (above 0.5 deg, under the spread);
+    /// the failed setting is named; the front is the cheapest good setting and the reference.
+    #[test]
+    fn comparison_statistics_verdicts_and_front() {
+        let settings = [
+            setting("reference", 0.1),
+            setting("close", 0.2),
+            setting("far", 0.4),
+            setting("noisy", 0.3),
+            setting("broken", 0.5),
+        ];
+        let mut runs = vec![
+            run("reference", 1, 25.0, 21.0, 100.0),
+            run("reference", 2, 27.0, 23.0, 100.0),
+            run("close", 1, 25.3, 21.0, 50.0),
+            run("close", 2, 27.3, 23.0, 50.0),
+            run("far", 1, 27.0, 22.0, 20.0),
+            run("far", 2, 29.0, 22.0, 20.0),
+            run("noisy", 1, 25.8, 21.0, 60.0),
+            run("noisy", 2, 27.8, 23.0, 60.0),
+        ];
+        let mut broken = run("broken", 1, 0.0, 0.0, 0.0);
+        broken.status = "failed";
+        broken.error = "overlap beyond the limit".to_string();
+        runs.push(broken);
+        let rows = compare(&settings, &runs);
+        let sd = 2f64.sqrt();
+        assert!((rows[0].alpha1_sd_deg.unwrap() - sd).abs() < 1e-12);
+        assert_eq!(rows[0].verdict, "reference");
+        assert!((rows[1].d_alpha1_deg.unwrap() - 0.3).abs() < 1e-9);
+        assert!(
+            rows[1].verdict.starts_with("accepted"),
+            "{}",
+            rows[1].verdict
+        );
+        assert!(
+            rows[2].verdict.starts_with("shifted"),
+            "{}",
+            rows[2].verdict
+        );
+        assert!(rows[3].verdict.contains("noise"), "{}", rows[3].verdict);
+        assert!(rows[4].verdict.contains("overlap beyond the limit"));
+        let front: Vec<&str> = rows
+            .iter()
+            .filter(|r| r.pareto)
+            .map(|r| r.setting.as_str())
+            .collect();
+        assert_eq!(front, ["reference", "close", "far"]);
+    }
+}

@@ -1,0 +1,14 @@
+//! Benchmarks: the engine's speed, and the fidelity report (speed against error of the
+//! cylinder-lift test's shortcuts).
+
+mod engine;
+mod fidelity;
+
+pub use engine::{
+    BENCH_MATERIAL, BenchScene, EngineTiming, engine, engine_markdown, lammps_column, lattice_pile,
+    ten_sphere_clump, tetrahedral_clump,
+};
+pub use fidelity::{
+    ACCEPTED_ERROR_DEG, FidelityMode, FidelityReport, RunRecord, Setting, SettingRow,
+    fidelity_markdown, fidelity_plan, run_fidelity, write_fidelity_report,
+};
