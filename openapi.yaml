@@ -271,6 +271,10 @@ components:
           nullable: true
           minimum: 1
           description: "at most this many spheres per clump (templates reduced, volume kept); null: as defined"
+        sleep_speed_m_s:
+          type: number
+          nullable: true
+          description: "freeze grains calm below this speed until a force imbalance wakes them [m/s], at most rest_speed_m_s; null: no freezing"
     JobRequest:
       type: object
       additionalProperties: false

@@ -117,6 +117,10 @@ pub struct FidelityArgs {
     /// the templates as they are.
     #[arg(long)]
     pub spheres_per_clump: Option<u32>,
+    /// Freeze grains calm below this speed until a force imbalance wakes them [m/s] (at most
+    /// the rest speed); default no freezing.
+    #[arg(long)]
+    pub sleep_speed_m_s: Option<f64>,
 }
 
 impl FidelityArgs {
@@ -128,6 +132,7 @@ impl FidelityArgs {
             lift_speed_m_s: self.lift_speed_m_s,
             rest_speed_m_s: self.rest_speed_m_s,
             spheres_per_clump: self.spheres_per_clump,
+            sleep_speed_m_s: self.sleep_speed_m_s,
         }
     }
 }

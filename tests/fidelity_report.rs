@@ -101,6 +101,7 @@ fn plans_start_with_the_reference_and_keep_valid_knobs() {
             "spheres_per_clump",
             "lift_speed_m_s",
             "rest_speed_m_s",
+            "sleep_speed_m_s",
         ] {
             assert!(
                 labels.iter().any(|l| l.starts_with(knob)),

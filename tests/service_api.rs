@@ -237,6 +237,13 @@ async fn bad_input_is_4xx_naming_the_field() {
         (
             "POST",
             "/v1/jobs".into(),
+            Some(sweep(json!({ "fidelity": { "sleep_speed_m_s": 0.5 } }))),
+            422,
+            "fidelity.sleep_speed_m_s",
+        ),
+        (
+            "POST",
+            "/v1/jobs".into(),
             Some(sweep(json!({ "material_id": "m-none" }))),
             404,
             "material_id",
@@ -373,7 +380,7 @@ async fn bad_input_is_4xx_naming_the_field() {
         addr,
         "POST",
         "/v1/jobs",
-        Some(&cases[19].2.clone().unwrap()),
+        Some(&cases[21].2.clone().unwrap()),
     )
     .await
     .json();
@@ -383,7 +390,7 @@ async fn bad_input_is_4xx_naming_the_field() {
         addr,
         "POST",
         "/v1/jobs",
-        Some(&cases[20].2.clone().unwrap()),
+        Some(&cases[22].2.clone().unwrap()),
     )
     .await
     .json();

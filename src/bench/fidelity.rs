@@ -21,8 +21,9 @@ pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
 /// How much the report runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FidelityMode {
-    /// A reduced scene (6% of the fill) with the default knobs as the reference, and seven
-    /// cheaper variants: rerun after every engine change.
+    /// A reduced scene (6% of the fill) with the default knobs as the reference, a 10x stiffer
+    /// run (is the reference converged?) and eight cheaper variants: rerun after every engine
+    /// change.
     Quick,
     /// The real stiffness with half the default time step as the reference, every knob of
     /// issue 6 one at a time and two combinations, on a larger fill: hours.
@@ -86,6 +87,13 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 "rest_speed_m_s 0.02".into(),
                 Fidelity {
                     rest_speed_m_s: 0.02,
+                    ..r
+                },
+            );
+            add(
+                "sleep_speed_m_s 0.005".into(),
+                Fidelity {
+                    sleep_speed_m_s: Some(0.005),
                     ..r
                 },
             );
@@ -161,6 +169,13 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                     },
                 );
             }
+            add(
+                "sleep_speed_m_s 0.0025".into(),
+                Fidelity {
+                    sleep_speed_m_s: Some(0.0025),
+                    ..r
+                },
+            );
             let at_fill = Fidelity {
                 fill_mass_fraction: r.fill_mass_fraction,
                 ..defaults

@@ -36,6 +36,13 @@ pub struct Bodies {
     /// Template the body was made from, and the scale it was made at (for output).
     pub template: Vec<u32>,
     pub scale: Vec<f64>,
+    /// Radius of the sphere about the centre of mass that encloses the body [m].
+    pub reach: Vec<f64>,
+    /// Frozen: neither integrated nor its contacts with other sleeping bodies re-evaluated
+    /// (see `SleepConfig`).
+    pub asleep: Vec<bool>,
+    /// How long the body has been calm enough to fall asleep [s].
+    pub calm_time: Vec<f64>,
 }
 
 impl Bodies {
@@ -71,6 +78,9 @@ impl Bodies {
         filter(&mut self.sphere_count, keep);
         filter(&mut self.template, keep);
         filter(&mut self.scale, keep);
+        filter(&mut self.reach, keep);
+        filter(&mut self.asleep, keep);
+        filter(&mut self.calm_time, keep);
         let mut first = 0;
         for (f, c) in self.first_sphere.iter_mut().zip(&self.sphere_count) {
             *f = first;

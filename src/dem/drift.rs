@@ -21,6 +21,8 @@ pub(super) struct DriftInputs<'a> {
     pub radius: &'a [f64],
     /// Sphere positions at the last neighbour-list build (empty before the first).
     pub reference: &'a [Vector3<f64>],
+    /// Sleeping bodies, skipped (their state and records stay as they are); None: move all.
+    pub asleep: Option<&'a [bool]>,
 }
 
 /// The mutable state of a run of consecutive bodies and of their spheres.
@@ -125,6 +127,9 @@ pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
     };
     for local in 0..n {
         let b = chunk.first_body + local;
+        if inputs.asleep.is_some_and(|a| a[b]) {
+            continue;
+        }
         let inv_i = inputs.inv_inertia[b];
         let v = &mut chunk.velocity[local];
         *v += inputs.force[b] * (half * inputs.inv_mass[b]);

@@ -53,6 +53,18 @@ pub(super) struct ForceInputs<'a> {
     pub gravity: Vector3<f64>,
     pub dt: f64,
     pub overlap_limit: f64,
+    /// Sleeping bodies, when the buffers hold the last step's outputs for the current lists:
+    /// contacts between two sleeping bodies, and of a sleeping body with a wall at rest, keep
+    /// their last output instead of being evaluated.
+    pub asleep: Option<&'a [bool]>,
+}
+
+impl ForceInputs<'_> {
+    #[inline]
+    fn frozen(&self, body_a: u32, body_b: u32) -> bool {
+        self.asleep
+            .is_some_and(|s| s[body_a as usize] && s[body_b as usize])
+    }
 }
 
 /// Per-contact outputs and flags, parallel to the neighbour lists.
@@ -161,6 +173,12 @@ pub(super) fn wall_pass(
         .with_min_len(1024)
         .map(|(((p, xi), out), touching)| {
             let mut deep = false;
+            let body = inputs.sphere_body[p.sphere as usize];
+            if inputs.frozen(body, body)
+                && inputs.walls[p.wall as usize].velocity == Vector3::zeros()
+            {
+                return false;
+            }
             if let Some(c) = wall_pair(inputs, p, xi, touching, &mut deep) {
                 *out = c;
             }
@@ -235,6 +253,14 @@ fn first_pass(
                 &mut chunk.history[k],
                 &mut chunk.touching[k],
             );
+            if inputs.frozen(p.body_a, p.body_b) {
+                if *touching {
+                    let c = &chunk.out[k];
+                    f -= c.force;
+                    t -= (c.point - body.position).cross(&c.force);
+                }
+                continue;
+            }
             if let Some(c) = sphere_pair(inputs, p, xi, touching, &mut deep) {
                 f -= c.force;
                 t -= (c.point - body.position).cross(&c.force);

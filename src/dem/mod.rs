@@ -25,4 +25,4 @@ pub use error::EngineError;
 pub use integrator::rotate_free;
 pub use material::{ContactPair, HERTZ_DURATION_FACTOR, Material, rayleigh_time};
 pub use wall::{Wall, WallProbe, WallShape, open_box};
-pub use world::{PhaseTimes, TimeStepEstimate, World, WorldConfig};
+pub use world::{PhaseTimes, SleepConfig, TimeStepEstimate, World, WorldConfig};

@@ -45,6 +45,26 @@ pub struct WorldConfig {
     /// moving walls by more than this fraction of the energy scale (peak kinetic plus elastic
     /// energy plus m g r_max) [-].
     pub energy_tolerance: f64,
+    /// Freezing of bodies at rest (None: every body is integrated every step).
+    pub sleep: Option<SleepConfig>,
+}
+
+/// When bodies at rest are frozen, and when they thaw. A body whose every point moves slower
+/// than `speed_m_s` while its net force and torque stay under half the wake threshold, for
+/// `time_s`, falls asleep: its velocity is zeroed, it is not integrated, and its contacts with
+/// other sleeping bodies (and with walls at rest) keep their last force instead of being
+/// re-evaluated. It wakes when its net force exceeds `wake_force_fraction` of its weight (or
+/// its net torque that fraction of its weight times its reach), as when a moving neighbour
+/// pushes it or its support goes. This is an approximation (speeds under `speed_m_s` are
+/// dropped); the fidelity report measures what it moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SleepConfig {
+    /// Speed of a body's fastest point below which it is calm [m/s].
+    pub speed_m_s: f64,
+    /// Calm time after which it falls asleep [s].
+    pub time_s: f64,
+    /// Net force, as a fraction of the body's weight, that wakes it [-].
+    pub wake_force_fraction: f64,
 }
 
 impl Default for WorldConfig {
@@ -55,6 +75,7 @@ impl Default for WorldConfig {
             max_overlap_fraction: 0.25,
             energy_check_interval: 500,
             energy_tolerance: 0.05,
+            sleep: None,
         }
     }
 }
@@ -107,6 +128,12 @@ pub struct World {
     wall_force: Vec<Vector3<f64>>,
     touching: (usize, usize),
     max_displacement: f64,
+    /// Largest displacement since the last list build of the spheres of sleeping bodies (their
+    /// spheres are not visited by the drift) [m].
+    asleep_displacement: f64,
+    /// The contact outputs of the last step still belong to the current lists, so frozen
+    /// contacts may reuse them.
+    outputs_reusable: bool,
     wall_work: f64,
     energy_reference: Option<f64>,
     energy_scale_peak: f64,
@@ -144,6 +171,8 @@ impl World {
             wall_force: Vec::new(),
             touching: (0, 0),
             max_displacement: 0.0,
+            asleep_displacement: 0.0,
+            outputs_reusable: false,
             wall_work: 0.0,
             energy_reference: None,
             energy_scale_peak: 0.0,
@@ -213,6 +242,9 @@ impl World {
         b.sphere_count.push(template.spheres.len() as u32);
         b.template.push(template_id);
         b.scale.push(scale);
+        b.reach.push(template.bounding_radius() * scale);
+        b.asleep.push(false);
+        b.calm_time.push(0.0);
         for s in &template.spheres {
             let local = s.centre * scale;
             self.spheres.local.push(local);
@@ -227,6 +259,7 @@ impl World {
     /// Marks forces, lists and the energy reference stale after the scene changed.
     fn invalidate(&mut self) {
         self.forces_ready = false;
+        self.outputs_reusable = false;
         self.energy_reference = None;
     }
 
@@ -356,8 +389,9 @@ impl World {
             return Err(EngineError::Cancelled { step: self.step });
         }
         if !self.forces_ready {
-            // A drift over no time places the spheres and packs the kernels' records.
-            self.kick_and_drift(0.0)?;
+            // A drift over no time places the spheres and packs the kernels' records (of every
+            // body: the scene changed, so sleeping bodies' records are stale too).
+            self.kick_and_drift(0.0, false)?;
             let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
             let skin = self.config.skin_fraction * r_max;
             // A larger skin than needed stays correct, so only growth forces a new list.
@@ -375,7 +409,7 @@ impl World {
         }
 
         let t0 = Instant::now();
-        self.kick_and_drift(self.dt)?;
+        self.kick_and_drift(self.dt, true)?;
         for wall in &mut self.walls {
             wall.advance(self.dt);
         }
@@ -389,6 +423,7 @@ impl World {
 
         let t2 = Instant::now();
         self.kick();
+        self.update_sleep();
         self.times.integration += t2.elapsed();
 
         let interval = self.config.energy_check_interval;
@@ -408,12 +443,15 @@ impl World {
             self.neighbors
                 .rebuild(&self.spheres, &self.walls, self.bodies.len());
             self.max_displacement = 0.0;
+            self.asleep_displacement = 0.0;
+            self.outputs_reusable = false;
         }
         self.times.broad_phase += t.elapsed();
     }
 
-    /// First half kick, drift and rotation of every body, then placement of its spheres.
-    fn kick_and_drift(&mut self, dt: f64) -> Result<(), EngineError> {
+    /// First half kick, drift and rotation of every body (of every awake body with
+    /// `skip_asleep`), then placement of its spheres.
+    fn kick_and_drift(&mut self, dt: f64, skip_asleep: bool) -> Result<(), EngineError> {
         let b = &mut self.bodies;
         self.body_hot.resize(b.len(), BodyHot::default());
         self.sphere_hot
@@ -430,6 +468,7 @@ impl World {
             local: &self.spheres.local,
             radius: &self.spheres.radius,
             reference: self.neighbors.reference(),
+            asleep: skip_asleep.then_some(b.asleep.as_slice()),
         };
         let chunk = DriftChunk {
             first_body: 0,
@@ -448,7 +487,10 @@ impl World {
         if let Some(bad) = report.not_finite {
             return Err(self.unstable(bad, "position or velocity is not finite".to_string()));
         }
-        self.max_displacement = report.max_displacement2.sqrt();
+        self.max_displacement = report
+            .max_displacement2
+            .sqrt()
+            .max(self.asleep_displacement);
         Ok(())
     }
 
@@ -467,18 +509,24 @@ impl World {
                     .zip(b.inv_mass.par_iter())
                     .zip(b.inv_inertia.par_iter())
                     .zip(b.rotation.par_iter())
-                    .zip(b.sphere_count.par_iter()),
+                    .zip(b.sphere_count.par_iter())
+                    .zip(b.asleep.par_iter()),
             )
             .with_min_len(512)
-            .for_each(|(((v, l), w), (((((f, t), inv_m), inv_i), r), count))| {
-                *v += f * (half * inv_m);
-                *l += t * half;
-                *w = if *count == 1 {
-                    *l * inv_i.x
-                } else {
-                    Bodies::omega_from(r, inv_i, l)
-                };
-            });
+            .for_each(
+                |(((v, l), w), ((((((f, t), inv_m), inv_i), r), count), &asleep))| {
+                    if asleep {
+                        return;
+                    }
+                    *v += f * (half * inv_m);
+                    *l += t * half;
+                    *w = if *count == 1 {
+                        *l * inv_i.x
+                    } else {
+                        Bodies::omega_from(r, inv_i, l)
+                    };
+                },
+            );
     }
 
     fn unstable(&self, body: usize, cause: String) -> EngineError {
@@ -493,6 +541,7 @@ impl World {
     /// Gravity and all contact forces and torques of the current configuration.
     fn compute_forces(&mut self) -> Result<(), EngineError> {
         let t0 = Instant::now();
+        let b = &mut self.bodies;
         let inputs = ForceInputs {
             spheres: &self.sphere_hot,
             sphere_body: &self.spheres.body,
@@ -503,8 +552,9 @@ impl World {
             gravity: self.config.gravity,
             dt: self.dt,
             overlap_limit: self.config.max_overlap_fraction,
+            asleep: (self.config.sleep.is_some() && self.outputs_reusable)
+                .then_some(b.asleep.as_slice()),
         };
-        let b = &mut self.bodies;
         let mut too_deep = forces::first_sphere_pass(
             &inputs,
             &mut self.neighbors,
@@ -552,10 +602,85 @@ impl World {
         self.times.contacts += (t1 - t0) + (t3 - t2);
         self.times.walls += (t2 - t1) + (t4 - t3);
 
+        self.outputs_reusable = true;
         if too_deep {
             return Err(self.deepest_overlap_error());
         }
         Ok(())
+    }
+
+    /// Puts calm bodies to sleep and wakes sleeping ones whose forces no longer balance
+    /// ([`SleepConfig`]).
+    fn update_sleep(&mut self) {
+        let Some(sleep) = self.config.sleep else {
+            return;
+        };
+        let g = self.config.gravity.norm();
+        let dt = self.dt;
+        let b = &mut self.bodies;
+        let fell_asleep = b
+            .asleep
+            .par_iter_mut()
+            .zip(b.calm_time.par_iter_mut())
+            .zip(b.velocity.par_iter_mut())
+            .zip(b.angular_momentum.par_iter_mut())
+            .zip(b.angular_velocity.par_iter_mut())
+            .zip(self.body_hot.par_iter_mut())
+            .zip(
+                b.force
+                    .par_iter()
+                    .zip(b.torque.par_iter())
+                    .zip(b.mass.par_iter())
+                    .zip(b.reach.par_iter()),
+            )
+            .with_min_len(512)
+            .map(
+                |((((((asleep, calm), v), l), w), hot), (((f, t), &m), &reach))| {
+                    let wake_force = sleep.wake_force_fraction * m * g;
+                    let (force, torque) = (f.norm(), t.norm());
+                    if *asleep {
+                        if force > wake_force || torque > wake_force * reach {
+                            *asleep = false;
+                            *calm = 0.0;
+                        }
+                        return false;
+                    }
+                    let calm_now = v.norm() + w.norm() * reach < sleep.speed_m_s
+                        && force < 0.5 * wake_force
+                        && torque < 0.5 * wake_force * reach;
+                    *calm = if calm_now { *calm + dt } else { 0.0 };
+                    if *calm >= sleep.time_s {
+                        *asleep = true;
+                        *v = Vector3::zeros();
+                        *l = Vector3::zeros();
+                        *w = Vector3::zeros();
+                        // The kernels read the velocities of the packed records.
+                        hot.velocity = Vector3::zeros();
+                        hot.angular_velocity = Vector3::zeros();
+                        return true;
+                    }
+                    false
+                },
+            )
+            .reduce(|| false, |a, b| a || b);
+        if fell_asleep {
+            // Their spheres moved at most as far as any sphere this step.
+            self.asleep_displacement = self.asleep_displacement.max(self.max_displacement);
+        }
+    }
+
+    /// Switches freezing of bodies at rest on (or off, waking every body).
+    pub fn set_sleep(&mut self, sleep: Option<SleepConfig>) {
+        if sleep.is_none() {
+            self.bodies.asleep.fill(false);
+            self.bodies.calm_time.fill(0.0);
+        }
+        self.config.sleep = sleep;
+    }
+
+    /// Bodies asleep now.
+    pub fn sleeping_count(&self) -> usize {
+        self.bodies.asleep.iter().filter(|&&a| a).count()
     }
 
     /// The deepest overlap of any listed contact, as a fraction of the smaller radius (of the
@@ -785,6 +910,8 @@ impl World {
         bodies.angular_momentum[b] =
             q.transform_vector(&body_omega.component_mul(&bodies.inertia[b]));
         bodies.angular_velocity[b] = angular_velocity;
+        bodies.asleep[b] = false;
+        bodies.calm_time[b] = 0.0;
         self.invalidate();
     }
 }

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use super::measure::{MeasureConfig, Profile, mean_angle, measure};
 use crate::dem::{
-    ClumpTemplate, EngineError, Material as Solid, Wall, WallShape, World, WorldConfig,
+    ClumpTemplate, EngineError, Material as Solid, SleepConfig, Wall, WallShape, World, WorldConfig,
 };
 use crate::material::{Grain, Material, reduce_template};
 
@@ -42,6 +42,10 @@ pub struct Fidelity {
     /// volume; `None`: the material's templates as they are).
     #[serde(default)]
     pub spheres_per_clump: Option<u32>,
+    /// Grains calm below this speed for `REST_DURATION_S` are frozen until a force imbalance
+    /// wakes them (`dem::SleepConfig`; at most `rest_speed_m_s`) [m/s]; `None`: no freezing.
+    #[serde(default)]
+    pub sleep_speed_m_s: Option<f64>,
 }
 
 impl Default for Fidelity {
@@ -59,6 +63,7 @@ impl Default for Fidelity {
             lift_speed_m_s: 0.05,
             rest_speed_m_s: 0.01,
             spheres_per_clump: None,
+            sleep_speed_m_s: None,
         }
     }
 }
@@ -98,6 +103,12 @@ impl Fidelity {
                 self.spheres_per_clump != Some(0),
                 "spheres_per_clump",
                 "must be at least 1 (or null for the templates as they are)",
+            ),
+            (
+                self.sleep_speed_m_s
+                    .is_none_or(|v| finite_positive(v) && v <= self.rest_speed_m_s),
+                "sleep_speed_m_s",
+                "must be positive and at most rest_speed_m_s (or null for no freezing)",
             ),
         ]
         .into_iter()
@@ -140,6 +151,8 @@ pub struct PhaseTime {
     /// The phase stopped at its simulated-time limit, not at its criterion (rest reached, or
     /// the cylinder clear of the material): the state it leaves may still be moving.
     pub ended_by_limit: bool,
+    /// Grains frozen at the phase's end (`fidelity.sleep_speed_m_s`).
+    pub sleeping: usize,
 }
 
 /// The result of one test.
@@ -189,8 +202,13 @@ pub struct FinalState {
     pub spheres: Vec<(Vector3<f64>, f64)>,
 }
 
-/// How long grains must stay below the rest speed [s].
+/// How long grains must stay below the rest speed [s] (and below the sleep speed to freeze).
 pub const REST_DURATION_S: f64 = 0.05;
+
+/// A frozen grain wakes when its net force exceeds this fraction of its weight [-]: a tenth
+/// of g is far above the residual imbalance of a grain in a static heap and far below what a
+/// neighbour sliding onto it or a support moving away applies.
+pub const WAKE_FORCE_FRACTION: f64 = 0.1;
 
 /// Where a running test stands.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -260,7 +278,15 @@ pub fn run_test(
         poisson: def.wall.poisson,
     };
     let mu = inputs.friction_deg.to_radians().tan();
-    let mut world = World::new(solid, mu, inputs.restitution, WorldConfig::default())?;
+    let config = WorldConfig {
+        sleep: f.sleep_speed_m_s.map(|speed_m_s| SleepConfig {
+            speed_m_s,
+            time_s: REST_DURATION_S,
+            wake_force_fraction: WAKE_FORCE_FRACTION,
+        }),
+        ..WorldConfig::default()
+    };
+    let mut world = World::new(solid, mu, inputs.restitution, config)?;
     if let Some(flag) = cancel {
         world.set_cancel_flag(flag);
     }
@@ -382,6 +408,7 @@ pub fn run_test(
         steps: world.steps() - s0,
         max_overlap_fraction: lift_overlap,
         ended_by_limit: lift_by_limit,
+        sleeping: world.sleeping_count(),
     };
     let rest_phase = settle(
         &mut world,
@@ -650,6 +677,7 @@ fn settle(
         steps: world.steps() - s0,
         max_overlap_fraction: max_overlap,
         ended_by_limit,
+        sleeping: world.sleeping_count(),
     })
 }
 
