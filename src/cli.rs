@@ -213,7 +213,7 @@ pub struct FidelityBenchArgs {
     /// the real stiffness at half the default time step (hours).
     #[arg(long)]
     pub quick: bool,
-    /// Fill mass fraction of the settings that do not vary it (default 0.06 quick, 0.15 full).
+    /// Fill mass fraction of the settings that do not vary it (default 0.08 quick, 0.15 full).
     #[arg(long)]
     pub fill_mass_fraction: Option<f64>,
     /// Output folder.

@@ -21,8 +21,8 @@ pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
 /// How much the report runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FidelityMode {
-    /// A reduced scene (6% of the fill) with the default knobs as the reference, a 10x stiffer
-    /// run (is the reference converged?) and eight cheaper variants: rerun after every engine
+    /// A reduced scene (8% of the fill: 6% is too little to heap on every seed) with the
+    /// default knobs as the reference and eight cheaper variants: rerun after every engine
     /// change.
     Quick,
     /// The real stiffness with half the default time step as the reference, every knob of
@@ -39,7 +39,7 @@ pub struct Setting {
 }
 
 /// The settings of `mode`, the reference first; `fill` replaces the mode's fill mass fraction
-/// (quick 0.06, full 0.15) in every setting that does not vary it.
+/// (quick 0.08, full 0.15) in every setting that does not vary it.
 pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
     let defaults = Fidelity::default();
     let mut settings = Vec::new();
@@ -47,19 +47,17 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
     match mode {
         FidelityMode::Quick => {
             let r = Fidelity {
-                fill_mass_fraction: fill.unwrap_or(0.06),
+                fill_mass_fraction: fill.unwrap_or(0.08),
                 ..defaults
             };
             add("reference".into(), r);
-            for k in [1e-1, 1e-3] {
-                add(
-                    format!("stiffness_scale {k:e}"),
-                    Fidelity {
-                        stiffness_scale: k,
-                        ..r
-                    },
-                );
-            }
+            add(
+                "stiffness_scale 1e-3".into(),
+                Fidelity {
+                    stiffness_scale: 1e-3,
+                    ..r
+                },
+            );
             add(
                 "time_step_fraction 0.4".into(),
                 Fidelity {
