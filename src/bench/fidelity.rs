@@ -237,6 +237,12 @@ pub struct SettingRow {
     pub d_alpha2_deg: Option<f64>,
     /// The larger of the two changes, in magnitude [deg].
     pub error_deg: Option<f64>,
+    /// Standard error of the changes (the larger of the two angles'),
+    /// sqrt(sd^2 / n + sd_ref^2 / n_ref) [deg]: a change is resolved when twice this is under
+    /// `ACCEPTED_ERROR_DEG`.
+    pub error_se_deg: Option<f64>,
+    /// Accepted (under 0.5 deg and under the reference's spread) and resolved.
+    pub accepted: bool,
     pub pareto: bool,
     pub verdict: String,
 }
@@ -290,12 +296,7 @@ pub fn run_fidelity(
         })
         .collect();
     let rows = compare(settings, &runs);
-    let choice = rows
-        .iter()
-        .skip(1)
-        .filter(|r| r.verdict.starts_with("accepted"))
-        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
-        .map(|r| r.setting.clone());
+    let choice = cheapest_accepted(&rows);
     Ok(FidelityReport {
         material: material.definition.name.clone(),
         friction_deg,
@@ -390,6 +391,8 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
                 d_alpha1_deg: None,
                 d_alpha2_deg: None,
                 error_deg: None,
+                error_se_deg: None,
+                accepted: false,
                 pareto: false,
                 verdict: String::new(),
             }
@@ -454,7 +457,24 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
     rows
 }
 
-fn verdict(row: &SettingRow, reference: &SettingRow) -> String {
+/// The cheapest setting after the reference that is accepted and resolved.
+fn cheapest_accepted(rows: &[SettingRow]) -> Option<String> {
+    rows.iter()
+        .skip(1)
+        .filter(|r| r.accepted)
+        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
+        .map(|r| r.setting.clone())
+}
+
+/// Standard error of a difference of two means from their sds and counts [deg].
+fn difference_se(a: (Option<f64>, usize), b: (Option<f64>, usize)) -> Option<f64> {
+    let ((Some(sa), na), (Some(sb), nb)) = (a, b) else {
+        return None;
+    };
+    Some((sa * sa / na as f64 + sb * sb / nb as f64).sqrt())
+}
+
+fn verdict(row: &mut SettingRow, reference: &SettingRow) -> String {
     let (Some(d1), Some(d2)) = (row.d_alpha1_deg, row.d_alpha2_deg) else {
         return "no comparison".to_string();
     };
@@ -463,8 +483,26 @@ fn verdict(row: &SettingRow, reference: &SettingRow) -> String {
     };
     let small = d1.abs() < ACCEPTED_ERROR_DEG && d2.abs() < ACCEPTED_ERROR_DEG;
     let noise = d1.abs() < sd1 && d2.abs() < sd2;
+    let se = difference_se(
+        (row.alpha1_sd_deg, row.measured),
+        (reference.alpha1_sd_deg, reference.measured),
+    )
+    .zip(difference_se(
+        (row.alpha2_sd_deg, row.measured),
+        (reference.alpha2_sd_deg, reference.measured),
+    ))
+    .map(|(a, b)| a.max(b));
+    row.error_se_deg = se;
+    let resolved = se.is_some_and(|se| 2.0 * se < ACCEPTED_ERROR_DEG);
     match (small, noise) {
-        (true, true) => "accepted: under 0.5 deg and under the spread".to_string(),
+        (true, true) if resolved => {
+            row.accepted = true;
+            "accepted: under 0.5 deg and under the spread".to_string()
+        }
+        (true, true) => format!(
+            "under 0.5 deg and under the spread, but not resolved (2 SE = {:.1} deg): more seeds",
+            2.0 * se.unwrap_or(f64::NAN)
+        ),
         (true, false) => "under 0.5 deg but above the spread".to_string(),
         (false, true) => "above 0.5 deg but under the spread: noise, more seeds needed".to_string(),
         (false, false) => "shifted: above 0.5 deg and above the spread".to_string(),
@@ -481,11 +519,11 @@ pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
         "Fidelity report: {}, phi_mu = {} deg, seeds {:?}.\n\n`{command}`\n\n",
         report.material, report.friction_deg, report.seeds
     );
-    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | Pareto | verdict |\n";
-    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | SE | Pareto | verdict |\n";
+    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in &report.rows {
         s += &format!(
-            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {} |\n",
+            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {} | {} |\n",
             r.setting,
             r.stiffness_scale,
             r.time_step_fraction,
@@ -504,16 +542,17 @@ pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
             cell(r.alpha2_sd_deg),
             cell(r.d_alpha1_deg),
             cell(r.d_alpha2_deg),
+            cell(r.error_se_deg),
             if r.pareto { "yes" } else { "" },
             r.verdict
         );
     }
     s += &match &report.choice {
         Some(c) => format!(
-            "\nCheapest setting under {ACCEPTED_ERROR_DEG} deg and under the reference's spread: **{c}**.\n"
+            "\nCheapest setting under {ACCEPTED_ERROR_DEG} deg and under the reference's spread, resolved: **{c}**.\n"
         ),
         None => format!(
-            "\nNo cheaper setting stays under {ACCEPTED_ERROR_DEG} deg and under the reference's spread.\n"
+            "\nNo cheaper setting is shown to stay under {ACCEPTED_ERROR_DEG} deg and under the reference's spread (twice the standard error of its change under {ACCEPTED_ERROR_DEG} deg): keep the reference's knobs, or rerun with more seeds.\n"
         ),
     };
     s
@@ -652,8 +691,10 @@ mod tests {
 
     /// Cross-check of the comparison on made-up runs whose statistics are known by hand:
     /// reference alpha1 26 +- 1.41 (sd), alpha2 22 +- 1.41; "close" moves alpha1 by +0.3
-    /// (accepted), "far" by +2.0 (shifted), "noisy" by 0.8 (above 0.5 deg, under the spread);
-    /// the failed setting is named; the front is the cheapest good setting and the reference.
+    /// (under 0.5 deg and the spread, but two seeds cannot resolve it: 2 SE = 2.8 deg), "far"
+    /// by +2.0 (shifted), "noisy" by 0.8 (above 0.5 deg, under the spread); the failed setting
+    /// is named; the front is the cheapest good setting and the reference; nothing is chosen.
+    /// With a precise reference (sd 0.07) a change of 0.025 deg is resolved and chosen.
     #[test]
     fn comparison_statistics_verdicts_and_front() {
         let settings = [
@@ -683,10 +724,11 @@ mod tests {
         assert_eq!(rows[0].verdict, "reference");
         assert!((rows[1].d_alpha1_deg.unwrap() - 0.3).abs() < 1e-9);
         assert!(
-            rows[1].verdict.starts_with("accepted"),
+            rows[1].verdict.contains("not resolved"),
             "{}",
             rows[1].verdict
         );
+        assert!((rows[1].error_se_deg.unwrap() - sd).abs() < 1e-9);
         assert!(
             rows[2].verdict.starts_with("shifted"),
             "{}",
@@ -700,5 +742,21 @@ mod tests {
             .map(|r| r.setting.as_str())
             .collect();
         assert_eq!(front, ["reference", "close", "far"]);
+        assert_eq!(cheapest_accepted(&rows), None);
+
+        let settings = [setting("reference", 0.1), setting("precise", 0.2)];
+        let runs = [
+            run("reference", 1, 26.0, 22.0, 100.0),
+            run("reference", 2, 26.1, 22.1, 100.0),
+            run("precise", 1, 26.05, 22.0, 50.0),
+            run("precise", 2, 26.1, 22.1, 50.0),
+        ];
+        let rows = compare(&settings, &runs);
+        assert!(
+            rows[1].verdict.starts_with("accepted"),
+            "{}",
+            rows[1].verdict
+        );
+        assert_eq!(cheapest_accepted(&rows).as_deref(), Some("precise"));
     }
 }
