@@ -1,5 +1,5 @@
-//! A flat clump (3 x 3 overlapping spheres) on an inclined plane: Coulomb's law says it stays
-//! at rest below the friction angle atan(mu) and slides with acceleration
+//! A flat clump (n x n overlapping spheres, 3 x 3 by default) on an inclined plane: Coulomb's
+//! law says it stays at rest below the friction angle atan(mu) and slides with acceleration
 //! g (sin t - mu cos t) above it.
 
 use nalgebra::{UnitQuaternion, Vector3};
@@ -17,6 +17,8 @@ const G: f64 = 9.81;
 #[derive(Debug, Clone, Serialize)]
 pub struct InclineReport {
     pub incline_deg: f64,
+    /// Friction coefficient of the block on the plane [-].
+    pub friction: f64,
     /// Displacement down the slope between 0.1 s and 0.3 s [m].
     pub slide_m: f64,
     /// Mean acceleration down the slope between 0.1 s and 0.3 s [m/s^2].
@@ -51,8 +53,21 @@ impl InclineReport {
     }
 }
 
-/// Places the block on a plane inclined by `incline_deg` and follows it for 0.3 s.
+/// Places the 3 x 3 block with mu = 0.5 on a plane inclined by `incline_deg` and follows it
+/// for 0.3 s.
 pub fn block_on_incline(incline_deg: f64) -> Result<InclineReport, EngineError> {
+    block_on_incline_with(incline_deg, FRICTION, 3)
+}
+
+/// Places a block of `per_side` x `per_side` spheres (spacing 1.5 r) with friction coefficient
+/// `friction` on a plane inclined by `incline_deg` and follows it for 0.3 s. The block tips
+/// over instead of sliding unless its half width, 0.75 (per_side - 1) r, exceeds
+/// mu r and tan(incline) r (its centre of mass is r above the plane).
+pub fn block_on_incline_with(
+    incline_deg: f64,
+    friction: f64,
+    per_side: usize,
+) -> Result<InclineReport, EngineError> {
     let t = incline_deg.to_radians();
     let material = Material {
         density: 2650.0,
@@ -63,7 +78,7 @@ pub fn block_on_incline(incline_deg: f64) -> Result<InclineReport, EngineError> 
         gravity: Vector3::new(0.0, 0.0, -G),
         ..WorldConfig::default()
     };
-    let mut world = World::new(material, FRICTION, 0.5, config)?;
+    let mut world = World::new(material, friction, 0.5, config)?;
     let normal = Vector3::new(t.sin(), 0.0, t.cos());
     let downhill = Vector3::new(t.cos(), 0.0, -t.sin());
     world.add_wall(Wall::fixed(
@@ -72,12 +87,16 @@ pub fn block_on_incline(incline_deg: f64) -> Result<InclineReport, EngineError> 
             normal,
         },
         material,
-        FRICTION,
+        friction,
     ))?;
     let r = 0.005;
-    let spheres: Vec<Sphere> = (0..9)
+    let spheres: Vec<Sphere> = (0..per_side * per_side)
         .map(|k| Sphere {
-            centre: Vector3::new((k % 3) as f64 * 1.5 * r, (k / 3) as f64 * 1.5 * r, 0.0),
+            centre: Vector3::new(
+                (k % per_side) as f64 * 1.5 * r,
+                (k / per_side) as f64 * 1.5 * r,
+                0.0,
+            ),
             radius: r,
         })
         .collect();
@@ -106,9 +125,10 @@ pub fn block_on_incline(incline_deg: f64) -> Result<InclineReport, EngineError> 
     world.run((0.2 / dt).round() as u64)?;
     let (x2, v2) = sample(&world);
     let t2 = world.time();
-    let theory = G * (t.sin() - FRICTION * t.cos());
+    let theory = G * (t.sin() - friction * t.cos());
     Ok(InclineReport {
         incline_deg,
+        friction,
         slide_m: x2 - x1,
         acceleration: (v2 - v1) / (t2 - t1),
         theory_acceleration: theory.max(0.0),
