@@ -74,9 +74,19 @@ pub fn hertz_mindlin(
 }
 
 /// Elastic energy stored in a contact [J]: the Hertz potential 8/15 E* sqrt(R*) delta^(5/2)
-/// plus the tangential spring's 1/2 k_t |xi|^2.
+/// plus the tangential spring's F_s^2 / (2 k_t), where F_s = k_t |xi| is the spring force,
+/// at most mu times the elastic normal force. A sliding contact's history is reset to
+/// -(F_t + gamma_t v_t) / k_t, which carries the damping force too: uncapped, its
+/// 1/2 k_t |xi|^2 would grow with the sliding speed without any work done (even at mu = 0).
 pub fn stored_energy(pair: &ContactPair, r_star: f64, overlap: f64, xi: &Vector3<f64>) -> f64 {
     let root = (r_star * overlap).sqrt();
-    8.0 / 15.0 * pair.e_star * root * overlap * overlap
-        + 4.0 * pair.g_star * root * xi.norm_squared()
+    let k_t = 8.0 * pair.g_star * root;
+    let elastic_n = 4.0 / 3.0 * pair.e_star * root * overlap;
+    let spring = (k_t * xi.norm()).min(pair.friction * elastic_n);
+    let tangential = if k_t > 0.0 {
+        0.5 * spring * spring / k_t
+    } else {
+        0.0
+    };
+    0.4 * elastic_n * overlap + tangential
 }

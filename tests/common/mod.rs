@@ -130,3 +130,118 @@ pub fn csv_rows(text: &str) -> Vec<std::collections::HashMap<String, String>> {
         })
         .collect()
 }
+
+// Scenes and measures of the engine stability tests (tests/stability_*.rs).
+
+use nalgebra::{UnitQuaternion, Vector3};
+use repose::dem::{ClumpTemplate, Material, TimeStepEstimate, Wall, WallShape, World, WorldConfig};
+use repose::verify::{ImpactReport, ImpactSetup, ImpactTarget, normal_impact};
+
+/// Natural gravel at its real stiffness: quartz-like density, E = 50 GPa.
+pub const GRAVEL: Material = Material {
+    density: 2650.0,
+    youngs_pa: 5e10,
+    poisson: 0.25,
+};
+
+/// The default world settings without gravity.
+pub fn weightless() -> WorldConfig {
+    WorldConfig {
+        gravity: Vector3::zeros(),
+        ..WorldConfig::default()
+    }
+}
+
+/// A `normal_impact` of a `radius` [m] gravel sphere at `speed` [m/s] with restitution `e`.
+pub fn gravel_impact(target: ImpactTarget, radius: f64, speed: f64, e: f64) -> ImpactSetup {
+    ImpactSetup {
+        radius_m: radius,
+        density: GRAVEL.density,
+        youngs_pa: GRAVEL.youngs_pa,
+        poisson: GRAVEL.poisson,
+        restitution: e,
+        speed_m_s: speed,
+        ..ImpactSetup::elastic(target)
+    }
+}
+
+/// `normal_impact(setup)` at the time step `World::auto_time_step(speed, fraction)` chooses
+/// for its scene (the sphere, and the wall when it hits one), instead of a set number of
+/// steps per Hertz time. Returns the report and the estimate.
+pub fn impact_at_auto_step(setup: &ImpactSetup, fraction: f64) -> (ImpactReport, TimeStepEstimate) {
+    let material = Material {
+        density: setup.density,
+        youngs_pa: setup.youngs_pa,
+        poisson: setup.poisson,
+    };
+    let mut w = World::new(material, 0.0, setup.restitution, weightless()).unwrap();
+    if setup.target == ImpactTarget::Wall {
+        let plane = WallShape::Plane {
+            point: Vector3::zeros(),
+            normal: -Vector3::x(),
+        };
+        w.add_wall(Wall::fixed(plane, material, 0.0)).unwrap();
+    }
+    let (r, v) = (setup.radius_m, setup.speed_m_s);
+    add_sphere(&mut w, r, Vector3::zeros(), Vector3::zeros());
+    let est = w.auto_time_step(v, fraction).unwrap();
+    let m = w.bodies().mass[0];
+    let hertz = match setup.target {
+        ImpactTarget::Sphere => w.particle_pair().hertz_contact_time(r / 2.0, m / 2.0, v),
+        ImpactTarget::Wall => w.wall_pair(0).hertz_contact_time(r, m, v),
+    };
+    let report = normal_impact(&ImpactSetup {
+        steps_per_contact: hertz / est.dt_s,
+        ..*setup
+    })
+    .unwrap();
+    (report, est)
+}
+
+/// Adds a sphere of radius `r` [m] at `at` moving at `v`; returns its body index.
+pub fn add_sphere(w: &mut World, r: f64, at: Vector3<f64>, v: Vector3<f64>) -> usize {
+    let t = ClumpTemplate::sphere(r).unwrap();
+    w.add_body(
+        &t,
+        0,
+        1.0,
+        at,
+        UnitQuaternion::identity(),
+        v,
+        Vector3::zeros(),
+    )
+}
+
+/// True when every body's position, velocity and angular velocity is finite.
+pub fn all_finite(w: &World) -> bool {
+    let b = w.bodies();
+    b.position
+        .iter()
+        .chain(&b.velocity)
+        .chain(&b.angular_velocity)
+        .all(|v| v.iter().all(|c| c.is_finite()))
+}
+
+/// Touching sphere-sphere pairs (of different bodies) and sphere-wall pairs, by testing every
+/// pair: the reference for the broad phase's `World::contact_count`.
+pub fn brute_force_contacts(w: &World) -> (usize, usize) {
+    let s = w.spheres();
+    let mut spheres = 0;
+    for a in 0..s.len() {
+        for b in a + 1..s.len() {
+            let reach = s.radius[a] + s.radius[b];
+            if s.body[a] != s.body[b] && (s.position[b] - s.position[a]).norm() < reach {
+                spheres += 1;
+            }
+        }
+    }
+    let walls = (0..s.len())
+        .map(|a| {
+            w.walls()
+                .iter()
+                .filter(|wall| wall.probe(&s.position[a]).distance < s.radius[a])
+                .count()
+        })
+        .sum();
+    (spheres, walls)
+}
