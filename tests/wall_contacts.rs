@@ -3,8 +3,10 @@
 //! returns a sphere from inside with the restitution asked for, and a shell moving past a
 //! sphere drags it by the Coulomb impulse mu (1 + e) v_n (gross sliding).
 
-use nalgebra::{UnitQuaternion, Vector3};
-use repose::dem::{ClumpTemplate, Material, Wall, WallShape, World, WorldConfig};
+mod common;
+
+use nalgebra::Vector3;
+use repose::dem::{Material, Wall, WallShape, World, WorldConfig};
 
 const MATERIAL: Material = Material {
     density: 2650.0,
@@ -24,16 +26,7 @@ fn world_with(wall: WallShape, friction: f64, restitution: f64) -> World {
 }
 
 fn launch(w: &mut World, at: Vector3<f64>, v: Vector3<f64>) {
-    let t = ClumpTemplate::sphere(R).unwrap();
-    w.add_body(
-        &t,
-        0,
-        1.0,
-        at,
-        UnitQuaternion::identity(),
-        v,
-        Vector3::zeros(),
-    );
+    common::add_sphere(w, R, at, v);
     w.auto_time_step(v.norm(), 0.02).unwrap();
 }
 

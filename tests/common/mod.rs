@@ -198,6 +198,32 @@ pub fn impact_at_auto_step(setup: &ImpactSetup, fraction: f64) -> (ImpactReport,
     (report, est)
 }
 
+/// An elastic impact's rebound speed within 1e-3 of the impact speed, and its peak overlap and
+/// contact duration within 1% of Hertz.
+pub fn assert_elastic_hertz(report: &ImpactReport) {
+    let what = (report.setup.target, report.setup.speed_m_s);
+    let e = report.realised_restitution;
+    assert!((e - 1.0).abs() < 1e-3, "{what:?}: e = {e}");
+    let peak = report.peak_overlap_m / report.hertz_peak_overlap_m;
+    assert!((peak - 1.0).abs() < 0.01, "{what:?}: peak / Hertz = {peak}");
+    let duration = report.contact_duration_s / report.hertz_contact_duration_s;
+    assert!(
+        (duration - 1.0).abs() < 0.01,
+        "{what:?}: t_c / Hertz = {duration}"
+    );
+}
+
+/// A world of `material` under gravity with a floor plane z = 0 of the same material.
+pub fn on_floor(material: Material, friction: f64, restitution: f64) -> World {
+    let mut w = World::new(material, friction, restitution, WorldConfig::default()).unwrap();
+    let floor = WallShape::Plane {
+        point: Vector3::zeros(),
+        normal: Vector3::z(),
+    };
+    w.add_wall(Wall::fixed(floor, material, friction)).unwrap();
+    w
+}
+
 /// Adds a sphere of radius `r` [m] at `at` moving at `v`; returns its body index.
 pub fn add_sphere(w: &mut World, r: f64, at: Vector3<f64>, v: Vector3<f64>) -> usize {
     let t = ClumpTemplate::sphere(r).unwrap();
