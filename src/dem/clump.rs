@@ -133,6 +133,10 @@ fn integrate_union(spheres: &[Sphere], resolution: usize) -> RawMoments {
     let h = (hi.x - lo.x).max(hi.y - lo.y) / resolution as f64;
     let nx = ((hi.x - lo.x) / h).ceil() as usize;
     let ny = ((hi.y - lo.y) / h).ceil() as usize;
+    // The columns overhang the box along the shorter edge; centred on the box, they sample a
+    // symmetric union symmetrically (no spurious offset of the centre of mass).
+    let x0 = 0.5 * (lo.x + hi.x - nx as f64 * h);
+    let y0 = 0.5 * (lo.y + hi.y - ny as f64 * h);
     let area = h * h;
     let mut m = RawMoments {
         volume: 0.0,
@@ -141,9 +145,9 @@ fn integrate_union(spheres: &[Sphere], resolution: usize) -> RawMoments {
     };
     let mut chords: Vec<(f64, f64)> = Vec::with_capacity(spheres.len());
     for ix in 0..nx {
-        let x = lo.x + (ix as f64 + 0.5) * h;
+        let x = x0 + (ix as f64 + 0.5) * h;
         for iy in 0..ny {
-            let y = lo.y + (iy as f64 + 0.5) * h;
+            let y = y0 + (iy as f64 + 0.5) * h;
             chords.clear();
             for s in spheres {
                 let d2 = (x - s.centre.x).powi(2) + (y - s.centre.y).powi(2);

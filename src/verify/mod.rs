@@ -17,7 +17,7 @@ pub use incline::{InclineReport, block_on_incline, block_on_incline_with};
 pub use mass::{lens_checks, separated_spheres_checks};
 pub use oblique::{ObliqueReport, oblique_impact, reduced_oblique_model};
 pub use rotation::{FreeRotationReport, dzhanibekov_flip_times, free_rotation};
-pub use settle::{SettleReport, settle_box};
+pub use settle::{REST_KINETIC_RATIO, SettleReport, settle_box};
 pub use threads::thread_independence;
 
 use serde::Serialize;
