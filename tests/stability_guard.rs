@@ -1,6 +1,9 @@
 //! The stability guard: a time step far above the stable limit, a generation fault with deep
 //! initial overlaps, or a non-finite state stop the run with an error naming body, step and
-//! cause; a run never returns NaN. Cancellation stops a run at the next step.
+//! cause; a run never returns NaN. Cancellation stops a run at the next step. The stable
+//! limit itself is that of velocity Verlet, dt_c = 2 / omega for the linearised Hertz contact
+//! of a sphere at rest on the floor (omega^2 = (3/2) K sqrt(delta_s) / m, delta_s its static
+//! overlap): below it the run is stable, 10% above it the guard stops it.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -50,7 +53,9 @@ fn oversized_time_step_is_detected() {
     match &err {
         EngineError::Unstable { cause, .. } => {
             assert!(
-                cause.contains("overlap") || cause.contains("energy"),
+                cause.contains("overlap")
+                    || cause.contains("energy")
+                    || cause.contains("in one step"),
                 "{err}"
             )
         }
@@ -114,4 +119,72 @@ fn invalid_inputs_name_the_field() {
     let mut w = World::new(MATERIAL, 0.5, 0.9, WorldConfig::default()).unwrap();
     assert!(w.step().is_err());
     assert!(w.auto_time_step(1.0, 0.2).is_err());
+}
+
+/// A sphere of `MATERIAL` (e = 1, no damping) resting on the floor 2% deeper than its static
+/// overlap delta_s, at `factor` times the Verlet limit dt_c = 2 / omega of its contact; returns
+/// the world and delta_s.
+fn resting_sphere(factor: f64) -> (World, f64) {
+    let mut w = World::new(MATERIAL, 0.5, 1.0, WorldConfig::default()).unwrap();
+    let floor = column(0, 0.0).walls()[0];
+    w.add_wall(floor).unwrap();
+    let (r, t) = (0.005, ClumpTemplate::sphere(0.005).unwrap());
+    let mass = MATERIAL.density * t.mass.volume;
+    let k = w.wall_pair(0).hertz_factor(r);
+    let static_overlap = (mass * 9.81 / k).powf(2.0 / 3.0);
+    let omega = (1.5 * k * static_overlap.sqrt() / mass).sqrt();
+    let at = Vector3::new(0.0, 0.0, r - 1.02 * static_overlap);
+    let id = UnitQuaternion::identity();
+    w.add_body(&t, 0, 1.0, at, id, Vector3::zeros(), Vector3::zeros());
+    w.set_time_step(factor * 2.0 / omega).unwrap();
+    (w, static_overlap)
+}
+
+/// Analytic tier. At 0.9 and 0.99 of the Verlet limit (18x the automatic step) the sphere
+/// oscillates about its rest position for 20,000 steps with the amplitude it started with
+/// (within 10%); at 1.1 the oscillation grows by a factor 1.9 a step (the root of
+/// l^2 + (w^2 dt^2 - 2) l + 1 = 0) and the guard stops the run within the first 500 steps,
+/// blaming the time step, before anything is non-finite.
+#[test]
+fn verlet_limit_of_a_resting_contact_is_where_the_guard_stops() {
+    for factor in [0.9, 0.99] {
+        let (mut w, static_overlap) = resting_sphere(factor);
+        let rest = 0.005 - static_overlap;
+        let mut amplitude: f64 = 0.0;
+        for _ in 0..20_000 {
+            w.step().unwrap();
+            amplitude = amplitude.max((w.bodies().position[0].z - rest).abs());
+        }
+        let ratio = amplitude / (0.02 * static_overlap);
+        assert!(ratio < 1.1, "{factor} dt_c: amplitude grew {ratio}x");
+    }
+    let (mut w, _) = resting_sphere(1.1);
+    let err = w.run(20_000).unwrap_err();
+    assert!(
+        matches!(&err, EngineError::Unstable { step, cause, .. }
+            if *step <= 500 && cause.contains("time step")),
+        "{err}"
+    );
+    assert!(w.bodies().velocity[0].iter().all(|c| c.is_finite()));
+}
+
+/// Empirical tier: the limit of what the guard sees. Just 1% above the Verlet limit the
+/// period-2 oscillation grows only until the Hertz contact's stiffness, lower at smaller
+/// overlaps, stops it: a bounded spurious oscillation (measured: 28x the starting 2% of
+/// delta_s) whose energy is far below the energy check's threshold, so it goes unreported.
+/// The test pins that it stays bounded, under delta_s, for 20,000 steps.
+#[test]
+fn just_above_the_limit_the_spurious_oscillation_stays_bounded() {
+    let (mut w, static_overlap) = resting_sphere(1.01);
+    let rest = 0.005 - static_overlap;
+    let mut amplitude: f64 = 0.0;
+    for _ in 0..20_000 {
+        w.step().unwrap();
+        amplitude = amplitude.max((w.bodies().position[0].z - rest).abs());
+    }
+    assert!(
+        amplitude > 0.1 * static_overlap,
+        "no growth: {amplitude:.3e} m"
+    );
+    assert!(amplitude < static_overlap, "{amplitude:.3e} m");
 }

@@ -39,11 +39,13 @@ pub(super) struct DriftChunk<'a> {
 }
 
 /// What the drift found: the largest squared sphere displacement since the last list build
-/// [m^2], and the first body whose state is not finite.
+/// [m^2], the first body whose state is not finite, and the first sphere that moved more than
+/// its radius in this step (body, distance [m], radius [m]).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct DriftReport {
     pub max_displacement2: f64,
     pub not_finite: Option<usize>,
+    pub too_fast: Option<(usize, f64, f64)>,
 }
 
 impl DriftReport {
@@ -51,6 +53,7 @@ impl DriftReport {
         Self {
             max_displacement2: self.max_displacement2.max(other.max_displacement2),
             not_finite: self.not_finite.or(other.not_finite),
+            too_fast: self.too_fast.or(other.too_fast),
         }
     }
 }
@@ -122,6 +125,7 @@ pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
     let mut report = DriftReport {
         max_displacement2: 0.0,
         not_finite: None,
+        too_fast: None,
     };
     for local in 0..n {
         let b = chunk.first_body + local;
@@ -162,6 +166,13 @@ pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
                 *x + r * inputs.local[s]
             };
             let k = s - chunk.first_sphere;
+            // Moving more than its radius in a step, a sphere could pass through another
+            // between two force evaluations, unseen by the contact detection.
+            let step2 = (p - chunk.sphere_position[k]).norm_squared();
+            let radius = inputs.radius[s];
+            if step2 > radius * radius && report.too_fast.is_none() {
+                report.too_fast = Some((b, step2.sqrt(), radius));
+            }
             chunk.sphere_position[k] = p;
             chunk.sphere_hot[k] = SphereHot {
                 centre: p,

@@ -448,6 +448,16 @@ impl World {
         if let Some(bad) = report.not_finite {
             return Err(self.unstable(bad, "position or velocity is not finite".to_string()));
         }
+        if let Some((bad, moved, radius)) = report.too_fast {
+            return Err(self.unstable(
+                bad,
+                format!(
+                    "a sphere of radius {radius:.3e} m moved {moved:.3e} m in one step, more \
+                     than its radius: it could pass through others unseen; the time step is \
+                     too large for its speed"
+                ),
+            ));
+        }
         self.max_displacement = report.max_displacement2.sqrt();
         Ok(())
     }
