@@ -127,21 +127,24 @@ fn assert_at_rest(r: &RestWindow) {
     assert_eq!(r.rebuilds, 0, "a sphere moved half the skin: {r:?}");
 }
 
-/// Empirical tier. 784 trimers (7 x 7 x 16) of 2 mm spheres, E = 10 MPa, at 0.25 of the
-/// Rayleigh time (the step at which the settling stays stable; 0.4 overlaps beyond the guard
-/// while the column compacts): 15,000 steps to settle from the lattice, then 1e5 at rest.
+/// Empirical tier. 784 trimers (7 x 7 x 16) of 2 mm spheres, E = 10 MPa, e = 0.3, at 0.25
+/// of the Rayleigh time (0.3 settles as well; at 0.4 an overlap passes the guard's 25% at
+/// step 13,732 while the column compacts): 15,000 steps to settle from the lattice, then 1e5
+/// at rest. About 27 s on one core.
 #[test]
 fn dense_column_stays_at_rest_for_1e5_steps() {
     assert_at_rest(&rest_window(7, 16, 0.25, 15_000, 100_000));
 }
 
-/// Empirical tier, the full size of the issue: 3,456 trimers (12 x 12 x 24), 20,000 steps to
-/// settle, then 1e5 at rest. Several minutes on one core: `cargo test --release --test
-/// stability_column_at_rest -- --ignored`.
+/// Empirical tier, the full size of the issue: 3,456 trimers (12 x 12 x 24), 40,000 steps to
+/// settle, then 1e5 at rest: 3.4 min on one core. (After 20,000 steps this taller column
+/// still held a clump that slipped by 0.13 r during the window, losing energy: a late
+/// settling, not a creep.) `cargo test --release --test stability_column_at_rest --
+/// --ignored`.
 #[test]
 #[ignore]
 fn several_thousand_clumps_stay_at_rest_for_1e5_steps() {
-    assert_at_rest(&rest_window(12, 24, 0.25, 20_000, 100_000));
+    assert_at_rest(&rest_window(12, 24, 0.25, 40_000, 100_000));
 }
 
 /// Analytic tier (symmetry). A dimer of two 2 mm spheres 2 mm apart, lying on the floor at

@@ -36,7 +36,7 @@ fn dropped_sphere_rests_at_hertz_static_overlap() {
     add_sphere(&mut w, R, Vector3::new(0.0, 0.0, z0), Vector3::zeros());
     w.auto_time_step(1.0, 0.2).unwrap();
     let mut highest: f64 = 0.0;
-    // 0.2 s: the bounces last 4 sqrt(2 h / g) = 0.06 s.
+    // 0.2 s: at e = 0.5 the bounces are over after 3 sqrt(2 h / g) = 0.043 s.
     let steps = (0.2 / w.time_step()) as u64;
     for _ in 0..steps / 100 {
         w.run(100).unwrap();
