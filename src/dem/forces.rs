@@ -61,9 +61,8 @@ pub(super) struct ForceInputs<'a> {
 
 impl ForceInputs<'_> {
     #[inline]
-    fn frozen(&self, body_a: u32, body_b: u32) -> bool {
-        self.asleep
-            .is_some_and(|s| s[body_a as usize] && s[body_b as usize])
+    fn sleeping(&self, body: u32) -> bool {
+        self.asleep.is_some_and(|s| s[body as usize])
     }
 }
 
@@ -173,8 +172,7 @@ pub(super) fn wall_pass(
         .with_min_len(1024)
         .map(|(((p, xi), out), touching)| {
             let mut deep = false;
-            let body = inputs.sphere_body[p.sphere as usize];
-            if inputs.frozen(body, body)
+            if inputs.sleeping(inputs.sphere_body[p.sphere as usize])
                 && inputs.walls[p.wall as usize].velocity == Vector3::zeros()
             {
                 return false;
@@ -253,7 +251,7 @@ fn first_pass(
                 &mut chunk.history[k],
                 &mut chunk.touching[k],
             );
-            if inputs.frozen(p.body_a, p.body_b) {
+            if inputs.sleeping(p.body_a) && inputs.sleeping(p.body_b) {
                 if *touching {
                     let c = &chunk.out[k];
                     f -= c.force;

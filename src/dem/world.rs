@@ -468,7 +468,7 @@ impl World {
             local: &self.spheres.local,
             radius: &self.spheres.radius,
             reference: self.neighbors.reference(),
-            asleep: skip_asleep.then_some(b.asleep.as_slice()),
+            asleep: (skip_asleep && self.config.sleep.is_some()).then_some(b.asleep.as_slice()),
         };
         let chunk = DriftChunk {
             first_body: 0,

@@ -7,6 +7,8 @@
 //! union has the clump's volume again (bisection), so every grain keeps its mass. One sphere is
 //! the volume-equivalent sphere, the same as the `spheres` particle model.
 
+use nalgebra::Vector3;
+
 use crate::dem::{ClumpTemplate, DEFAULT_MASS_RESOLUTION, EngineError, MassProperties, Sphere};
 
 /// Sampling cells along the longest edge of the clump's bounding box [-]: 40^3 cells put about
@@ -98,17 +100,15 @@ fn greedy_cover(spheres: &[Sphere], k: usize) -> Vec<Sphere> {
 
 /// Centres of the cubic cells (`COVERAGE_RESOLUTION` along the bounding box's longest edge)
 /// that lie inside the union of `spheres` [m].
-fn interior_samples(spheres: &[Sphere]) -> Vec<nalgebra::Vector3<f64>> {
+fn interior_samples(spheres: &[Sphere]) -> Vec<Vector3<f64>> {
     let lo = spheres
         .iter()
         .map(|s| s.centre.add_scalar(-s.radius))
-        .fold(nalgebra::Vector3::repeat(f64::INFINITY), |a, b| a.inf(&b));
+        .fold(Vector3::repeat(f64::INFINITY), |a, b| a.inf(&b));
     let hi = spheres
         .iter()
         .map(|s| s.centre.add_scalar(s.radius))
-        .fold(nalgebra::Vector3::repeat(f64::NEG_INFINITY), |a, b| {
-            a.sup(&b)
-        });
+        .fold(Vector3::repeat(f64::NEG_INFINITY), |a, b| a.sup(&b));
     let cell = (hi - lo).max() / COVERAGE_RESOLUTION as f64;
     let counts = (hi - lo).map(|e| (e / cell).ceil().max(1.0) as usize);
     let mut samples = Vec::new();
