@@ -206,13 +206,21 @@ pub struct FidelityBenchArgs {
     /// Contact friction angle phi_mu [deg].
     #[arg(long, default_value_t = 30.0)]
     pub friction_deg: f64,
-    /// Seeds 1..=N per setting (default 2 with --quick, 5 without).
+    /// Seeds 1..=N per setting (default 2 with the quick plan, 5 otherwise).
     #[arg(long)]
     pub seeds: Option<u64>,
-    /// The reduced scene with the defaults as reference (minutes); without it the reference is
-    /// the real stiffness at half the default time step (hours).
-    #[arg(long)]
+    /// quick: a reduced scene with the defaults as reference (minutes); full: the real
+    /// stiffness at half the default time step as reference, every knob (hours); stiffness:
+    /// the defaults against a 10x stiffer reference (many seeds).
+    #[arg(long, value_enum, default_value_t = bench::FidelityMode::Full)]
+    pub plan: bench::FidelityMode,
+    /// Shorthand for `--plan quick`.
+    #[arg(long, conflicts_with = "plan")]
     pub quick: bool,
+    /// Reuse the tests already recorded in the output folder (runs.csv, runs.partial.csv)
+    /// whose key matches (same material, knobs, seed and engine fingerprint); run the rest.
+    #[arg(long)]
+    pub resume: bool,
     /// Fill mass fraction of the settings that do not vary it (default 0.08 quick, 0.15 full).
     #[arg(long)]
     pub fill_mass_fraction: Option<f64>,
@@ -389,7 +397,7 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
     let mode = if args.quick {
         bench::FidelityMode::Quick
     } else {
-        bench::FidelityMode::Full
+        args.plan
     };
     let settings = bench::fidelity_plan(mode, args.fill_mass_fraction);
     for s in &settings {
@@ -398,7 +406,11 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    let n = args.seeds.unwrap_or(if args.quick { 2 } else { 5 });
+    let n = args.seeds.unwrap_or(if mode == bench::FidelityMode::Quick {
+        2
+    } else {
+        5
+    });
     if n == 0 {
         eprintln!("seeds: must be at least 1");
         return ExitCode::from(2);
@@ -409,7 +421,30 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
         return ExitCode::from(1);
     }
     let partial = args.out.join("runs.partial.csv");
+    let finished = args.out.join("runs.csv");
+    let previous = if args.resume {
+        match bench::read_runs(&[&finished, &partial]) {
+            Ok(runs) => runs,
+            Err(e) => {
+                eprintln!(
+                    "--resume: cannot read the recorded runs in {}: {e}",
+                    args.out.display()
+                );
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        let _ = std::fs::remove_file(&partial);
+        Vec::new()
+    };
+    let fingerprint = bench::engine_fingerprint(&material);
     let quiet = args.quiet;
+    if !quiet {
+        eprintln!(
+            "fidelity: engine fingerprint {fingerprint}; {} recorded tests read",
+            previous.len()
+        );
+    }
     let progress = |r: &bench::RunRecord, done: usize, total: usize| {
         if !quiet {
             let angle = |a: Option<f64>| a.map_or("-".to_string(), |a| format!("{a:.2}"));
@@ -429,14 +464,14 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
             );
         }
     };
-    let report = match bench::run_fidelity(
-        &material,
-        &settings,
-        args.friction_deg,
-        &seeds,
-        Some(&partial),
-        &progress,
-    ) {
+    let job = bench::FidelityJob {
+        material: &material,
+        settings: &settings,
+        friction_deg: args.friction_deg,
+        seeds: &seeds,
+        fingerprint: &fingerprint,
+    };
+    let report = match bench::run_fidelity(&job, &previous, Some(&partial), &progress) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("cannot write {}: {e}", partial.display());

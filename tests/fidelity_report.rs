@@ -1,12 +1,19 @@
 //! The fidelity report end to end on a small soft scene (190 M2 grains, about 4 s a test):
-//! every setting runs on every seed, the files are written, the CSV agrees with the runs, and
-//! the same seeds give the same report (empirical tier for the machinery, not for the physics:
-//! BENCHMARKS.md section 5 has the measured report).
+//! every setting runs on every seed, the files are written, the CSV agrees with the runs, a
+//! resumed report reruns only the missing test and that rerun gives the recorded result (the
+//! same seed gives the same test), and another engine fingerprint reuses nothing (empirical
+//! tier for the machinery, not for the physics: BENCHMARKS.md section 5 has the measured
+//! report).
 
 mod common;
 
 use common::{heap_fidelity, temp_dir};
-use repose::bench::{FidelityMode, Setting, fidelity_plan, run_fidelity, write_fidelity_report};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use repose::bench::{
+    FidelityJob, FidelityMode, Setting, fidelity_plan, read_runs, run_fidelity, run_key,
+    write_fidelity_report,
+};
 use repose::deposit::Fidelity;
 use repose::material::{BundledMaterial, Material, bundled_material};
 use repose::service::request::fidelity_from;
@@ -33,15 +40,14 @@ fn report_runs_every_setting_and_writes_its_files() {
     ];
     let dir = temp_dir("fidelity-report");
     let partial = dir.join("runs.partial.csv");
-    let report = run_fidelity(
-        &material,
-        &settings,
-        30.0,
-        &[1, 2],
-        Some(&partial),
-        &|_, _, _| {},
-    )
-    .expect("report");
+    let job = FidelityJob {
+        material: &material,
+        settings: &settings,
+        friction_deg: 30.0,
+        seeds: &[1, 2],
+        fingerprint: "test",
+    };
+    let report = run_fidelity(&job, &[], Some(&partial), &|_, _, _| {}).expect("report");
     assert_eq!(report.runs.len(), 4);
     assert!(
         report.runs.iter().all(|r| r.status == "ok"),
@@ -79,17 +85,60 @@ fn report_runs_every_setting_and_writes_its_files() {
     let svg = std::fs::read_to_string(dir.join("fidelity.svg")).expect("svg");
     assert!(svg.contains("<svg") && svg.contains("reference"));
 
-    let again =
-        run_fidelity(&material, &settings, 30.0, &[1, 2], None, &|_, _, _| {}).expect("report");
-    for (a, b) in report.runs.iter().zip(&again.runs) {
+    // Resume with the reference's seed 2 missing from the record: only that test runs, and
+    // it gives the recorded result again.
+    // (The crash file is in order of completion.)
+    let mut recorded = read_runs(&[&partial]).expect("recorded runs");
+    let mut sorted = report.runs.clone();
+    sorted.sort_by(|a, b| a.key.cmp(&b.key));
+    recorded.sort_by(|a, b| a.key.cmp(&b.key));
+    assert_eq!(recorded, sorted);
+    recorded.retain(|r| (r.setting.as_str(), r.seed) != ("reference", 2));
+    assert_eq!(recorded.len(), 3);
+    let ran = AtomicUsize::new(0);
+    let resumed = run_fidelity(&job, &recorded, Some(&partial), &|r, _, total| {
+        assert_eq!(total, 1);
+        assert_eq!((r.setting.as_str(), r.seed), ("reference", 2));
+        ran.fetch_add(1, Ordering::Relaxed);
+    })
+    .expect("resumed report");
+    assert_eq!(ran.load(Ordering::Relaxed), 1);
+    for (a, b) in report.runs.iter().zip(&resumed.runs) {
+        assert_eq!(a.key, b.key);
         assert_eq!(a.alpha1_mean_deg, b.alpha1_mean_deg);
+        assert_eq!(a.alpha2_mean_deg, b.alpha2_mean_deg);
         assert_eq!(a.steps, b.steps);
     }
+    assert_eq!(resumed.rows[0].alpha1_sd_deg, reference.alpha1_sd_deg);
+    // The rerun was appended to the crash file, after its header and the first four.
+    assert_eq!(read_runs(&[&partial]).expect("appended").len(), 5);
+    // Another build's results are never mixed in.
+    let other = FidelityJob {
+        fingerprint: "another engine",
+        ..job
+    };
+    assert_ne!(
+        run_key(&job, &settings[0], 1),
+        run_key(&other, &settings[0], 1)
+    );
 }
 
 /// The plans put the reference first and vary the knobs the issue names.
 #[test]
 fn plans_start_with_the_reference_and_keep_valid_knobs() {
+    let stiffness = fidelity_plan(FidelityMode::Stiffness, None);
+    assert_eq!(stiffness.len(), 2);
+    assert_eq!(
+        stiffness[1].fidelity,
+        Fidelity {
+            fill_mass_fraction: 0.15,
+            ..Fidelity::default()
+        }
+    );
+    assert_eq!(
+        stiffness[0].fidelity.stiffness_scale,
+        10.0 * Fidelity::default().stiffness_scale
+    );
     for mode in [FidelityMode::Quick, FidelityMode::Full] {
         let plan = fidelity_plan(mode, None);
         assert_eq!(plan[0].label, "reference");

@@ -4,13 +4,14 @@
 //! the reference as the noise floor (a change smaller than the spread cannot be told from
 //! noise with these seeds).
 
-use std::fs::File;
+use std::fs::OpenOptions;
 use std::path::Path;
 use std::sync::Mutex;
 
 use plotters::prelude::*;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
 
 use crate::deposit::{Fidelity, TestInputs, run_test};
 use crate::material::{Material, Summary};
@@ -19,7 +20,7 @@ use crate::material::{Material, Summary};
 pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
 
 /// How much the report runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FidelityMode {
     /// A reduced scene (8% of the fill: 6% is too little to heap on every seed) with the
     /// default knobs as the reference and eight cheaper variants: rerun after every engine
@@ -28,6 +29,10 @@ pub enum FidelityMode {
     /// The real stiffness with half the default time step as the reference, every knob of
     /// issue 6 one at a time and two combinations, on a larger fill: hours.
     Full,
+    /// The default stiffness against a 10x stiffer reference, everything else at the defaults,
+    /// on the full plan's fill: the stiffness check of the scene's defaults, which needs many
+    /// seeds (run it with `--resume` across sessions).
+    Stiffness,
 }
 
 /// One setting of the report.
@@ -45,6 +50,20 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
     let mut settings = Vec::new();
     let mut add = |label: String, fidelity: Fidelity| settings.push(Setting { label, fidelity });
     match mode {
+        FidelityMode::Stiffness => {
+            let d = Fidelity {
+                fill_mass_fraction: fill.unwrap_or(0.15),
+                ..defaults
+            };
+            add(
+                format!("reference: stiffness_scale {:e}", 10.0 * d.stiffness_scale),
+                Fidelity {
+                    stiffness_scale: 10.0 * d.stiffness_scale,
+                    ..d
+                },
+            );
+            add("the defaults".into(), d);
+        }
         FidelityMode::Quick => {
             let r = Fidelity {
                 fill_mass_fraction: fill.unwrap_or(0.08),
@@ -195,12 +214,15 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
 }
 
 /// One test of the report.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
+    /// What was run, as a hash of the material, friction, setting, knobs, seed and engine
+    /// fingerprint ([`run_key`]): a resumed report reuses a test only if its key matches.
+    pub key: String,
     pub setting: String,
     pub seed: u64,
     /// "ok", or "failed" with the engine's reason in `error`.
-    pub status: &'static str,
+    pub status: String,
     pub error: String,
     pub alpha1_mean_deg: Option<f64>,
     pub alpha2_mean_deg: Option<f64>,
@@ -253,6 +275,8 @@ pub struct FidelityReport {
     pub material: String,
     pub friction_deg: f64,
     pub seeds: Vec<u64>,
+    /// The engine fingerprint the runs were keyed with.
+    pub fingerprint: String,
     pub rows: Vec<SettingRow>,
     pub runs: Vec<RunRecord>,
     /// The cheapest setting whose changes stay under `ACCEPTED_ERROR_DEG` and under the
@@ -260,30 +284,127 @@ pub struct FidelityReport {
     pub choice: Option<String>,
 }
 
+/// What a report runs: every setting of `settings` on every seed.
+pub struct FidelityJob<'a> {
+    pub material: &'a Material,
+    pub settings: &'a [Setting],
+    pub friction_deg: f64,
+    pub seeds: &'a [u64],
+    /// The engine's behaviour fingerprint ([`engine_fingerprint`]), part of every run's key.
+    pub fingerprint: &'a str,
+}
+
+/// Hex SHA-256 of `bytes`, the first 16 digits.
+fn short_hash(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .take(8)
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The key of one test: a hash of everything that decides its result.
+pub fn run_key(job: &FidelityJob, setting: &Setting, seed: u64) -> String {
+    let what = serde_json::json!({
+        "material": job.material.definition,
+        "friction_deg": job.friction_deg,
+        "setting": setting,
+        "seed": seed,
+        "engine": job.fingerprint,
+    });
+    short_hash(what.to_string().as_bytes())
+}
+
+/// A fingerprint of what the engine and the scene compute: a hash of the outcome (angles,
+/// masses, steps and the final position of every grain, bit for bit) of a tiny test of
+/// `material` (1% of the fill, cheap knobs, seed 0; a few seconds). Any change of the code
+/// that changes results changes it, so results of another build are never mixed in.
+pub fn engine_fingerprint(material: &Material) -> String {
+    let fidelity = Fidelity {
+        fill_mass_fraction: 0.01,
+        time_step_fraction: 0.4,
+        lift_speed_m_s: 0.2,
+        ..Fidelity::default()
+    };
+    let inputs = TestInputs::for_material(material, 30.0, 0, fidelity);
+    let outcome = match run_test(material, &inputs, &mut |_| {}, None) {
+        Ok(r) => {
+            let positions: Vec<[u64; 3]> = r
+                .state
+                .clumps
+                .iter()
+                .map(|c| c.position.map(f64::to_bits).into())
+                .collect();
+            serde_json::json!({
+                "alpha1": r.alpha1_deg,
+                "alpha2": r.alpha2_deg,
+                "on_plate_kg": r.mass_on_plate_kg,
+                "steps": [r.fill.steps, r.lift.steps, r.rest.steps],
+                "contacts": r.contacts,
+                "positions": positions,
+            })
+        }
+        Err(e) => serde_json::json!({ "error": e.to_string() }),
+    };
+    short_hash(outcome.to_string().as_bytes())
+}
+
+/// The finished tests recorded in `files` (CSV of [`RunRecord`]; missing files are skipped).
+pub fn read_runs(files: &[&Path]) -> Result<Vec<RunRecord>, csv::Error> {
+    let mut runs = Vec::new();
+    for f in files.iter().filter(|f| f.exists()) {
+        for record in csv::Reader::from_path(f)?.deserialize() {
+            runs.push(record?);
+        }
+    }
+    Ok(runs)
+}
+
 /// Runs every setting on every seed (all tests in parallel on the current rayon pool; each
 /// result is appended to `partial` as it finishes, so a crash keeps the finished tests), and
-/// compares each setting with the first.
+/// compares each setting with the first. Tests found in `previous` with the same key are
+/// reused, not rerun.
 pub fn run_fidelity(
-    material: &Material,
-    settings: &[Setting],
-    friction_deg: f64,
-    seeds: &[u64],
+    job: &FidelityJob,
+    previous: &[RunRecord],
     partial: Option<&Path>,
     report_progress: &(dyn Fn(&RunRecord, usize, usize) + Sync),
 ) -> std::io::Result<FidelityReport> {
     let writer = partial
-        .map(|p| File::create(p).map(|f| Mutex::new(csv::Writer::from_writer(f))))
+        .map(|p| -> std::io::Result<_> {
+            let fresh = std::fs::metadata(p).map_or(true, |m| m.len() == 0);
+            let file = OpenOptions::new().create(true).append(true).open(p)?;
+            Ok(Mutex::new(
+                csv::WriterBuilder::new()
+                    .has_headers(fresh)
+                    .from_writer(file),
+            ))
+        })
         .transpose()?;
-    let jobs: Vec<(&Setting, u64)> = settings
+    let jobs: Vec<(&Setting, u64, String)> = job
+        .settings
         .iter()
-        .flat_map(|s| seeds.iter().map(move |&seed| (s, seed)))
+        .flat_map(|s| {
+            job.seeds
+                .iter()
+                .map(move |&seed| (s, seed, run_key(job, s, seed)))
+        })
         .collect();
+    let reused: Vec<Option<&RunRecord>> = jobs
+        .iter()
+        .map(|(_, _, key)| previous.iter().find(|r| &r.key == key))
+        .collect();
+    let to_run = reused.iter().filter(|r| r.is_none()).count();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let runs: Vec<RunRecord> = jobs
         .par_iter()
+        .zip(reused.par_iter())
         .with_max_len(1)
-        .map(|&(setting, seed)| {
-            let record = run_one(material, setting, friction_deg, seed);
+        .map(|((setting, seed, key), reused)| {
+            if let Some(r) = reused {
+                return (*r).clone();
+            }
+            let record = run_one(job, setting, *seed, key);
             if let Some(w) = &writer
                 && let Ok(mut w) = w.lock()
             {
@@ -291,28 +412,31 @@ pub fn run_fidelity(
                 let _ = w.serialize(&record).and_then(|()| Ok(w.flush()?));
             }
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            report_progress(&record, n, jobs.len());
+            report_progress(&record, n, to_run);
             record
         })
         .collect();
-    let rows = compare(settings, &runs);
+    let rows = compare(job.settings, &runs);
     let choice = cheapest_accepted(&rows);
     Ok(FidelityReport {
-        material: material.definition.name.clone(),
-        friction_deg,
-        seeds: seeds.to_vec(),
+        material: job.material.definition.name.clone(),
+        friction_deg: job.friction_deg,
+        seeds: job.seeds.to_vec(),
+        fingerprint: job.fingerprint.to_string(),
         rows,
         runs,
         choice,
     })
 }
 
-fn run_one(material: &Material, setting: &Setting, friction_deg: f64, seed: u64) -> RunRecord {
-    let inputs = TestInputs::for_material(material, friction_deg, seed, setting.fidelity);
+fn run_one(job: &FidelityJob, setting: &Setting, seed: u64, key: &str) -> RunRecord {
+    let material = job.material;
+    let inputs = TestInputs::for_material(material, job.friction_deg, seed, setting.fidelity);
     let mut record = RunRecord {
+        key: key.to_string(),
         setting: setting.label.clone(),
         seed,
-        status: "ok",
+        status: "ok".to_string(),
         error: String::new(),
         alpha1_mean_deg: None,
         alpha2_mean_deg: None,
@@ -334,7 +458,7 @@ fn run_one(material: &Material, setting: &Setting, friction_deg: f64, seed: u64)
             record.wall_s = phases.iter().map(|p| p.wall_s).sum();
         }
         Err(e) => {
-            record.status = "failed";
+            record.status = "failed".to_string();
             record.error = e.to_string();
         }
     }
@@ -516,8 +640,8 @@ fn cell(v: Option<f64>) -> String {
 /// The report as Markdown: the command, the reference's spread, the table and the choice.
 pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
     let mut s = format!(
-        "Fidelity report: {}, phi_mu = {} deg, seeds {:?}.\n\n`{command}`\n\n",
-        report.material, report.friction_deg, report.seeds
+        "Fidelity report: {}, phi_mu = {} deg, seeds {:?}, engine fingerprint {}.\n\n`{command}`\n\n",
+        report.material, report.friction_deg, report.seeds, report.fingerprint
     );
     s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | SE | Pareto | verdict |\n";
     s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -675,9 +799,10 @@ mod tests {
 
     fn run(setting: &str, seed: u64, a1: f64, a2: f64, wall_s: f64) -> RunRecord {
         RunRecord {
+            key: format!("{setting} {seed}"),
             setting: setting.to_string(),
             seed,
-            status: "ok",
+            status: "ok".to_string(),
             error: String::new(),
             alpha1_mean_deg: Some(a1),
             alpha2_mean_deg: Some(a2),
@@ -715,7 +840,7 @@ mod tests {
             run("noisy", 2, 27.8, 23.0, 60.0),
         ];
         let mut broken = run("broken", 1, 0.0, 0.0, 0.0);
-        broken.status = "failed";
+        broken.status = "failed".to_string();
         broken.error = "overlap beyond the limit".to_string();
         runs.push(broken);
         let rows = compare(&settings, &runs);
