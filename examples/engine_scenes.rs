@@ -1,18 +1,20 @@
-//! Sphere-steps per second of the engine on the two lattice scenes of `repose bench engine`,
-//! written only against the API the engine has had since its first version, so that
-//! `benches/before_after.sh` can build it against an old commit and this one and time both
-//! in one run. Usage: `engine_scenes spheres|clumps WARMUP STEPS` (threads from
-//! RAYON_NUM_THREADS); prints one CSV line: scene, threads, spheres, steps, wall [s],
-//! sphere-steps/s, mean touching contacts per step.
+//! Sphere-steps per second of the engine on the two lattice scenes of `repose bench engine`
+//! and on a dense column of 5,000 tetrahedral 4-sphere clumps (the clumps of the LAMMPS
+//! reference deck on `lattice_pile`'s jittered lattice), written only against the API the
+//! engine has had since its first version, so that `benches/before_after.sh` can build it
+//! against an old commit and this one and time both in one run. Usage: `engine_scenes
+//! spheres|clumps|column WARMUP STEPS` (threads from RAYON_NUM_THREADS); prints one CSV line:
+//! scene, threads, spheres, steps, wall [s], sphere-steps/s, mean touching contacts per step.
 
 use std::time::Instant;
 
+use nalgebra::Vector3;
 use repose::bench::{lattice_pile, ten_sphere_clump};
-use repose::dem::ClumpTemplate;
+use repose::dem::{ClumpTemplate, Sphere};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: engine_scenes spheres|clumps WARMUP STEPS";
+    let usage = "usage: engine_scenes spheres|clumps|column WARMUP STEPS";
     let (scene, warmup, steps) = match args.as_slice() {
         [_, scene, warmup, steps] => (scene.as_str(), warmup.parse()?, steps.parse()?),
         _ => return Err(usage.into()),
@@ -23,6 +25,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let clump = ten_sphere_clump()?;
             let pitch = 2.05 * clump.bounding_radius();
             lattice_pile(&clump, 20, 20, 5, pitch)?
+        }
+        "column" => {
+            // The first engine has no `bench::tetrahedral_clump`: 2 mm spheres at alternate
+            // corners of a cube of half-edge 0.002 / (2 sqrt 2) m.
+            let s = 0.002 / (2.0 * 2f64.sqrt());
+            let spheres: Vec<Sphere> = [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0)]
+                .into_iter()
+                .chain([(-1.0, -1.0, 1.0)])
+                .map(|(x, y, z)| Sphere {
+                    centre: Vector3::new(x, y, z) * s,
+                    radius: 0.002,
+                })
+                .collect();
+            lattice_pile(&ClumpTemplate::new(&spheres)?, 25, 20, 10, 0.007)?
         }
         _ => return Err(usage.into()),
     };
