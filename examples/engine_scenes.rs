@@ -42,6 +42,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         _ => return Err(usage.into()),
     };
+    // The same timing loop as `bench::engine`'s, whose timing helper the first engine keeps
+    // private.
     world.run(warmup)?;
     let mut contacts = 0usize;
     let start = Instant::now();
