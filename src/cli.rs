@@ -276,6 +276,10 @@ pub struct MeasureArgs {
     pub window_grains: Vec<f64>,
     #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
     pub profile: ProfileMode,
+    /// Azimuths of the first of the 8 directions to report [deg] (0: the directions of
+    /// `simulate`; others show how much the choice of directions alone moves the means).
+    #[arg(long, value_delimiter = ',', default_values_t = [0.0])]
+    pub direction_offset_deg: Vec<f64>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -764,13 +768,17 @@ fn run_measure(args: &MeasureArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let results: Vec<serde_json::Value> = args
-        .window_grains
-        .iter()
-        .map(|&w| {
+    let configs = args.window_grains.iter().flat_map(|&w| {
+        args.direction_offset_deg
+            .iter()
+            .map(move |&offset| (w, offset))
+    });
+    let results: Vec<serde_json::Value> = configs
+        .map(|(w, offset)| {
             let config = MeasureConfig {
                 window_grains: w,
                 mode: args.profile,
+                direction_offset_deg: offset,
                 ..MeasureConfig::new(args.grain_diameter_m)
             };
             let angles: Vec<_> = deposit::measure(&spheres, (0.0, 0.0), 0.0, &config)
@@ -782,6 +790,7 @@ fn run_measure(args: &MeasureArgs) -> ExitCode {
             };
             serde_json::json!({
                 "window_grains": w,
+                "direction_offset_deg": offset,
                 "alpha1_mean_deg": mean(|a| a.alpha1_deg),
                 "alpha2_mean_deg": mean(|a| a.alpha2_deg),
                 "directions": angles,

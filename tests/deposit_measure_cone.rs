@@ -1,6 +1,6 @@
 //! Analytic tier for the measurement alone: a cone of known angle built from small spheres
-//! gives back that angle within 0.5 deg for alpha1 and alpha2, in every direction and both
-//! profile modes.
+//! gives back that angle within 0.5 deg for alpha1 and alpha2, in every direction (also with
+//! the directions turned by an offset) and both profile modes.
 
 use nalgebra::Vector3;
 use repose::deposit::{MeasureConfig, ProfileMode, measure};
@@ -31,12 +31,19 @@ fn cone_angle_is_recovered() {
     for beta in [25.0, 35.0] {
         let r = 0.0004;
         let spheres = cone(beta, 0.1, r);
-        for mode in [ProfileMode::Silhouette, ProfileMode::Sector] {
+        for (mode, offset) in [
+            (ProfileMode::Silhouette, 0.0),
+            (ProfileMode::Sector, 0.0),
+            (ProfileMode::Silhouette, 22.5),
+        ] {
             let config = MeasureConfig {
                 mode,
+                direction_offset_deg: offset,
                 ..MeasureConfig::new(2.0 * r * 4.0)
             };
-            for (profile, angles) in measure(&spheres, (0.0, 0.0), 0.0, &config) {
+            let measured = measure(&spheres, (0.0, 0.0), 0.0, &config);
+            assert_eq!(measured[1].0.direction_deg, offset + 45.0);
+            for (profile, angles) in measured {
                 let a = angles.unwrap_or_else(|| panic!("no flank at {}", profile.direction_deg));
                 assert!((a.alpha1_deg - beta).abs() < 0.5, "{mode:?} {beta}: {a:?}");
                 assert!((a.alpha2_deg - beta).abs() < 0.5, "{mode:?} {beta}: {a:?}");
@@ -77,16 +84,22 @@ fn measure_command_reads_spheres_csv() {
             path.to_str().unwrap(),
             "--grain-diameter-m",
             "0.0032",
+            "--direction-offset-deg",
+            "0,10",
         ])
         .output()
         .unwrap();
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let a1 = v[0]["alpha1_mean_deg"].as_f64().unwrap();
-    let a2 = v[0]["alpha2_mean_deg"].as_f64().unwrap();
-    assert!(
-        (a1 - 30.0).abs() < 0.5 && (a2 - 30.0).abs() < 0.5,
-        "{a1} {a2}"
-    );
+    assert_eq!(v.as_array().unwrap().len(), 2);
+    assert_eq!(v[1]["direction_offset_deg"].as_f64(), Some(10.0));
+    for result in v.as_array().unwrap() {
+        let a1 = result["alpha1_mean_deg"].as_f64().unwrap();
+        let a2 = result["alpha2_mean_deg"].as_f64().unwrap();
+        assert!(
+            (a1 - 30.0).abs() < 0.5 && (a2 - 30.0).abs() < 0.5,
+            "{a1} {a2}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

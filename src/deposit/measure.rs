@@ -1,6 +1,8 @@
 //! Deposit angles from the final sphere positions, as the lab reads them off photographs.
 //!
-//! For each of 8 directions theta_k = 45 k degrees a profile h(s) of the deposit is built:
+//! For each of 8 directions theta_k = theta_0 + 45 k degrees (theta_0 = 0 unless an offset is
+//! set, to sample how much the choice of the lab's 8 directions alone moves a mean angle) a
+//! profile h(s) of the deposit is built:
 //! - `Silhouette` (default): what a camera looking horizontally along theta_k sees: over each
 //!   lateral position s (bins of a quarter grain), the highest sphere surface over the whole
 //!   depth and over the bin's width. The flank measured is the one at s > 0 (azimuth theta_k + 90 deg).
@@ -33,6 +35,8 @@ pub struct MeasureConfig {
     /// Width of a profile bin, in grain diameters.
     pub bin_grains: f64,
     pub mode: ProfileMode,
+    /// Azimuth of the first of the 8 directions [deg].
+    pub direction_offset_deg: f64,
 }
 
 /// Default alpha1 window: 4 grain diameters. The flank of a 8 kg deposit of M2 spans about
@@ -49,6 +53,7 @@ impl MeasureConfig {
             window_grains: DEFAULT_WINDOW_GRAINS,
             bin_grains: 0.25,
             mode: ProfileMode::Silhouette,
+            direction_offset_deg: 0.0,
         }
     }
 }
@@ -83,8 +88,8 @@ pub fn measure(
 ) -> Vec<(Profile, Option<DirectionAngles>)> {
     (0..8)
         .map(|k| {
-            let theta = (45.0 * k as f64).to_radians();
-            let profile = build_profile(spheres, centre, base_z, theta, config);
+            let direction_deg = config.direction_offset_deg + 45.0 * k as f64;
+            let profile = build_profile(spheres, centre, base_z, direction_deg, config);
             let angles = angles(&profile, config);
             (profile, angles)
         })
@@ -95,9 +100,10 @@ fn build_profile(
     spheres: &[(Vector3<f64>, f64)],
     centre: (f64, f64),
     base_z: f64,
-    theta: f64,
+    direction_deg: f64,
     config: &MeasureConfig,
 ) -> Profile {
+    let theta = direction_deg.to_radians();
     let bin = config.bin_grains * config.grain_diameter_m;
     let (sin, cos) = theta.sin_cos();
     let reach = spheres
@@ -153,7 +159,7 @@ fn build_profile(
         }
     }
     Profile {
-        direction_deg: 45.0 * (theta.to_degrees() / 45.0).round(),
+        direction_deg,
         s_m,
         h_m,
     }
