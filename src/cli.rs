@@ -211,7 +211,8 @@ pub struct FidelityBenchArgs {
     pub seeds: Option<u64>,
     /// quick: a reduced scene with the defaults as reference (minutes); full: the real
     /// stiffness at half the default time step as reference, every knob (hours); stiffness:
-    /// the defaults against a 10x stiffer reference (many seeds).
+    /// the defaults against a 10x stiffer reference; candidates: the defaults against the
+    /// shortcuts that could replace them (these two for many seeds, with --resume).
     #[arg(long, value_enum, default_value_t = bench::FidelityMode::Full)]
     pub plan: bench::FidelityMode,
     /// Shorthand for `--plan quick`.
@@ -483,7 +484,7 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
         }
     };
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    if let Err(e) = bench::write_fidelity_report(&report, &args.out, &command) {
+    if let Err(e) = bench::write_fidelity_report(&report, &previous, &args.out, &command) {
         eprintln!("cannot write the report to {}: {e}", args.out.display());
         return ExitCode::from(1);
     }

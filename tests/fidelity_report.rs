@@ -72,7 +72,7 @@ fn report_runs_every_setting_and_writes_its_files() {
         .count();
     assert_eq!(partial_rows, 4);
 
-    write_fidelity_report(&report, &dir, "repose bench fidelity (test)").expect("write");
+    write_fidelity_report(&report, &[], &dir, "repose bench fidelity (test)").expect("write");
     for f in ["fidelity.csv", "runs.csv", "fidelity.md", "fidelity.svg"] {
         assert!(dir.join(f).exists(), "{f}");
     }
@@ -117,16 +117,42 @@ fn report_runs_every_setting_and_writes_its_files() {
         fingerprint: "another engine",
         ..job
     };
-    assert_ne!(
-        run_key(&job, &settings[0], 1),
-        run_key(&other, &settings[0], 1)
+    let knobs = &settings[0].fidelity;
+    assert_ne!(run_key(&job, knobs, 1), run_key(&other, knobs, 1));
+    // The same knobs under another label (another plan) are the same test, relabelled.
+    let renamed = [Setting {
+        label: "the defaults, renamed".into(),
+        fidelity: heap(),
+    }];
+    let another_plan = FidelityJob {
+        settings: &renamed,
+        ..job
+    };
+    let reused = run_fidelity(&another_plan, &report.runs, None, &|_, _, _| {
+        panic!("nothing should run")
+    })
+    .expect("reused");
+    assert_eq!(reused.runs[0].setting, "the defaults, renamed");
+    assert_eq!(
+        reused.runs[0].alpha1_mean_deg,
+        report.runs[0].alpha1_mean_deg
     );
 }
 
 /// The plans put the reference first and vary the knobs the issue names.
 #[test]
 fn plans_start_with_the_reference_and_keep_valid_knobs() {
+    let candidates = fidelity_plan(FidelityMode::Candidates, None);
+    assert_eq!(
+        candidates[0].fidelity,
+        Fidelity {
+            fill_mass_fraction: 0.15,
+            ..Fidelity::default()
+        }
+    );
     let stiffness = fidelity_plan(FidelityMode::Stiffness, None);
+    // The two plans share their tests of the defaults.
+    assert_eq!(stiffness[1].fidelity, candidates[0].fidelity);
     assert_eq!(stiffness.len(), 2);
     assert_eq!(
         stiffness[1].fidelity,

@@ -33,6 +33,11 @@ pub enum FidelityMode {
     /// on the full plan's fill: the stiffness check of the scene's defaults, which needs many
     /// seeds (run it with `--resume` across sessions).
     Stiffness,
+    /// The defaults as the reference against the shortcuts that could replace them (freezing,
+    /// a larger time step, a faster lift, a higher rest threshold), on the full plan's fill,
+    /// for many seeds; its reference tests are the stiffness plan's "the defaults", shared
+    /// through `--resume` in one folder.
+    Candidates,
 }
 
 /// One setting of the report.
@@ -63,6 +68,41 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 },
             );
             add("the defaults".into(), d);
+        }
+        FidelityMode::Candidates => {
+            let d = Fidelity {
+                fill_mass_fraction: fill.unwrap_or(0.15),
+                ..defaults
+            };
+            add("reference: the defaults".into(), d);
+            add(
+                "sleep_speed_m_s 0.005".into(),
+                Fidelity {
+                    sleep_speed_m_s: Some(0.005),
+                    ..d
+                },
+            );
+            add(
+                "time_step_fraction 0.4".into(),
+                Fidelity {
+                    time_step_fraction: 0.4,
+                    ..d
+                },
+            );
+            add(
+                "lift_speed_m_s 0.2".into(),
+                Fidelity {
+                    lift_speed_m_s: 0.2,
+                    ..d
+                },
+            );
+            add(
+                "rest_speed_m_s 0.02".into(),
+                Fidelity {
+                    rest_speed_m_s: 0.02,
+                    ..d
+                },
+            );
         }
         FidelityMode::Quick => {
             let r = Fidelity {
@@ -216,8 +256,9 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
 /// One test of the report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
-    /// What was run, as a hash of the material, friction, setting, knobs, seed and engine
-    /// fingerprint ([`run_key`]): a resumed report reuses a test only if its key matches.
+    /// What was run, as a hash of the material, friction, knobs, seed and engine fingerprint
+    /// ([`run_key`]): a resumed report reuses a test only if its key matches, whatever the
+    /// setting's label (the same knobs in two plans are the same test).
     pub key: String,
     pub setting: String,
     pub seed: u64,
@@ -304,11 +345,11 @@ fn short_hash(bytes: &[u8]) -> String {
 }
 
 /// The key of one test: a hash of everything that decides its result.
-pub fn run_key(job: &FidelityJob, setting: &Setting, seed: u64) -> String {
+pub fn run_key(job: &FidelityJob, fidelity: &Fidelity, seed: u64) -> String {
     let what = serde_json::json!({
         "material": job.material.definition,
         "friction_deg": job.friction_deg,
-        "setting": setting,
+        "fidelity": fidelity,
         "seed": seed,
         "engine": job.fingerprint,
     });
@@ -387,7 +428,7 @@ pub fn run_fidelity(
         .flat_map(|s| {
             job.seeds
                 .iter()
-                .map(move |&seed| (s, seed, run_key(job, s, seed)))
+                .map(move |&seed| (s, seed, run_key(job, &s.fidelity, seed)))
         })
         .collect();
     let reused: Vec<Option<&RunRecord>> = jobs
@@ -402,7 +443,10 @@ pub fn run_fidelity(
         .with_max_len(1)
         .map(|((setting, seed, key), reused)| {
             if let Some(r) = reused {
-                return (*r).clone();
+                return RunRecord {
+                    setting: setting.label.clone(),
+                    ..(*r).clone()
+                };
             }
             let record = run_one(job, setting, *seed, key);
             if let Some(w) = &writer
@@ -682,9 +726,12 @@ pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
     s
 }
 
-/// Writes `fidelity.csv`, `runs.csv`, `fidelity.md` and `fidelity.svg` into `dir`.
+/// Writes `fidelity.csv`, `runs.csv`, `fidelity.md` and `fidelity.svg` into `dir`; `runs.csv`
+/// also keeps the tests of `previous` this report did not use (another plan's, for a later
+/// `--resume`).
 pub fn write_fidelity_report(
     report: &FidelityReport,
+    previous: &[RunRecord],
     dir: &Path,
     command: &str,
 ) -> Result<(), Box<dyn std::error::Error>> {
@@ -695,8 +742,11 @@ pub fn write_fidelity_report(
     }
     w.flush()?;
     let mut w = csv::Writer::from_path(dir.join("runs.csv"))?;
-    for r in &report.runs {
-        w.serialize(r)?;
+    let mut written = std::collections::HashSet::new();
+    for r in report.runs.iter().chain(previous) {
+        if written.insert(r.key.as_str()) {
+            w.serialize(r)?;
+        }
     }
     w.flush()?;
     std::fs::write(dir.join("fidelity.md"), fidelity_markdown(report, command))?;
