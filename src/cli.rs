@@ -222,6 +222,10 @@ pub struct FidelityBenchArgs {
     /// whose key matches (same material, knobs, seed and engine fingerprint); run the rest.
     #[arg(long)]
     pub resume: bool,
+    /// Run nothing: the report of the tests already recorded in the output folder (implies
+    /// --resume), for a look at a long run midway.
+    #[arg(long)]
+    pub report_only: bool,
     /// Fill mass fraction of the settings that do not vary it (default 0.08 quick, 0.15 full).
     #[arg(long)]
     pub fill_mass_fraction: Option<f64>,
@@ -427,7 +431,7 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
     }
     let partial = args.out.join("runs.partial.csv");
     let finished = args.out.join("runs.csv");
-    let previous = if args.resume {
+    let previous = if args.resume || args.report_only {
         match bench::read_runs(&[&finished, &partial]) {
             Ok(runs) => runs,
             Err(e) => {
@@ -475,8 +479,10 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
         friction_deg: args.friction_deg,
         seeds: &seeds,
         fingerprint: &fingerprint,
+        run_missing: !args.report_only,
     };
-    let report = match bench::run_fidelity(&job, &previous, Some(&partial), &progress) {
+    let crash_file = (!args.report_only).then_some(partial.as_path());
+    let report = match bench::run_fidelity(&job, &previous, crash_file, &progress) {
         Ok(r) => r,
         Err(e) => {
             eprintln!("cannot write {}: {e}", partial.display());
@@ -488,7 +494,11 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
         eprintln!("cannot write the report to {}: {e}", args.out.display());
         return ExitCode::from(1);
     }
-    let _ = std::fs::remove_file(&partial);
+    if !args.report_only {
+        // runs.csv now holds every test; an interim report leaves the crash file to the run
+        // that may still be appending to it.
+        let _ = std::fs::remove_file(&partial);
+    }
     print!("{}", bench::fidelity_markdown(&report, &command));
     ExitCode::SUCCESS
 }

@@ -46,6 +46,7 @@ fn report_runs_every_setting_and_writes_its_files() {
         friction_deg: 30.0,
         seeds: &[1, 2],
         fingerprint: "test",
+        run_missing: true,
     };
     let report = run_fidelity(&job, &[], Some(&partial), &|_, _, _| {}).expect("report");
     assert_eq!(report.runs.len(), 4);

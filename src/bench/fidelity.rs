@@ -333,6 +333,9 @@ pub struct FidelityJob<'a> {
     pub seeds: &'a [u64],
     /// The engine's behaviour fingerprint ([`engine_fingerprint`]), part of every run's key.
     pub fingerprint: &'a str,
+    /// Run the tests not found among the recorded ones; false: report on the recorded ones
+    /// only (an interim report of a long run).
+    pub run_missing: bool,
 }
 
 /// Hex SHA-256 of `bytes`, the first 16 digits.
@@ -435,18 +438,25 @@ pub fn run_fidelity(
         .iter()
         .map(|(_, _, key)| previous.iter().find(|r| &r.key == key))
         .collect();
-    let to_run = reused.iter().filter(|r| r.is_none()).count();
+    let to_run = if job.run_missing {
+        reused.iter().filter(|r| r.is_none()).count()
+    } else {
+        0
+    };
     let done = std::sync::atomic::AtomicUsize::new(0);
     let runs: Vec<RunRecord> = jobs
         .par_iter()
         .zip(reused.par_iter())
         .with_max_len(1)
-        .map(|((setting, seed, key), reused)| {
+        .filter_map(|((setting, seed, key), reused)| {
             if let Some(r) = reused {
-                return RunRecord {
+                return Some(RunRecord {
                     setting: setting.label.clone(),
                     ..(*r).clone()
-                };
+                });
+            }
+            if !job.run_missing {
+                return None;
             }
             let record = run_one(job, setting, *seed, key);
             if let Some(w) = &writer
@@ -457,7 +467,7 @@ pub fn run_fidelity(
             }
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             report_progress(&record, n, to_run);
-            record
+            Some(record)
         })
         .collect();
     let rows = compare(job.settings, &runs);
