@@ -22,9 +22,10 @@ pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
 /// How much the report runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FidelityMode {
-    /// A reduced scene (8% of the fill: 6% is too little to heap on every seed) with the
-    /// default knobs as the reference and eight cheaper variants: rerun after every engine
-    /// change.
+    /// A reduced scene (8% of the fill: 6% is too little to heap on every seed) at the cheap
+    /// knobs of [`QUICK_BASE`] as the reference, and one knob at a time moved to its default
+    /// (stiffer, finer step, slower lift) or further (fewer spheres, higher rest threshold,
+    /// freezing): minutes, to rerun after every engine change.
     Quick,
     /// The real stiffness with half the default time step as the reference, every knob of
     /// issue 6 one at a time and two combinations, on a larger fill: hours.
@@ -39,6 +40,19 @@ pub enum FidelityMode {
     /// through `--resume` in one folder.
     Candidates,
 }
+
+/// The quick plan's reference: the cheapest combination of the first quick report (a tenth of
+/// the default stiffness, twice the time step, four times the lift speed: 87% fewer steps
+/// than the defaults, BENCHMARKS.md 5.4).
+pub const QUICK_BASE: Fidelity = Fidelity {
+    stiffness_scale: 1e-3,
+    time_step_fraction: 0.4,
+    fill_mass_fraction: 0.08,
+    lift_speed_m_s: 0.2,
+    rest_speed_m_s: 0.01,
+    spheres_per_clump: None,
+    sleep_speed_m_s: None,
+};
 
 /// One setting of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -107,20 +121,20 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
         FidelityMode::Quick => {
             let r = Fidelity {
                 fill_mass_fraction: fill.unwrap_or(0.08),
-                ..defaults
+                ..QUICK_BASE
             };
             add("reference".into(), r);
             add(
-                "stiffness_scale 1e-3".into(),
+                format!("stiffness_scale {:e}", defaults.stiffness_scale),
                 Fidelity {
-                    stiffness_scale: 1e-3,
+                    stiffness_scale: defaults.stiffness_scale,
                     ..r
                 },
             );
             add(
-                "time_step_fraction 0.4".into(),
+                format!("time_step_fraction {}", defaults.time_step_fraction),
                 Fidelity {
-                    time_step_fraction: 0.4,
+                    time_step_fraction: defaults.time_step_fraction,
                     ..r
                 },
             );
@@ -134,9 +148,9 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 );
             }
             add(
-                "lift_speed_m_s 0.2".into(),
+                format!("lift_speed_m_s {}", defaults.lift_speed_m_s),
                 Fidelity {
-                    lift_speed_m_s: 0.2,
+                    lift_speed_m_s: defaults.lift_speed_m_s,
                     ..r
                 },
             );
@@ -151,15 +165,6 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 "sleep_speed_m_s 0.005".into(),
                 Fidelity {
                     sleep_speed_m_s: Some(0.005),
-                    ..r
-                },
-            );
-            add(
-                "stiffness 1e-3 + time step 0.4 + lift 0.2".into(),
-                Fidelity {
-                    stiffness_scale: 1e-3,
-                    time_step_fraction: 0.4,
-                    lift_speed_m_s: 0.2,
                     ..r
                 },
             );
@@ -635,11 +640,13 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
     rows
 }
 
-/// The cheapest setting after the reference that is accepted and resolved.
+/// The cheapest setting after the reference that is accepted and resolved, and cheaper than
+/// the reference (a dearer one is no shortcut).
 fn cheapest_accepted(rows: &[SettingRow]) -> Option<String> {
+    let reference_wall = rows.first().map_or(f64::INFINITY, |r| r.wall_s);
     rows.iter()
         .skip(1)
-        .filter(|r| r.accepted)
+        .filter(|r| r.accepted && r.wall_s < reference_wall)
         .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
         .map(|r| r.setting.clone())
 }
