@@ -209,7 +209,7 @@ pub struct FidelityBenchArgs {
     /// Seeds 1..=N per setting (default 2 with the quick plan, 5 otherwise).
     #[arg(long)]
     pub seeds: Option<u64>,
-    /// quick: a reduced scene with the defaults as reference (minutes); full: the real
+    /// quick: a reduced scene with cheap knobs as reference (minutes); full: the real
     /// stiffness at half the default time step as reference, every knob (hours); stiffness:
     /// the defaults against a 10x stiffer reference; candidates: the defaults against the
     /// shortcuts that could replace them (these two for many seeds, with --resume).
@@ -226,7 +226,8 @@ pub struct FidelityBenchArgs {
     /// --resume), for a look at a long run midway.
     #[arg(long)]
     pub report_only: bool,
-    /// Fill mass fraction of the settings that do not vary it (default 0.08 quick, 0.15 full).
+    /// Fill mass fraction of the settings that do not vary it (default 0.08 quick, 0.15
+    /// otherwise).
     #[arg(long)]
     pub fill_mass_fraction: Option<f64>,
     /// Output folder.
