@@ -447,6 +447,15 @@ fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
         let _ = std::fs::remove_file(&partial);
         Vec::new()
     };
+    if args.resume && !args.report_only && partial.exists() {
+        // Fold the crash file into runs.csv, so this run's crash file starts afresh with
+        // this build's columns.
+        if let Err(e) = bench::write_runs(&finished, &previous) {
+            eprintln!("--resume: cannot write {}: {e}", finished.display());
+            return ExitCode::from(1);
+        }
+        let _ = std::fs::remove_file(&partial);
+    }
     let fingerprint = bench::engine_fingerprint(&material);
     let quiet = args.quiet;
     if !quiet {

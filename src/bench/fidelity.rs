@@ -13,11 +13,16 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::deposit::{Fidelity, TestInputs, run_test};
+use crate::deposit::{Fidelity, TestInputs, dense_mean_angles, run_test};
 use crate::material::{Material, Summary};
 
 /// The largest change of a mean angle the report accepts for a default [deg].
 pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
+
+/// Every test is also measured along this many sets of the 8 directions (32 directions): on a
+/// 15% deposit of M2 the choice of the 8 directions alone spreads a test's mean alpha1 by sd
+/// 1.4 deg, 32 directions by 0.16 (BENCHMARKS.md 4.4), most of the seed-to-seed spread.
+pub const DENSE_DIRECTION_SETS: usize = 4;
 
 /// How much the report runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -272,6 +277,12 @@ pub struct RunRecord {
     pub error: String,
     pub alpha1_mean_deg: Option<f64>,
     pub alpha2_mean_deg: Option<f64>,
+    /// The means over [`DENSE_DIRECTION_SETS`] x 8 directions ([`dense_mean_angles`]; absent
+    /// in records of older builds).
+    #[serde(default)]
+    pub alpha1_dense_mean_deg: Option<f64>,
+    #[serde(default)]
+    pub alpha2_dense_mean_deg: Option<f64>,
     pub no_deposit: bool,
     pub spheres: usize,
     pub steps: u64,
@@ -303,9 +314,21 @@ pub struct SettingRow {
     /// Change of the mean angles against the reference [deg].
     pub d_alpha1_deg: Option<f64>,
     pub d_alpha2_deg: Option<f64>,
-    /// The larger of the two changes, in magnitude [deg].
+    /// The same over 32 directions, from the tests measured so ([`DENSE_DIRECTION_SETS`]):
+    /// how many, their means and sds, and the changes against the reference's [deg].
+    pub dense_measured: usize,
+    pub alpha1_dense_mean_deg: Option<f64>,
+    pub alpha2_dense_mean_deg: Option<f64>,
+    pub alpha1_dense_sd_deg: Option<f64>,
+    pub alpha2_dense_sd_deg: Option<f64>,
+    pub d_alpha1_dense_deg: Option<f64>,
+    pub d_alpha2_dense_deg: Option<f64>,
+    /// The directions (8 or 32) of the comparison the verdict uses: the one with the smaller
+    /// standard error (both estimate the same change).
+    pub compared_directions: usize,
+    /// The larger of the two changes of that comparison, in magnitude [deg].
     pub error_deg: Option<f64>,
-    /// Standard error of the changes (the larger of the two angles'),
+    /// Standard error of its changes (the larger of the two angles'),
     /// sqrt(sd^2 / n + sd_ref^2 / n_ref) [deg]: a change is resolved when twice this is under
     /// `ACCEPTED_ERROR_DEG`.
     pub error_se_deg: Option<f64>,
@@ -419,6 +442,26 @@ pub fn read_runs(files: &[&Path]) -> Result<Vec<RunRecord>, csv::Error> {
     Ok(runs)
 }
 
+/// Writes `runs` as CSV to `path`, the first record of each key only, through a temporary file
+/// renamed into place: a crash while writing leaves the old file whole.
+pub fn write_runs<'a>(
+    path: &Path,
+    runs: impl IntoIterator<Item = &'a RunRecord>,
+) -> Result<(), csv::Error> {
+    let temporary = path.with_extension("csv.tmp");
+    let mut w = csv::Writer::from_path(&temporary)?;
+    let mut written = std::collections::HashSet::new();
+    for r in runs {
+        if written.insert(r.key.as_str()) {
+            w.serialize(r)?;
+        }
+    }
+    w.flush()?;
+    drop(w);
+    std::fs::rename(&temporary, path)?;
+    Ok(())
+}
+
 /// Runs every setting on every seed (all tests in parallel on the current rayon pool; each
 /// result is appended to `partial` as it finishes, so a crash keeps the finished tests), and
 /// compares each setting with the first. Tests found in `previous` with the same key are
@@ -509,6 +552,8 @@ fn run_one(job: &FidelityJob, setting: &Setting, seed: u64, key: &str) -> RunRec
         error: String::new(),
         alpha1_mean_deg: None,
         alpha2_mean_deg: None,
+        alpha1_dense_mean_deg: None,
+        alpha2_dense_mean_deg: None,
         no_deposit: false,
         spheres: 0,
         steps: 0,
@@ -520,6 +565,15 @@ fn run_one(job: &FidelityJob, setting: &Setting, seed: u64, key: &str) -> RunRec
             let phases = [r.fill, r.lift, r.rest];
             record.alpha1_mean_deg = r.alpha1_mean_deg;
             record.alpha2_mean_deg = r.alpha2_mean_deg;
+            if !r.no_deposit {
+                (record.alpha1_dense_mean_deg, record.alpha2_dense_mean_deg) = dense_mean_angles(
+                    &r.state.spheres,
+                    (0.0, 0.0),
+                    0.0,
+                    &r.inputs.measure,
+                    DENSE_DIRECTION_SETS,
+                );
+            }
             record.no_deposit = r.no_deposit;
             record.spheres = r.spheres;
             record.steps = phases.iter().map(|p| p.steps).sum();
@@ -555,10 +609,10 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
                 .copied()
                 .filter(|r| r.status == "ok" && !r.no_deposit && r.alpha1_mean_deg.is_some())
                 .collect();
-            let a1: Vec<f64> = measured.iter().filter_map(|r| r.alpha1_mean_deg).collect();
-            let a2: Vec<f64> = measured.iter().filter_map(|r| r.alpha2_mean_deg).collect();
-            let (alpha1_mean_deg, alpha1_sd_deg) = mean_sd(&a1);
-            let (alpha2_mean_deg, alpha2_sd_deg) = mean_sd(&a2);
+            let eight = AngleStats::of(&measured, |r| (r.alpha1_mean_deg, r.alpha2_mean_deg));
+            let dense = AngleStats::of(&measured, |r| {
+                (r.alpha1_dense_mean_deg, r.alpha2_dense_mean_deg)
+            });
             let walls: Vec<f64> = mine
                 .iter()
                 .filter(|r| r.status == "ok")
@@ -577,12 +631,20 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
                 measured: measured.len(),
                 wall_s: Summary::of(&walls).map_or(f64::NAN, |s| s.median),
                 steps: mine.iter().map(|r| r.steps as f64).sum::<f64>() / mine.len().max(1) as f64,
-                alpha1_mean_deg,
-                alpha2_mean_deg,
-                alpha1_sd_deg,
-                alpha2_sd_deg,
+                alpha1_mean_deg: eight.alpha1.0,
+                alpha2_mean_deg: eight.alpha2.0,
+                alpha1_sd_deg: eight.alpha1.1,
+                alpha2_sd_deg: eight.alpha2.1,
                 d_alpha1_deg: None,
                 d_alpha2_deg: None,
+                dense_measured: dense.n,
+                alpha1_dense_mean_deg: dense.alpha1.0,
+                alpha2_dense_mean_deg: dense.alpha2.0,
+                alpha1_dense_sd_deg: dense.alpha1.1,
+                alpha2_dense_sd_deg: dense.alpha2.1,
+                d_alpha1_dense_deg: None,
+                d_alpha2_dense_deg: None,
+                compared_directions: 8,
                 error_deg: None,
                 error_se_deg: None,
                 accepted: false,
@@ -599,23 +661,23 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
             .iter()
             .filter(|r| r.setting == row.setting && r.status == "failed")
             .collect();
-        if i > 0 {
-            row.d_alpha1_deg = row
-                .alpha1_mean_deg
-                .zip(reference.alpha1_mean_deg)
-                .map(|(a, b)| a - b);
-            row.d_alpha2_deg = row
-                .alpha2_mean_deg
-                .zip(reference.alpha2_mean_deg)
-                .map(|(a, b)| a - b);
-        } else if reference.measured > 0 {
-            row.d_alpha1_deg = Some(0.0);
-            row.d_alpha2_deg = Some(0.0);
+        let change = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a - b);
+        row.d_alpha1_deg = change(row.alpha1_mean_deg, reference.alpha1_mean_deg);
+        row.d_alpha2_deg = change(row.alpha2_mean_deg, reference.alpha2_mean_deg);
+        row.d_alpha1_dense_deg = change(row.alpha1_dense_mean_deg, reference.alpha1_dense_mean_deg);
+        row.d_alpha2_dense_deg = change(row.alpha2_dense_mean_deg, reference.alpha2_dense_mean_deg);
+        let eight = Comparison::eight(row, &reference);
+        let dense = Comparison::dense(row, &reference);
+        let chosen = match (eight, dense) {
+            (Some(e), Some(d)) if d.se < e.se => Some(d),
+            (None, d) => d,
+            (e, _) => e,
+        };
+        if let Some(c) = &chosen {
+            row.compared_directions = c.directions;
+            row.error_deg = Some(c.d_alpha1.abs().max(c.d_alpha2.abs()));
+            row.error_se_deg = (i > 0).then_some(c.se).flatten();
         }
-        row.error_deg = row
-            .d_alpha1_deg
-            .zip(row.d_alpha2_deg)
-            .map(|(a, b)| a.abs().max(b.abs()));
         row.verdict = if let Some(first) = failed.first() {
             format!(
                 "failed in {} of {} tests: {}",
@@ -632,7 +694,7 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
         } else if i == 0 {
             "reference".to_string()
         } else {
-            verdict(row, &reference)
+            verdict(row, &reference, chosen.as_ref())
         };
     }
     let points: Vec<(usize, f64, f64)> = rows
@@ -669,8 +731,99 @@ fn difference_se(a: (Option<f64>, usize), b: (Option<f64>, usize)) -> Option<f64
     Some((sa * sa / na as f64 + sb * sb / nb as f64).sqrt())
 }
 
-fn verdict(row: &mut SettingRow, reference: &SettingRow) -> String {
-    let (Some(d1), Some(d2)) = (row.d_alpha1_deg, row.d_alpha2_deg) else {
+/// Mean and sample sd of alpha1 and alpha2 over the tests that have both of one measurement.
+struct AngleStats {
+    n: usize,
+    alpha1: (Option<f64>, Option<f64>),
+    alpha2: (Option<f64>, Option<f64>),
+}
+
+impl AngleStats {
+    fn of(runs: &[&RunRecord], pick: fn(&RunRecord) -> (Option<f64>, Option<f64>)) -> Self {
+        let (a1, a2): (Vec<f64>, Vec<f64>) = runs
+            .iter()
+            .filter_map(|r| match pick(r) {
+                (Some(a), Some(b)) => Some((a, b)),
+                _ => None,
+            })
+            .unzip();
+        Self {
+            n: a1.len(),
+            alpha1: mean_sd(&a1),
+            alpha2: mean_sd(&a2),
+        }
+    }
+}
+
+/// The change of a setting's mean angles against the reference's, over 8 or 32 directions.
+struct Comparison {
+    directions: usize,
+    d_alpha1: f64,
+    d_alpha2: f64,
+    /// The larger of the two angles' standard errors, with two or more tests on each side.
+    se: Option<f64>,
+}
+
+impl Comparison {
+    fn new(
+        directions: usize,
+        d: (Option<f64>, Option<f64>),
+        sds: [(Option<f64>, usize); 4],
+    ) -> Option<Self> {
+        let (Some(d_alpha1), Some(d_alpha2)) = d else {
+            return None;
+        };
+        let [a1, a1_ref, a2, a2_ref] = sds;
+        let se = difference_se(a1, a1_ref)
+            .zip(difference_se(a2, a2_ref))
+            .map(|(a, b)| a.max(b));
+        Some(Self {
+            directions,
+            d_alpha1,
+            d_alpha2,
+            se,
+        })
+    }
+
+    fn eight(row: &SettingRow, reference: &SettingRow) -> Option<Self> {
+        let (n, n_ref) = (row.measured, reference.measured);
+        Self::new(
+            8,
+            (row.d_alpha1_deg, row.d_alpha2_deg),
+            [
+                (row.alpha1_sd_deg, n),
+                (reference.alpha1_sd_deg, n_ref),
+                (row.alpha2_sd_deg, n),
+                (reference.alpha2_sd_deg, n_ref),
+            ],
+        )
+    }
+
+    fn dense(row: &SettingRow, reference: &SettingRow) -> Option<Self> {
+        let (n, n_ref) = (row.dense_measured, reference.dense_measured);
+        Self::new(
+            8 * DENSE_DIRECTION_SETS,
+            (row.d_alpha1_dense_deg, row.d_alpha2_dense_deg),
+            [
+                (row.alpha1_dense_sd_deg, n),
+                (reference.alpha1_dense_sd_deg, n_ref),
+                (row.alpha2_dense_sd_deg, n),
+                (reference.alpha2_dense_sd_deg, n_ref),
+            ],
+        )
+    }
+}
+
+/// The verdict on a setting from the chosen comparison of its changes; the spread is the
+/// reference's seed-to-seed sd of the 8 directions' means (what one test reports).
+fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Comparison>) -> String {
+    let Some(&Comparison {
+        d_alpha1: d1,
+        d_alpha2: d2,
+        se,
+        ..
+    }) = chosen
+    else {
         return "no comparison".to_string();
     };
     let (Some(sd1), Some(sd2)) = (reference.alpha1_sd_deg, reference.alpha2_sd_deg) else {
@@ -678,16 +831,6 @@ fn verdict(row: &mut SettingRow, reference: &SettingRow) -> String {
     };
     let small = d1.abs() < ACCEPTED_ERROR_DEG && d2.abs() < ACCEPTED_ERROR_DEG;
     let noise = d1.abs() < sd1 && d2.abs() < sd2;
-    let se = difference_se(
-        (row.alpha1_sd_deg, row.measured),
-        (reference.alpha1_sd_deg, reference.measured),
-    )
-    .zip(difference_se(
-        (row.alpha2_sd_deg, row.measured),
-        (reference.alpha2_sd_deg, reference.measured),
-    ))
-    .map(|(a, b)| a.max(b));
-    row.error_se_deg = se;
     let resolved = se.is_some_and(|se| 2.0 * se < ACCEPTED_ERROR_DEG);
     match (small, noise) {
         (true, true) if resolved => {
@@ -714,11 +857,11 @@ pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
         "Fidelity report: {}, phi_mu = {} deg, seeds {:?}, engine fingerprint {}.\n\n`{command}`\n\n",
         report.material, report.friction_deg, report.seeds, report.fingerprint
     );
-    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | SE | Pareto | verdict |\n";
-    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | tests on 32 directions | alpha1, alpha2 sd on 32 | d alpha1, d alpha2 on 32 | compared on | SE | Pareto | verdict |\n";
+    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in &report.rows {
         s += &format!(
-            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {} | {} |\n",
+            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {}, {} | {}, {} | {} | {} | {} | {} |\n",
             r.setting,
             r.stiffness_scale,
             r.time_step_fraction,
@@ -737,6 +880,12 @@ pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
             cell(r.alpha2_sd_deg),
             cell(r.d_alpha1_deg),
             cell(r.d_alpha2_deg),
+            r.dense_measured,
+            cell(r.alpha1_dense_sd_deg),
+            cell(r.alpha2_dense_sd_deg),
+            cell(r.d_alpha1_dense_deg),
+            cell(r.d_alpha2_dense_deg),
+            r.compared_directions,
             cell(r.error_se_deg),
             if r.pareto { "yes" } else { "" },
             r.verdict
@@ -768,14 +917,7 @@ pub fn write_fidelity_report(
         w.serialize(r)?;
     }
     w.flush()?;
-    let mut w = csv::Writer::from_path(dir.join("runs.csv"))?;
-    let mut written = std::collections::HashSet::new();
-    for r in report.runs.iter().chain(previous) {
-        if written.insert(r.key.as_str()) {
-            w.serialize(r)?;
-        }
-    }
-    w.flush()?;
+    write_runs(&dir.join("runs.csv"), report.runs.iter().chain(previous))?;
     std::fs::write(dir.join("fidelity.md"), fidelity_markdown(report, command))?;
     plot(report, &dir.join("fidelity.svg"))?;
     Ok(())
@@ -883,6 +1025,8 @@ mod tests {
             error: String::new(),
             alpha1_mean_deg: Some(a1),
             alpha2_mean_deg: Some(a2),
+            alpha1_dense_mean_deg: None,
+            alpha2_dense_mean_deg: None,
             no_deposit: false,
             spheres: 100,
             steps: 1000,
@@ -960,5 +1104,53 @@ mod tests {
             rows[1].verdict
         );
         assert_eq!(cheapest_accepted(&rows).as_deref(), Some("precise"));
+    }
+
+    /// Cross-check of the choice between the two comparisons on made-up runs: the 8-direction
+    /// means are noisy (sd 2 and 2.8, 2 SE = 4.6 deg: not resolved), the 32-direction means of the
+    /// same tests precise (sd 0.07, SE 0.07): the verdict uses the 32 directions, whose change (+0.05)
+    /// is resolved and accepted; records without 32-direction means (older builds) count for
+    /// the 8-direction comparison only.
+    #[test]
+    fn the_more_precise_comparison_decides() {
+        let settings = [setting("reference", 0.1), setting("cheap", 0.2)];
+        let dense = |mut r: RunRecord, a1: f64, a2: f64| {
+            r.alpha1_dense_mean_deg = Some(a1);
+            r.alpha2_dense_mean_deg = Some(a2);
+            r
+        };
+        let runs = [
+            dense(run("reference", 1, 24.0, 22.0, 100.0), 26.0, 22.0),
+            dense(run("reference", 2, 28.0, 22.1, 100.0), 26.1, 22.1),
+            run("reference", 3, 26.0, 22.0, 100.0),
+            dense(run("cheap", 1, 28.0, 22.0, 50.0), 26.05, 22.05),
+            dense(run("cheap", 2, 24.0, 22.1, 50.0), 26.15, 22.15),
+        ];
+        let rows = compare(&settings, &runs);
+        assert_eq!((rows[0].measured, rows[0].dense_measured), (3, 2));
+        assert_eq!(rows[1].compared_directions, 32);
+        assert!((rows[1].d_alpha1_dense_deg.unwrap() - 0.05).abs() < 1e-9);
+        assert!((rows[1].error_se_deg.unwrap() - 0.005f64.sqrt()).abs() < 1e-9);
+        assert!(
+            rows[1].verdict.starts_with("accepted"),
+            "{}",
+            rows[1].verdict
+        );
+
+        let eight_only: Vec<RunRecord> = runs
+            .iter()
+            .map(|r| RunRecord {
+                alpha1_dense_mean_deg: None,
+                alpha2_dense_mean_deg: None,
+                ..r.clone()
+            })
+            .collect();
+        let rows = compare(&settings, &eight_only);
+        assert_eq!(rows[1].compared_directions, 8);
+        assert!(
+            rows[1].verdict.contains("not resolved"),
+            "{}",
+            rows[1].verdict
+        );
     }
 }

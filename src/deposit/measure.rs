@@ -206,6 +206,40 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
     })
 }
 
+/// Means of alpha1 and alpha2 [deg] over `sets` sets of the 8 directions, each set turned by
+/// 45/`sets` deg from the last (4 sets: 32 directions 11.25 deg apart), or None unless every
+/// direction has a flank. Their expected values over seeds are those of the 8 directions'
+/// means, without most of the noise of which 8 directions a test happens to look along
+/// (BENCHMARKS.md 4.4): a comparison of two settings needs fewer tests with them.
+pub fn dense_mean_angles(
+    spheres: &[(Vector3<f64>, f64)],
+    centre: (f64, f64),
+    base_z: f64,
+    config: &MeasureConfig,
+    sets: usize,
+) -> (Option<f64>, Option<f64>) {
+    let angles: Vec<Option<DirectionAngles>> = (0..sets)
+        .flat_map(|k| {
+            let turned = MeasureConfig {
+                direction_offset_deg: config.direction_offset_deg + 45.0 * k as f64 / sets as f64,
+                ..*config
+            };
+            measure(spheres, centre, base_z, &turned)
+                .into_iter()
+                .map(|(_, a)| a)
+        })
+        .collect();
+    let mean = |pick: fn(&DirectionAngles) -> f64| {
+        mean_angle(
+            &angles
+                .iter()
+                .map(|a| a.as_ref().map(pick))
+                .collect::<Vec<_>>(),
+        )
+    };
+    (mean(|a| a.alpha1_deg), mean(|a| a.alpha2_deg))
+}
+
 /// Mean of per-direction angles [deg], or None unless every direction has one.
 pub fn mean_angle(angles: &[Option<f64>]) -> Option<f64> {
     let known: Vec<f64> = angles.iter().flatten().copied().collect();

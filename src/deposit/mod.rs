@@ -6,8 +6,8 @@ mod output;
 mod scene;
 
 pub use measure::{
-    DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode, mean_angle,
-    measure,
+    DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode, dense_mean_angles,
+    mean_angle, measure,
 };
 pub use output::write_state;
 pub use scene::{
