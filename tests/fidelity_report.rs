@@ -1,7 +1,8 @@
 //! The fidelity report end to end on a small soft scene (190 M2 grains, about 4 s a test):
 //! every setting runs on every seed, the files are written, the CSV agrees with the runs, a
 //! resumed report reruns only the missing test and that rerun gives the recorded result (the
-//! same seed gives the same test), and another engine fingerprint reuses nothing (empirical
+//! same seed gives the same test), another engine fingerprint reuses nothing, every deposit
+//! also has its 32-direction means, and an older build's records are read (empirical
 //! tier for the machinery, not for the physics: BENCHMARKS.md section 5 has the measured
 //! report).
 
@@ -12,7 +13,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use repose::bench::{
     FidelityJob, FidelityMode, Setting, fidelity_plan, read_runs, run_fidelity, run_key,
-    write_fidelity_report,
+    write_fidelity_report, write_runs,
 };
 use repose::deposit::Fidelity;
 use repose::material::{BundledMaterial, Material, bundled_material};
@@ -55,8 +56,16 @@ fn report_runs_every_setting_and_writes_its_files() {
         "{:?}",
         report.runs
     );
+    // Every deposit is also measured along 32 directions.
+    assert!(
+        report
+            .runs
+            .iter()
+            .all(|r| r.alpha1_dense_mean_deg.is_some() && r.alpha2_dense_mean_deg.is_some())
+    );
     let reference = &report.rows[0];
     assert_eq!(reference.measured, 2);
+    assert_eq!(reference.dense_measured, 2);
     assert_eq!(reference.d_alpha1_deg, Some(0.0));
     assert!(reference.alpha1_sd_deg.is_some());
     let cheap = &report.rows[1];
@@ -138,6 +147,40 @@ fn report_runs_every_setting_and_writes_its_files() {
         reused.runs[0].alpha1_mean_deg,
         report.runs[0].alpha1_mean_deg
     );
+}
+
+/// A runs file of an older build (no 32-direction columns) is read, its tests without
+/// 32-direction means, and written back with this build's columns, nothing lost (what
+/// `--resume` does with the crash file).
+#[test]
+fn records_of_an_older_build_are_read_and_rewritten() {
+    let dir = temp_dir("fidelity-old-records");
+    let old = dir.join("runs.partial.csv");
+    std::fs::write(
+        &old,
+        "key,setting,seed,status,error,alpha1_mean_deg,alpha2_mean_deg,no_deposit,spheres,steps,simulated_s,wall_s\n\
+         aaaa,the defaults,1,ok,,27.5,22.9,false,3500,700000,3.5,160.5\n\
+         bbbb,the defaults,2,failed,overlap beyond the limit,,,false,0,0,0.0,0.0\n",
+    )
+    .expect("write the old file");
+    let runs = read_runs(&[&old]).expect("old records");
+    assert_eq!(runs.len(), 2);
+    assert_eq!(runs[0].alpha1_mean_deg, Some(27.5));
+    assert_eq!(runs[0].alpha1_dense_mean_deg, None);
+    assert_eq!(runs[1].error, "overlap beyond the limit");
+    let rewritten = dir.join("runs.csv");
+    // The first record of a key wins.
+    write_runs(&rewritten, runs.iter().chain(&runs[..1])).expect("rewrite");
+    let header = std::fs::read_to_string(&rewritten).expect("read");
+    assert!(
+        header
+            .lines()
+            .next()
+            .expect("header")
+            .contains("alpha1_dense_mean_deg")
+    );
+    assert_eq!(read_runs(&[&rewritten]).expect("new records"), runs);
+    assert!(!dir.join("runs.csv.tmp").exists());
 }
 
 /// The plans put the reference first and vary the knobs the issue names.
