@@ -20,8 +20,9 @@ use crate::material::{Material, Summary};
 pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
 
 /// Every test is also measured along this many sets of the 8 directions (32 directions): on a
-/// 15% deposit of M2 the choice of the 8 directions alone spreads a test's mean alpha1 by sd
-/// 1.4 deg, 32 directions by 0.16 (BENCHMARKS.md 4.4), most of the seed-to-seed spread.
+/// 15% deposit of M2 a test's 8-direction mean alpha1 differs from its 32-direction mean by sd
+/// 0.6 deg (up to 1.4 on a bad deposit), reading noise the 32 directions mostly remove
+/// (BENCHMARKS.md 4.4).
 pub const DENSE_DIRECTION_SETS: usize = 4;
 
 /// How much the report runs.
@@ -600,7 +601,8 @@ fn mean_sd(values: &[f64]) -> (Option<f64>, Option<f64>) {
 /// The rows of the report from the runs (in plan order): statistics, changes against the first
 /// setting, Pareto front of (wall time, error) and verdicts.
 fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
-    let mut rows: Vec<SettingRow> = settings
+    // Per row, the statistics over 8 and over 32 directions.
+    let (mut rows, stats): (Vec<SettingRow>, Vec<[AngleStats; 2]>) = settings
         .iter()
         .map(|s| {
             let mine: Vec<&RunRecord> = runs.iter().filter(|r| r.setting == s.label).collect();
@@ -619,7 +621,7 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
                 .map(|r| r.wall_s)
                 .collect();
             let f = &s.fidelity;
-            SettingRow {
+            let row = SettingRow {
                 setting: s.label.clone(),
                 stiffness_scale: f.stiffness_scale,
                 time_step_fraction: f.time_step_fraction,
@@ -650,10 +652,12 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
                 accepted: false,
                 pareto: false,
                 verdict: String::new(),
-            }
+            };
+            (row, [eight, dense])
         })
-        .collect();
-    let Some(reference) = rows.first().cloned() else {
+        .unzip();
+    let (Some(reference), Some([eight_ref, dense_ref])) = (rows.first().cloned(), stats.first())
+    else {
         return rows;
     };
     for (i, row) in rows.iter_mut().enumerate() {
@@ -661,13 +665,17 @@ fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRow> {
             .iter()
             .filter(|r| r.setting == row.setting && r.status == "failed")
             .collect();
-        let change = |a: Option<f64>, b: Option<f64>| a.zip(b).map(|(a, b)| a - b);
-        row.d_alpha1_deg = change(row.alpha1_mean_deg, reference.alpha1_mean_deg);
-        row.d_alpha2_deg = change(row.alpha2_mean_deg, reference.alpha2_mean_deg);
-        row.d_alpha1_dense_deg = change(row.alpha1_dense_mean_deg, reference.alpha1_dense_mean_deg);
-        row.d_alpha2_dense_deg = change(row.alpha2_dense_mean_deg, reference.alpha2_dense_mean_deg);
-        let eight = Comparison::eight(row, &reference);
-        let dense = Comparison::dense(row, &reference);
+        let [eight, dense] = &stats[i];
+        let eight = Comparison::between(8, eight, eight_ref);
+        let dense = Comparison::between(8 * DENSE_DIRECTION_SETS, dense, dense_ref);
+        (row.d_alpha1_deg, row.d_alpha2_deg) = (
+            eight.as_ref().map(|c| c.d_alpha1),
+            eight.as_ref().map(|c| c.d_alpha2),
+        );
+        (row.d_alpha1_dense_deg, row.d_alpha2_dense_deg) = (
+            dense.as_ref().map(|c| c.d_alpha1),
+            dense.as_ref().map(|c| c.d_alpha2),
+        );
         let chosen = match (eight, dense) {
             (Some(e), Some(d)) if d.se < e.se => Some(d),
             (None, d) => d,
@@ -765,52 +773,20 @@ struct Comparison {
 }
 
 impl Comparison {
-    fn new(
-        directions: usize,
-        d: (Option<f64>, Option<f64>),
-        sds: [(Option<f64>, usize); 4],
-    ) -> Option<Self> {
-        let (Some(d_alpha1), Some(d_alpha2)) = d else {
-            return None;
+    /// `row`'s change against `reference`, None unless both have mean angles.
+    fn between(directions: usize, row: &AngleStats, reference: &AngleStats) -> Option<Self> {
+        let change = |a: (Option<f64>, _), b: (Option<f64>, _)| a.0.zip(b.0).map(|(a, b)| a - b);
+        let se = |a: (_, Option<f64>), b: (_, Option<f64>)| {
+            difference_se((a.1, row.n), (b.1, reference.n))
         };
-        let [a1, a1_ref, a2, a2_ref] = sds;
-        let se = difference_se(a1, a1_ref)
-            .zip(difference_se(a2, a2_ref))
-            .map(|(a, b)| a.max(b));
         Some(Self {
             directions,
-            d_alpha1,
-            d_alpha2,
-            se,
+            d_alpha1: change(row.alpha1, reference.alpha1)?,
+            d_alpha2: change(row.alpha2, reference.alpha2)?,
+            se: se(row.alpha1, reference.alpha1)
+                .zip(se(row.alpha2, reference.alpha2))
+                .map(|(a, b)| a.max(b)),
         })
-    }
-
-    fn eight(row: &SettingRow, reference: &SettingRow) -> Option<Self> {
-        let (n, n_ref) = (row.measured, reference.measured);
-        Self::new(
-            8,
-            (row.d_alpha1_deg, row.d_alpha2_deg),
-            [
-                (row.alpha1_sd_deg, n),
-                (reference.alpha1_sd_deg, n_ref),
-                (row.alpha2_sd_deg, n),
-                (reference.alpha2_sd_deg, n_ref),
-            ],
-        )
-    }
-
-    fn dense(row: &SettingRow, reference: &SettingRow) -> Option<Self> {
-        let (n, n_ref) = (row.dense_measured, reference.dense_measured);
-        Self::new(
-            8 * DENSE_DIRECTION_SETS,
-            (row.d_alpha1_dense_deg, row.d_alpha2_dense_deg),
-            [
-                (row.alpha1_dense_sd_deg, n),
-                (reference.alpha1_dense_sd_deg, n_ref),
-                (row.alpha2_dense_sd_deg, n),
-                (reference.alpha2_dense_sd_deg, n_ref),
-            ],
-        )
     }
 }
 
