@@ -1,4 +1,4 @@
-//! The fidelity report end to end on a small soft scene (190 M2 grains, about 4 s a test):
+//! The fidelity report end to end on a small soft scene (about 250 M2 grains, 5-8 s a test):
 //! every setting runs on every seed, the files are written, the CSV agrees with the runs, a
 //! resumed report reruns only the missing test and that rerun gives the recorded result (the
 //! same seed gives the same test), another engine fingerprint reuses nothing, every deposit
@@ -61,7 +61,9 @@ fn report_runs_every_setting_and_writes_its_files() {
         report
             .runs
             .iter()
-            .all(|r| r.alpha1_dense_mean_deg.is_some() && r.alpha2_dense_mean_deg.is_some())
+            .all(|r| r.alpha1_dense_mean_deg.is_some() && r.alpha2_dense_mean_deg.is_some()),
+        "{:?}",
+        report.runs
     );
     let reference = &report.rows[0];
     assert_eq!(reference.measured, 2);

@@ -1,6 +1,7 @@
 //! Analytic tier (static equilibrium). A box of 2000 spheres settles under gravity: no overlap
-//! above 1% of the radius at rest, kinetic energy decays to rest, and the floor carries the
-//! weight within 0.5% (frictionless side walls).
+//! at rest deeper than the Hertz overlap of the smallest pair under 10x the mean floor contact
+//! force (the tail of static force chains), kinetic energy decays to rest, and the floor
+//! carries the weight within 0.5% (frictionless side walls).
 
 use repose::verify::{SETTLE_SPHERES, settle_box};
 

@@ -66,13 +66,12 @@ impl ForceInputs<'_> {
     }
 }
 
-/// Per-contact outputs and flags, parallel to the neighbour lists.
+/// Per-contact outputs of the last evaluation, parallel to the neighbour lists (valid for the
+/// touching ones).
 #[derive(Debug, Clone, Default)]
 pub(super) struct ContactBuffers {
     pub sphere_out: Vec<ContactForce>,
-    pub sphere_touching: Vec<bool>,
     pub wall_out: Vec<ContactForce>,
-    pub wall_touching: Vec<bool>,
 }
 
 /// The mutable data of a run of consecutive bodies, split recursively across threads.
@@ -137,7 +136,6 @@ pub(super) fn first_sphere_pass(
 ) -> bool {
     let n_pairs = lists.pairs.len();
     buffers.sphere_out.resize(n_pairs, ContactForce::default());
-    buffers.sphere_touching.resize(n_pairs, false);
     let too_deep = AtomicBool::new(false);
     let bodies = force.len();
     let chunk = Chunk {
@@ -148,7 +146,7 @@ pub(super) fn first_sphere_pass(
         pairs: &lists.pairs,
         history: &mut lists.pair_history,
         out: &mut buffers.sphere_out,
-        touching: &mut buffers.sphere_touching,
+        touching: &mut lists.pair_touching,
     };
     first_pass(inputs, chunk, bodies, &lists.first_starts, &too_deep);
     too_deep.load(Ordering::Relaxed)
@@ -162,13 +160,12 @@ pub(super) fn wall_pass(
 ) -> bool {
     let n_walls = lists.wall_pairs.len();
     buffers.wall_out.resize(n_walls, ContactForce::default());
-    buffers.wall_touching.resize(n_walls, false);
     lists
         .wall_pairs
         .par_iter()
         .zip(lists.wall_history.par_iter_mut())
         .zip(buffers.wall_out.par_iter_mut())
-        .zip(buffers.wall_touching.par_iter_mut())
+        .zip(lists.wall_touching.par_iter_mut())
         .with_min_len(1024)
         .map(|(((p, xi), out), touching)| {
             let mut deep = false;
@@ -194,8 +191,8 @@ pub(super) fn second_pass(
     force: &mut [Vector3<f64>],
     torque: &mut [Vector3<f64>],
 ) {
-    let (out, touching) = (&buffers.sphere_out, &buffers.sphere_touching);
-    let (wall_out, wall_touching) = (&buffers.wall_out, &buffers.wall_touching);
+    let (out, touching) = (&buffers.sphere_out, &lists.pair_touching);
+    let (wall_out, wall_touching) = (&buffers.wall_out, &lists.wall_touching);
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())

@@ -1,10 +1,12 @@
 //! Broad phase: Verlet neighbour lists with a skin, built from a uniform cell grid.
 //!
 //! The lists hold every sphere pair (of different bodies) and every sphere-wall pair closer than
-//! the skin, with the tangential history of each contact. They are rebuilt only when some sphere
-//! (or wall) has moved far enough that a pair outside the lists could touch. Lists are sorted by
-//! key, so their order, and with it the order of force accumulation, does not depend on the
-//! number of threads.
+//! the skin, with each contact's state: its tangential history and whether it touched at the
+//! last force evaluation. They are rebuilt only when some sphere (or wall) has moved far enough
+//! that a pair outside the lists could touch; the state moves with its pair, so when and how
+//! often the lists are rebuilt (the skin) does not change any result. Lists are sorted by key,
+//! so their order, and with it the order of force accumulation, does not depend on the number
+//! of threads.
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -35,9 +37,14 @@ pub struct NeighborList {
     /// Tangential history xi [m] of each sphere pair (kept apart from the keys, which every
     /// step scans, while the history is touched only by pairs in contact).
     pub pair_history: Vec<Vector3<f64>>,
+    /// Whether each sphere pair touched at the last force evaluation: a contact that has just
+    /// ended must clear its history, even when the lists were rebuilt in between.
+    pub pair_touching: Vec<bool>,
     pub wall_pairs: Vec<WallPair>,
     /// Tangential history of each wall pair [m].
     pub wall_history: Vec<Vector3<f64>>,
+    /// Whether each wall pair touched at the last force evaluation.
+    pub wall_touching: Vec<bool>,
     /// Skin distance [m]: pairs closer than r_a + r_b + skin are listed.
     pub skin: f64,
     /// Number of builds so far.
@@ -127,7 +134,13 @@ impl NeighborList {
     pub fn remap(&mut self, sphere_map: &[Option<u32>], body_map: &[Option<u32>]) {
         let mut pairs = Vec::with_capacity(self.pairs.len());
         let mut history = Vec::with_capacity(self.pairs.len());
-        for (p, xi) in self.pairs.iter().zip(&self.pair_history) {
+        let mut touching = Vec::with_capacity(self.pairs.len());
+        for ((p, xi), &t) in self
+            .pairs
+            .iter()
+            .zip(&self.pair_history)
+            .zip(&self.pair_touching)
+        {
             if let (Some(a), Some(b)) = (sphere_map[p.a as usize], sphere_map[p.b as usize]) {
                 pairs.push(SpherePair {
                     a,
@@ -136,30 +149,46 @@ impl NeighborList {
                     body_b: body_map[p.body_b as usize].unwrap_or(0),
                 });
                 history.push(*xi);
+                touching.push(t);
             }
         }
         self.pairs = pairs;
         self.pair_history = history;
+        self.pair_touching = touching;
         let mut walls = Vec::with_capacity(self.wall_pairs.len());
         let mut wall_history = Vec::with_capacity(self.wall_pairs.len());
-        for (p, xi) in self.wall_pairs.iter().zip(&self.wall_history) {
+        let mut wall_touching = Vec::with_capacity(self.wall_pairs.len());
+        for ((p, xi), &t) in self
+            .wall_pairs
+            .iter()
+            .zip(&self.wall_history)
+            .zip(&self.wall_touching)
+        {
             if let Some(sphere) = sphere_map[p.sphere as usize] {
                 walls.push(WallPair {
                     sphere,
                     wall: p.wall,
                 });
                 wall_history.push(*xi);
+                wall_touching.push(t);
             }
         }
         self.wall_pairs = walls;
         self.wall_history = wall_history;
+        self.wall_touching = wall_touching;
         self.reference.clear();
     }
 
-    /// Rebuilds both lists, carrying the tangential history of pairs that stay listed.
+    /// Rebuilds both lists, carrying the contact state of pairs that stay listed.
     pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize) {
         let pairs = candidate_pairs(spheres, self.skin);
-        self.pair_history = carry_history(&self.pairs, &self.pair_history, &pairs, |p| (p.a, p.b));
+        (self.pair_history, self.pair_touching) = carry_state(
+            &self.pairs,
+            &self.pair_history,
+            &self.pair_touching,
+            &pairs,
+            |p| (p.a, p.b),
+        );
         self.pairs = pairs;
 
         let skin = self.skin;
@@ -177,9 +206,13 @@ impl NeighborList {
                 })
             })
             .collect();
-        self.wall_history = carry_history(&self.wall_pairs, &self.wall_history, &wall_pairs, |p| {
-            (p.sphere, p.wall)
-        });
+        (self.wall_history, self.wall_touching) = carry_state(
+            &self.wall_pairs,
+            &self.wall_history,
+            &self.wall_touching,
+            &wall_pairs,
+            |p| (p.sphere, p.wall),
+        );
         self.wall_pairs = wall_pairs;
 
         self.first_starts = range_starts(bodies, self.pairs.iter().map(|p| p.body_a as usize));
@@ -196,14 +229,16 @@ impl NeighborList {
     }
 }
 
-/// The history for the entries of `new`: that of the entry of `old` with the same key, or zero
-/// (both lists sorted by key).
-fn carry_history<T>(
+/// The contact state (history, touching flag) for the entries of `new`: that of the entry of
+/// `old` with the same key, or none (zero, false) for a pair new to the list (both lists sorted
+/// by key).
+fn carry_state<T>(
     old: &[T],
     old_history: &[Vector3<f64>],
+    old_touching: &[bool],
     new: &[T],
     key: impl Fn(&T) -> (u32, u32),
-) -> Vec<Vector3<f64>> {
+) -> (Vec<Vector3<f64>>, Vec<bool>) {
     let mut i = 0;
     new.iter()
         .map(|entry| {
@@ -212,12 +247,12 @@ fn carry_history<T>(
                 i += 1;
             }
             if i < old.len() && key(&old[i]) == k {
-                old_history[i]
+                (old_history[i], old_touching[i])
             } else {
-                Vector3::zeros()
+                (Vector3::zeros(), false)
             }
         })
-        .collect()
+        .unzip()
 }
 
 /// All pairs of spheres of different bodies closer than r_a + r_b + skin, sorted by (a, b).

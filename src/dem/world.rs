@@ -594,7 +594,7 @@ impl World {
             .wall_pairs
             .iter()
             .zip(&self.buffers.wall_out)
-            .zip(&self.buffers.wall_touching)
+            .zip(&self.neighbors.wall_touching)
         {
             if touching {
                 let w = p.wall as usize;
@@ -605,7 +605,7 @@ impl World {
         }
         self.wall_work += wall_power * self.dt;
         self.touching = (
-            self.buffers.sphere_touching.iter().filter(|&&t| t).count(),
+            self.neighbors.pair_touching.iter().filter(|&&t| t).count(),
             wall_touching,
         );
         let t4 = Instant::now();
@@ -848,7 +848,7 @@ impl World {
             .pairs
             .iter()
             .zip(&self.neighbors.pair_history)
-            .zip(&self.buffers.sphere_touching)
+            .zip(&self.neighbors.pair_touching)
             .filter(|&(_, &t)| t)
             .map(|((p, xi), _)| {
                 let (a, b) = (p.a as usize, p.b as usize);
@@ -863,7 +863,7 @@ impl World {
             .wall_pairs
             .iter()
             .zip(&self.neighbors.wall_history)
-            .zip(&self.buffers.wall_touching)
+            .zip(&self.neighbors.wall_touching)
             .filter(|&(_, &t)| t)
             .map(|((p, xi), _)| {
                 let sp = p.sphere as usize;

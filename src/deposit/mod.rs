@@ -12,5 +12,5 @@ pub use measure::{
 pub use output::write_state;
 pub use scene::{
     ClumpState, FILL_SPEED_CAP_M_S, Fidelity, FinalState, ParticleModel, PhaseTime, Progress,
-    ProgressUpdate, REST_DURATION_S, TestInputs, TestResult, fill_column, run_test,
+    ProgressUpdate, REST_DURATION_S, SKIN_FRACTION, TestInputs, TestResult, fill_column, run_test,
 };

@@ -210,6 +210,13 @@ pub const REST_DURATION_S: f64 = 0.05;
 /// neighbour sliding onto it or a support moving away applies.
 pub const WAKE_FORCE_FRACTION: f64 = 0.1;
 
+/// Verlet skin of the scene, as a fraction of the largest sphere radius [-]. Most of the test's
+/// steps are slow (settling heaps, a 0.05 m/s lift), so a thin skin, with fewer far pairs to
+/// scan every step and more rebuilds, costs less than the engine's 0.25, which suits fast
+/// falling columns: M2 at 8% of the fill took 79 s at 0.05 against 122 s at 0.25 (BENCHMARKS.md
+/// 5.6). Without freezing the skin changes no result (tests/neighbor_skin_independence.rs).
+pub const SKIN_FRACTION: f64 = 0.05;
+
 /// Where a running test stands.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProgressUpdate<'a> {
@@ -284,6 +291,7 @@ pub fn run_test(
             time_s: REST_DURATION_S,
             wake_force_fraction: WAKE_FORCE_FRACTION,
         }),
+        skin_fraction: SKIN_FRACTION,
         ..WorldConfig::default()
     };
     let mut world = World::new(solid, mu, inputs.restitution, config)?;

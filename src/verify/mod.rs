@@ -4,21 +4,21 @@
 
 mod impact;
 mod incline;
+mod invariance;
 mod mass;
 mod oblique;
 mod rotation;
 mod settle;
-mod threads;
 
 pub use impact::{
     ImpactReport, ImpactSetup, ImpactTarget, hertz_duration_factor_by_quadrature, normal_impact,
 };
 pub use incline::{InclineReport, block_on_incline, block_on_incline_with};
+pub use invariance::{skin_independence, thread_independence};
 pub use mass::{lens_checks, separated_spheres_checks};
 pub use oblique::{ObliqueReport, oblique_impact, reduced_oblique_model};
 pub use rotation::{FreeRotationReport, dzhanibekov_flip_times, free_rotation};
 pub use settle::{REST_KINETIC_RATIO, SettleReport, settle_box};
-pub use threads::thread_independence;
 
 use serde::Serialize;
 
@@ -107,6 +107,7 @@ pub fn run_all() -> Result<Vec<Check>, EngineError> {
     checks.extend(separated_spheres_checks());
     checks.extend(settle_box(SETTLE_SPHERES)?.checks());
     checks.push(thread_independence()?);
+    checks.push(skin_independence()?);
     Ok(checks)
 }
 

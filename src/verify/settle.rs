@@ -1,5 +1,5 @@
-//! A box of spheres settling under gravity: it must come to rest without residual overlaps
-//! beyond 1% of a radius, and the floor must carry the weight (static equilibrium).
+//! A box of spheres settling under gravity: it must come to rest with no overlap deeper than
+//! its static loads explain, and the floor must carry the weight (static equilibrium).
 
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
@@ -14,6 +14,12 @@ use crate::dem::{ClumpTemplate, EngineError, Material, World, WorldConfig, open_
 /// 30 rad/s about the vertical).
 pub const REST_KINETIC_RATIO: f64 = 1e-4;
 
+/// Contact forces in a static packing have an exponential tail, P(f > x <f>) ~ exp(-1.5 x)
+/// (Radjai et al. 1996; Mueth, Jaeger & Nagel 1998): among a few thousand contacts none is
+/// expected above this many times the mean floor contact force (the largest mean of any
+/// layer: the floor carries the whole weight) [-].
+pub const FORCE_CHAIN_FACTOR: f64 = 10.0;
+
 /// What the settling run measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct SettleReport {
@@ -21,6 +27,10 @@ pub struct SettleReport {
     pub steps: u64,
     /// Largest sphere-sphere or sphere-wall overlap at rest / radius [-].
     pub max_overlap_fraction: f64,
+    /// The Hertz overlap of two of the smallest spheres under [`FORCE_CHAIN_FACTOR`] times the
+    /// mean floor contact force (weight / floor contacts), over their radius [-]: the deepest
+    /// overlap static loads explain.
+    pub overlap_bound_fraction: f64,
     /// Kinetic energy at the end / kinetic energy at its peak [-].
     pub final_to_peak_kinetic: f64,
     /// Vertical force on the floor / total weight [-].
@@ -28,7 +38,7 @@ pub struct SettleReport {
 }
 
 impl SettleReport {
-    /// Overlap under 1% of the radius, kinetic energy decayed by [`REST_KINETIC_RATIO`], floor
+    /// Overlap under the static bound, kinetic energy decayed by [`REST_KINETIC_RATIO`], floor
     /// force within 0.5%.
     pub fn checks(&self) -> Vec<Check> {
         let name = "box of spheres settling";
@@ -36,10 +46,12 @@ impl SettleReport {
         vec![
             Check::new(
                 name,
-                format!("max overlap / radius at rest ({n} spheres)"),
+                format!(
+                    "max overlap / radius at rest ({n} spheres; bound: Hertz under {FORCE_CHAIN_FACTOR}x the mean floor force)"
+                ),
                 self.max_overlap_fraction,
                 0.0,
-                0.01,
+                self.overlap_bound_fraction,
             ),
             Check::new(
                 name,
@@ -120,10 +132,12 @@ pub fn settle_box(n: usize) -> Result<SettleReport, EngineError> {
     let weight: f64 = world.bodies().mass.iter().sum::<f64>() * 9.81;
     let spheres = world.spheres();
     let mut max_overlap = 0.0_f64;
+    let mut floor_contacts = 0usize;
     for a in 0..spheres.len() {
-        for wall in world.walls() {
+        for (w, wall) in world.walls().iter().enumerate() {
             let d = spheres.radius[a] - wall.probe(&spheres.position[a]).distance;
             max_overlap = max_overlap.max(d / spheres.radius[a]);
+            floor_contacts += usize::from(w == 0 && d > 0.0);
         }
         for b in a + 1..spheres.len() {
             let d = spheres.radius[a] + spheres.radius[b]
@@ -131,10 +145,15 @@ pub fn settle_box(n: usize) -> Result<SettleReport, EngineError> {
             max_overlap = max_overlap.max(d / spheres.radius[a].min(spheres.radius[b]));
         }
     }
+    let r_min = spheres.radius.iter().copied().fold(f64::INFINITY, f64::min);
+    let chain_force = FORCE_CHAIN_FACTOR * weight / floor_contacts.max(1) as f64;
+    let bound_overlap =
+        (chain_force / world.particle_pair().hertz_factor(0.5 * r_min)).powf(2.0 / 3.0);
     Ok(SettleReport {
         spheres: n,
         steps: world.steps(),
         max_overlap_fraction: max_overlap,
+        overlap_bound_fraction: bound_overlap / r_min,
         final_to_peak_kinetic: kinetic / peak,
         floor_force_to_weight: -world.wall_force(0).z / weight,
     })

@@ -100,10 +100,12 @@ pub fn tiny_fidelity() -> Value {
     json!({ "fill_mass_fraction": 0.01, "rest_speed_m_s": 0.05 })
 }
 
-/// About 4-5 s per run: 190 soft M2 grains that do heap (measured angles).
+/// About 5-8 s per run: 250 soft M2 grains that heap (measured angles). At 6% of the fill (190
+/// grains) some seeds leave no deposit (BENCHMARKS.md 5.1), which starves the twin's
+/// calibration of data.
 pub fn heap_fidelity() -> Value {
     json!({
-        "fill_mass_fraction": 0.06,
+        "fill_mass_fraction": 0.08,
         "stiffness_scale": 3e-4,
         "lift_speed_m_s": 0.2,
         "rest_speed_m_s": 0.1,

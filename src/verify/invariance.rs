@@ -1,5 +1,7 @@
-//! Thread independence: the same scene on 1 and 2 threads must give bit-identical positions,
-//! because forces are summed in the fixed order of the sorted neighbour lists.
+//! Bit-identity checks: the same scene must give bit-identical positions on 1 and 2 threads
+//! (forces are summed in the fixed order of the sorted neighbour lists) and with any Verlet
+//! skin (the skin only decides which far pairs are listed and when the lists are rebuilt; each
+//! contact's state, tangential history and touching flag, is carried across rebuilds).
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -8,9 +10,12 @@ use crate::dem::{
     ClumpTemplate, EngineError, Material, Sphere, Wall, WallShape, World, WorldConfig,
 };
 
-/// A pile of 3-sphere clumps falling into a box for 2000 steps, on `threads` threads; returns
-/// every sphere position.
-pub fn falling_clumps(threads: usize) -> Result<Vec<Vector3<f64>>, EngineError> {
+/// A pile of 3-sphere clumps falling into a box for 2000 steps, on `threads` threads with a
+/// Verlet skin of `skin_fraction` of the largest radius; returns every sphere position.
+pub fn falling_clumps(
+    threads: usize,
+    skin_fraction: f64,
+) -> Result<Vec<Vector3<f64>>, EngineError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -21,7 +26,11 @@ pub fn falling_clumps(threads: usize) -> Result<Vec<Vector3<f64>>, EngineError> 
             youngs_pa: 1e7,
             poisson: 0.25,
         };
-        let mut world = World::new(material, 0.5, 0.5, WorldConfig::default())?;
+        let config = WorldConfig {
+            skin_fraction,
+            ..WorldConfig::default()
+        };
+        let mut world = World::new(material, 0.5, 0.5, config)?;
         world.add_wall(Wall::fixed(
             WallShape::Plane {
                 point: Vector3::zeros(),
@@ -78,19 +87,38 @@ pub fn falling_clumps(threads: usize) -> Result<Vec<Vector3<f64>>, EngineError> 
     })
 }
 
+/// Sphere coordinates that differ in any bit between two runs.
+fn differing_coordinates(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> usize {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (0..3).filter(|&k| p[k].to_bits() != q[k].to_bits()).count())
+        .sum()
+}
+
 /// 1 thread against 2: the number of sphere coordinates that differ in any bit (theory 0).
 pub fn thread_independence() -> Result<Check, EngineError> {
-    let one = falling_clumps(1)?;
-    let two = falling_clumps(2)?;
-    let differing = one
-        .iter()
-        .zip(&two)
-        .map(|(a, b)| (0..3).filter(|&k| a[k].to_bits() != b[k].to_bits()).count())
-        .sum::<usize>();
+    let default_skin = WorldConfig::default().skin_fraction;
+    let one = falling_clumps(1, default_skin)?;
+    let two = falling_clumps(2, default_skin)?;
     Ok(Check::new(
         "thread independence",
         "sphere coordinates differing between 1 and 2 threads",
-        differing as f64,
+        differing_coordinates(&one, &two) as f64,
+        0.0,
+        0.0,
+    ))
+}
+
+/// A skin of 0.1 against 0.5 of the largest radius: the number of sphere coordinates that
+/// differ in any bit (theory 0; contacts that end right after a rebuild would keep a stale
+/// tangential history if the lists lost their touching flags).
+pub fn skin_independence() -> Result<Check, EngineError> {
+    let thin = falling_clumps(1, 0.1)?;
+    let thick = falling_clumps(1, 0.5)?;
+    Ok(Check::new(
+        "skin independence",
+        "sphere coordinates differing between skins of 0.1 and 0.5 r_max",
+        differing_coordinates(&thin, &thick) as f64,
         0.0,
         0.0,
     ))
