@@ -1,6 +1,9 @@
 //! The twin experiment: deposit angles simulated at a known friction angle serve as the lab's
 //! "measurements"; a calibration through the service must recover that angle within the
-//! interval it reports.
+//! interval it reports. Cross-check tier for the calibration path, not for identifiability: at
+//! this reduced scene with two replicates a test's alpha1 scatters by 2-3 deg while friction
+//! moves it by a few degrees over the whole range, so the interval is wide (15.3-45 deg at
+//! commit 9d6c017, estimate at the bound).
 
 mod common;
 
