@@ -132,50 +132,26 @@ impl NeighborList {
     /// Drops the entries of removed spheres and renumbers the rest (the maps are monotone, so
     /// the lists stay sorted); a rebuild must follow.
     pub fn remap(&mut self, sphere_map: &[Option<u32>], body_map: &[Option<u32>]) {
-        let mut pairs = Vec::with_capacity(self.pairs.len());
-        let mut history = Vec::with_capacity(self.pairs.len());
-        let mut touching = Vec::with_capacity(self.pairs.len());
-        for ((p, xi), &t) in self
-            .pairs
-            .iter()
-            .zip(&self.pair_history)
-            .zip(&self.pair_touching)
-        {
-            if let (Some(a), Some(b)) = (sphere_map[p.a as usize], sphere_map[p.b as usize]) {
-                pairs.push(SpherePair {
-                    a,
-                    b,
+        (self.pairs, self.pair_history, self.pair_touching) =
+            keep_renumbered(&self.pairs, &self.pair_history, &self.pair_touching, |p| {
+                Some(SpherePair {
+                    a: sphere_map[p.a as usize]?,
+                    b: sphere_map[p.b as usize]?,
                     body_a: body_map[p.body_a as usize].unwrap_or(0),
                     body_b: body_map[p.body_b as usize].unwrap_or(0),
-                });
-                history.push(*xi);
-                touching.push(t);
-            }
-        }
-        self.pairs = pairs;
-        self.pair_history = history;
-        self.pair_touching = touching;
-        let mut walls = Vec::with_capacity(self.wall_pairs.len());
-        let mut wall_history = Vec::with_capacity(self.wall_pairs.len());
-        let mut wall_touching = Vec::with_capacity(self.wall_pairs.len());
-        for ((p, xi), &t) in self
-            .wall_pairs
-            .iter()
-            .zip(&self.wall_history)
-            .zip(&self.wall_touching)
-        {
-            if let Some(sphere) = sphere_map[p.sphere as usize] {
-                walls.push(WallPair {
-                    sphere,
+                })
+            });
+        (self.wall_pairs, self.wall_history, self.wall_touching) = keep_renumbered(
+            &self.wall_pairs,
+            &self.wall_history,
+            &self.wall_touching,
+            |p| {
+                Some(WallPair {
+                    sphere: sphere_map[p.sphere as usize]?,
                     wall: p.wall,
-                });
-                wall_history.push(*xi);
-                wall_touching.push(t);
-            }
-        }
-        self.wall_pairs = walls;
-        self.wall_history = wall_history;
-        self.wall_touching = wall_touching;
+                })
+            },
+        );
         self.reference.clear();
     }
 
@@ -227,6 +203,30 @@ impl NeighborList {
         self.wall_reference = walls.iter().map(|w| w.offset).collect();
         self.builds += 1;
     }
+}
+
+/// The entries that `renumber` keeps, renumbered, with their contact state (history, touching
+/// flag), in their order.
+fn keep_renumbered<T>(
+    entries: &[T],
+    history: &[Vector3<f64>],
+    touching: &[bool],
+    renumber: impl Fn(&T) -> Option<T>,
+) -> (Vec<T>, Vec<Vector3<f64>>, Vec<bool>) {
+    let n = entries.len();
+    let mut kept = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    for ((entry, xi), &t) in entries.iter().zip(history).zip(touching) {
+        if let Some(entry) = renumber(entry) {
+            kept.0.push(entry);
+            kept.1.push(*xi);
+            kept.2.push(t);
+        }
+    }
+    kept
 }
 
 /// The contact state (history, touching flag) for the entries of `new`: that of the entry of
