@@ -210,7 +210,8 @@ pub struct FidelityBenchArgs {
     #[arg(long)]
     pub seeds: Option<u64>,
     /// quick: a reduced scene with cheap knobs as reference (minutes); full: the real
-    /// stiffness at half the default time step as reference, every knob (hours); stiffness:
+    /// stiffness as reference, against the defaults and the defaults with one knob changed
+    /// (hours); stiffness:
     /// the defaults against a 10x stiffer reference; candidates: the defaults against the
     /// shortcuts that could replace them (these two for many seeds, with --resume).
     #[arg(long, value_enum, default_value_t = bench::FidelityMode::Full)]

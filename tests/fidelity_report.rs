@@ -185,7 +185,9 @@ fn records_of_an_older_build_are_read_and_rewritten() {
     assert!(!dir.join("runs.csv.tmp").exists());
 }
 
-/// The plans put the reference first and vary the knobs the issue names.
+/// The plans put the reference first and vary the knobs the issue names; the full plan's other
+/// rows are the defaults with one knob changed (or four), and hold the stiffness and candidates
+/// plans' settings, so one folder shares their tests.
 #[test]
 fn plans_start_with_the_reference_and_keep_valid_knobs() {
     let candidates = fidelity_plan(FidelityMode::Candidates, None);
@@ -224,17 +226,48 @@ fn plans_start_with_the_reference_and_keep_valid_knobs() {
             "rest_speed_m_s",
             "sleep_speed_m_s",
         ] {
-            assert!(
-                labels.iter().any(|l| l.starts_with(knob)),
-                "{mode:?}: {knob}"
-            );
+            assert!(labels.iter().any(|l| l.contains(knob)), "{mode:?}: {knob}");
         }
     }
     let full = fidelity_plan(FidelityMode::Full, Some(0.2));
-    assert_eq!(full[0].fidelity.stiffness_scale, 1.0);
-    assert_eq!(full[0].fidelity.fill_mass_fraction, 0.2);
-    assert!(
-        full.iter()
-            .any(|s| s.label.starts_with("fill_mass_fraction"))
+    let at_fill = Fidelity {
+        fill_mass_fraction: 0.2,
+        ..Fidelity::default()
+    };
+    assert_eq!(
+        full[0].fidelity,
+        Fidelity {
+            stiffness_scale: 1.0,
+            ..at_fill
+        }
     );
+    assert_eq!(full[1].fidelity, at_fill);
+    // Every other row is the defaults with the knobs its label names changed (one per "+"),
+    // so the full plan shares its tests with the stiffness and candidates plans at its fill.
+    for s in &full[2..] {
+        assert!(s.label.starts_with("the defaults + "), "{}", s.label);
+        assert_ne!(s.fidelity, at_fill, "{}", s.label);
+        let changed = [
+            s.fidelity.stiffness_scale != at_fill.stiffness_scale,
+            s.fidelity.time_step_fraction != at_fill.time_step_fraction,
+            s.fidelity.fill_mass_fraction != at_fill.fill_mass_fraction,
+            s.fidelity.lift_speed_m_s != at_fill.lift_speed_m_s,
+            s.fidelity.rest_speed_m_s != at_fill.rest_speed_m_s,
+            s.fidelity.spheres_per_clump != at_fill.spheres_per_clump,
+            s.fidelity.sleep_speed_m_s != at_fill.sleep_speed_m_s,
+        ]
+        .iter()
+        .filter(|&&c| c)
+        .count();
+        assert_eq!(changed, s.label.matches('+').count(), "{}", s.label);
+    }
+    let stiffness = fidelity_plan(FidelityMode::Stiffness, Some(0.2));
+    let candidates = fidelity_plan(FidelityMode::Candidates, Some(0.2));
+    for shared in stiffness.iter().chain(&candidates) {
+        assert!(
+            full.iter().any(|s| s.fidelity == shared.fidelity),
+            "{} is not in the full plan",
+            shared.label
+        );
+    }
 }

@@ -33,8 +33,13 @@ pub enum FidelityMode {
     /// (stiffer, finer step, slower lift) or further (fewer spheres, higher rest threshold,
     /// freezing): minutes, to rerun after every engine change.
     Quick,
-    /// The real stiffness with half the default time step as the reference, every knob of
-    /// issue 6 one at a time and two combinations, on a larger fill: hours.
+    /// The real stiffness (stiffness scale 1) as the reference, everything else at the
+    /// defaults; against it the defaults, and the defaults with one knob changed (stiffness,
+    /// time step, spheres per clump, fill, lift, rest threshold, freezing) or four at once, on
+    /// a larger fill: every row's change is what that setting would cost a calibration against
+    /// the real material stiffness. Only the reference pays the real stiffness's steps (3.2x
+    /// those of 1e-1 per simulated second); a reference strict in every knob would make every
+    /// row pay them.
     Full,
     /// The default stiffness against a 10x stiffer reference, everything else at the defaults,
     /// on the full plan's fill: the stiffness check of the scene's defaults, which needs many
@@ -176,87 +181,89 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
             );
         }
         FidelityMode::Full => {
-            let r = Fidelity {
-                stiffness_scale: 1.0,
-                time_step_fraction: 0.1,
+            let d = Fidelity {
                 fill_mass_fraction: fill.unwrap_or(0.15),
-                rest_speed_m_s: 0.005,
                 ..defaults
             };
-            add("reference".into(), r);
-            for k in [1e-1, 1e-2, 1e-3] {
-                add(
+            add(
+                "reference".into(),
+                Fidelity {
+                    stiffness_scale: 1.0,
+                    ..d
+                },
+            );
+            add("the defaults".into(), d);
+            let mut knob = |label: String, fidelity: Fidelity| {
+                add(format!("the defaults + {label}"), fidelity)
+            };
+            for k in [1e-1, 1e-3] {
+                knob(
                     format!("stiffness_scale {k:e}"),
                     Fidelity {
                         stiffness_scale: k,
-                        ..r
+                        ..d
                     },
                 );
             }
-            for dt in [0.05, 0.2, 0.4] {
-                add(
+            for dt in [0.05, 0.1, 0.4] {
+                knob(
                     format!("time_step_fraction {dt}"),
                     Fidelity {
                         time_step_fraction: dt,
-                        ..r
+                        ..d
                     },
                 );
             }
             for n in [4, 2, 1] {
-                add(
+                knob(
                     format!("spheres_per_clump {n}"),
                     Fidelity {
                         spheres_per_clump: Some(n),
-                        ..r
+                        ..d
                     },
                 );
             }
-            let half = 0.5 * r.fill_mass_fraction;
-            add(
+            let half = 0.5 * d.fill_mass_fraction;
+            knob(
                 format!("fill_mass_fraction {half}"),
                 Fidelity {
                     fill_mass_fraction: half,
-                    ..r
+                    ..d
                 },
             );
             for v in [0.1, 0.2] {
-                add(
+                knob(
                     format!("lift_speed_m_s {v}"),
                     Fidelity {
                         lift_speed_m_s: v,
-                        ..r
+                        ..d
                     },
                 );
             }
-            for v in [0.01, 0.02] {
-                add(
+            for v in [0.005, 0.02] {
+                knob(
                     format!("rest_speed_m_s {v}"),
                     Fidelity {
                         rest_speed_m_s: v,
-                        ..r
+                        ..d
                     },
                 );
             }
-            add(
-                "sleep_speed_m_s 0.0025".into(),
+            knob(
+                "sleep_speed_m_s 0.005".into(),
                 Fidelity {
-                    sleep_speed_m_s: Some(0.0025),
-                    ..r
+                    sleep_speed_m_s: Some(0.005),
+                    ..d
                 },
             );
-            let at_fill = Fidelity {
-                fill_mass_fraction: r.fill_mass_fraction,
-                ..defaults
-            };
-            add("the defaults".into(), at_fill);
-            add(
+            knob(
                 "stiffness 1e-3 + time step 0.4 + lift 0.2 + 4 spheres".into(),
                 Fidelity {
                     stiffness_scale: 1e-3,
                     time_step_fraction: 0.4,
                     lift_speed_m_s: 0.2,
                     spheres_per_clump: Some(4),
-                    ..at_fill
+                    ..d
                 },
             );
         }
