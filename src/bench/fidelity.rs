@@ -77,14 +77,15 @@ pub struct Setting {
 /// (quick 0.08, full 0.15) in every setting that does not vary it.
 pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
     let defaults = Fidelity::default();
+    // The defaults at the many-seed plans' fill, which their settings share.
+    let d = Fidelity {
+        fill_mass_fraction: fill.unwrap_or(0.15),
+        ..defaults
+    };
     let mut settings = Vec::new();
     let mut add = |label: String, fidelity: Fidelity| settings.push(Setting { label, fidelity });
     match mode {
         FidelityMode::Stiffness => {
-            let d = Fidelity {
-                fill_mass_fraction: fill.unwrap_or(0.15),
-                ..defaults
-            };
             add(
                 format!("reference: stiffness_scale {:e}", 10.0 * d.stiffness_scale),
                 Fidelity {
@@ -95,10 +96,6 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
             add("the defaults".into(), d);
         }
         FidelityMode::Candidates => {
-            let d = Fidelity {
-                fill_mass_fraction: fill.unwrap_or(0.15),
-                ..defaults
-            };
             add("reference: the defaults".into(), d);
             add(
                 "sleep_speed_m_s 0.005".into(),
@@ -181,10 +178,6 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
             );
         }
         FidelityMode::Full => {
-            let d = Fidelity {
-                fill_mass_fraction: fill.unwrap_or(0.15),
-                ..defaults
-            };
             add(
                 "reference".into(),
                 Fidelity {
