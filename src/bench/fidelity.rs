@@ -791,7 +791,10 @@ impl Comparison {
 }
 
 /// The verdict on a setting from the chosen comparison of its changes; the spread is the
-/// reference's seed-to-seed sd of the 8 directions' means (what one test reports).
+/// reference's seed-to-seed sd of the 8 directions' means (what one test reports). A change
+/// over 0.5 deg and over the spread is "shifted" only when it is also beyond twice its
+/// standard error: with a few seeds the reference's sd can fall far below the true spread
+/// (M2 alpha2: 0.21 deg on 3 seeds, 1.0 on 97), so beating it alone proves nothing.
 fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Comparison>) -> String {
     let Some(&Comparison {
         d_alpha1: d1,
@@ -808,6 +811,7 @@ fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Compari
     let small = d1.abs() < ACCEPTED_ERROR_DEG && d2.abs() < ACCEPTED_ERROR_DEG;
     let noise = d1.abs() < sd1 && d2.abs() < sd2;
     let resolved = se.is_some_and(|se| 2.0 * se < ACCEPTED_ERROR_DEG);
+    let beyond_se = se.is_some_and(|se| d1.abs().max(d2.abs()) > 2.0 * se);
     match (small, noise) {
         (true, true) if resolved => {
             row.accepted = true;
@@ -819,7 +823,13 @@ fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Compari
         ),
         (true, false) => "under 0.5 deg but above the spread".to_string(),
         (false, true) => "above 0.5 deg but under the spread: noise, more seeds needed".to_string(),
-        (false, false) => "shifted: above 0.5 deg and above the spread".to_string(),
+        (false, false) if beyond_se => {
+            "shifted: above 0.5 deg, above the spread and beyond 2 SE".to_string()
+        }
+        (false, false) => format!(
+            "above 0.5 deg and above the spread, but within 2 SE ({:.1} deg): more seeds",
+            2.0 * se.unwrap_or(f64::NAN)
+        ),
     }
 }
 
@@ -1014,9 +1024,10 @@ mod tests {
     /// Cross-check of the comparison on made-up runs whose statistics are known by hand:
     /// reference alpha1 26 +- 1.41 (sd), alpha2 22 +- 1.41; "close" moves alpha1 by +0.3
     /// (under 0.5 deg and the spread, but two seeds cannot resolve it: 2 SE = 2.8 deg), "far"
-    /// by +2.0 (shifted), "noisy" by 0.8 (above 0.5 deg, under the spread); the failed setting
-    /// is named; the front is the cheapest good setting and the reference; nothing is chosen.
-    /// With a precise reference (sd 0.07) a change of 0.025 deg is resolved and chosen.
+    /// by +4.0 (shifted: beyond the spread and 2 SE = 2.8), "unsure" by +2.0 (beyond the
+    /// spread, within 2 SE), "noisy" by 0.8 (above 0.5 deg, under the spread); the failed
+    /// setting is named; the front is the cheapest good setting and the reference; nothing is
+    /// chosen. With a precise reference (sd 0.07) a change of 0.025 deg is resolved and chosen.
     #[test]
     fn comparison_statistics_verdicts_and_front() {
         let settings = [
@@ -1025,14 +1036,15 @@ mod tests {
             setting("far", 0.4),
             setting("noisy", 0.3),
             setting("broken", 0.5),
+            setting("unsure", 0.6),
         ];
         let mut runs = vec![
             run("reference", 1, 25.0, 21.0, 100.0),
             run("reference", 2, 27.0, 23.0, 100.0),
             run("close", 1, 25.3, 21.0, 50.0),
             run("close", 2, 27.3, 23.0, 50.0),
-            run("far", 1, 27.0, 22.0, 20.0),
-            run("far", 2, 29.0, 22.0, 20.0),
+            run("far", 1, 29.0, 22.0, 20.0),
+            run("far", 2, 31.0, 22.0, 20.0),
             run("noisy", 1, 25.8, 21.0, 60.0),
             run("noisy", 2, 27.8, 23.0, 60.0),
         ];
@@ -1040,6 +1052,8 @@ mod tests {
         broken.status = "failed".to_string();
         broken.error = "overlap beyond the limit".to_string();
         runs.push(broken);
+        runs.push(run("unsure", 1, 27.0, 22.0, 200.0));
+        runs.push(run("unsure", 2, 29.0, 22.0, 200.0));
         let rows = compare(&settings, &runs);
         let sd = 2f64.sqrt();
         assert!((rows[0].alpha1_sd_deg.unwrap() - sd).abs() < 1e-12);
@@ -1057,6 +1071,11 @@ mod tests {
             rows[2].verdict
         );
         assert!(rows[3].verdict.contains("noise"), "{}", rows[3].verdict);
+        assert!(
+            rows[5].verdict.contains("within 2 SE (2.8 deg)"),
+            "{}",
+            rows[5].verdict
+        );
         assert!(rows[4].verdict.contains("overlap beyond the limit"));
         let front: Vec<&str> = rows
             .iter()
