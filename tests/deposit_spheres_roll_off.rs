@@ -5,7 +5,8 @@
 //! the fill 99.3% of M2's spheres rolled off); reduced scene: M2 at 8% of the fill with the
 //! quick plan's cheap knobs, on which every seed tried heaps with clumps.
 
-use repose::deposit::{Fidelity, MeasureConfig, ParticleModel, TestInputs, run_test};
+use repose::bench::QUICK_BASE;
+use repose::deposit::{MeasureConfig, ParticleModel, TestInputs, run_test};
 use repose::material::{BundledMaterial, bundled_json, check};
 
 #[test]
@@ -17,15 +18,9 @@ fn spheres_roll_off_where_clumps_heap() {
             friction_deg: 30.0,
             restitution: 0.9,
             seed: 1,
-            fidelity: Fidelity {
-                fill_mass_fraction: 0.08,
-                stiffness_scale: 1e-3,
-                time_step_fraction: 0.4,
-                lift_speed_m_s: 0.2,
-                // The default rest threshold: at 0.05 m/s the spheres' rest phase ends while
-                // 28% of their mass still rolls slowly across the plate.
-                ..Fidelity::default()
-            },
+            // Its rest threshold is the default's: at 0.05 m/s the spheres' rest phase ends
+            // while 28% of their mass still rolls slowly across the plate.
+            fidelity: QUICK_BASE,
             particles,
             measure: MeasureConfig::new(0.0124),
         };

@@ -9,7 +9,7 @@ pub use engine::{
     ten_sphere_clump, tetrahedral_clump,
 };
 pub use fidelity::{
-    ACCEPTED_ERROR_DEG, DENSE_DIRECTION_SETS, FidelityJob, FidelityMode, FidelityReport, RunRecord,
-    Setting, SettingRow, engine_fingerprint, fidelity_markdown, fidelity_plan, read_runs,
-    run_fidelity, run_key, write_fidelity_report, write_runs,
+    ACCEPTED_ERROR_DEG, DENSE_DIRECTION_SETS, FidelityJob, FidelityMode, FidelityReport,
+    QUICK_BASE, RunRecord, Setting, SettingRow, engine_fingerprint, fidelity_markdown,
+    fidelity_plan, read_runs, run_fidelity, run_key, write_fidelity_report, write_runs,
 };
