@@ -211,9 +211,9 @@ pub struct FidelityBenchArgs {
     pub seeds: Option<u64>,
     /// quick: a reduced scene with cheap knobs as reference (minutes); full: the real
     /// stiffness as reference, against the defaults and the defaults with one knob changed
-    /// (hours); stiffness:
-    /// the defaults against a 10x stiffer reference; candidates: the defaults against the
-    /// shortcuts that could replace them (these two for many seeds, with --resume).
+    /// (hours); stiffness: the defaults against a 10x stiffer reference; real-stiffness: the
+    /// defaults against the full plan's reference alone; candidates: the defaults against the
+    /// shortcuts that could replace them (these three for many seeds, with --resume).
     #[arg(long, value_enum, default_value_t = bench::FidelityMode::Full)]
     pub plan: bench::FidelityMode,
     /// Shorthand for `--plan quick`.

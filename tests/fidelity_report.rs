@@ -186,8 +186,8 @@ fn records_of_an_older_build_are_read_and_rewritten() {
 }
 
 /// The plans put the reference first and vary the knobs the issue names; the full plan's other
-/// rows are the defaults with one knob changed (or four), and hold the stiffness and candidates
-/// plans' settings, so one folder shares their tests.
+/// rows are the defaults with one knob changed (or four), and hold the stiffness, candidates
+/// and real-stiffness plans' settings, so one folder shares their tests.
 #[test]
 fn plans_start_with_the_reference_and_keep_valid_knobs() {
     let candidates = fidelity_plan(FidelityMode::Candidates, None);
@@ -263,7 +263,13 @@ fn plans_start_with_the_reference_and_keep_valid_knobs() {
     }
     let stiffness = fidelity_plan(FidelityMode::Stiffness, Some(0.2));
     let candidates = fidelity_plan(FidelityMode::Candidates, Some(0.2));
-    for shared in stiffness.iter().chain(&candidates) {
+    let real = fidelity_plan(FidelityMode::RealStiffness, Some(0.2));
+    // The real-stiffness plan is the full plan's first two rows.
+    assert_eq!(
+        real.iter().map(|s| s.fidelity).collect::<Vec<_>>(),
+        full[..2].iter().map(|s| s.fidelity).collect::<Vec<_>>()
+    );
+    for shared in stiffness.iter().chain(&candidates).chain(&real) {
         assert!(
             full.iter().any(|s| s.fidelity == shared.fidelity),
             "{} is not in the full plan",

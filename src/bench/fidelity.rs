@@ -45,6 +45,10 @@ pub enum FidelityMode {
     /// on the full plan's fill: the stiffness check of the scene's defaults, which needs many
     /// seeds (run it with `--resume` across sessions).
     Stiffness,
+    /// The full plan's reference (the real stiffness) against the defaults alone, on its fill:
+    /// the seeds the real stiffness's error needs, without the full plan's other rows; its
+    /// tests are the full plan's, shared through `--resume` in one folder.
+    RealStiffness,
     /// The defaults as the reference against the shortcuts that could replace them (freezing,
     /// a larger time step, a faster lift, a higher rest threshold), on the full plan's fill,
     /// for many seeds; its reference tests are the stiffness plan's "the defaults", shared
@@ -64,6 +68,14 @@ pub const QUICK_BASE: Fidelity = Fidelity {
     spheres_per_clump: None,
     sleep_speed_m_s: None,
 };
+
+/// `fidelity` at the material's own stiffness (the reference of the full plan).
+fn real_stiffness(fidelity: Fidelity) -> Fidelity {
+    Fidelity {
+        stiffness_scale: 1.0,
+        ..fidelity
+    }
+}
 
 /// One setting of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -93,6 +105,10 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                     ..d
                 },
             );
+            add("the defaults".into(), d);
+        }
+        FidelityMode::RealStiffness => {
+            add("reference: stiffness_scale 1".into(), real_stiffness(d));
             add("the defaults".into(), d);
         }
         FidelityMode::Candidates => {
@@ -178,13 +194,7 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
             );
         }
         FidelityMode::Full => {
-            add(
-                "reference".into(),
-                Fidelity {
-                    stiffness_scale: 1.0,
-                    ..d
-                },
-            );
+            add("reference".into(), real_stiffness(d));
             add("the defaults".into(), d);
             let mut knob = |label: String, fidelity: Fidelity| {
                 add(format!("the defaults + {label}"), fidelity)
