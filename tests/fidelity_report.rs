@@ -269,7 +269,7 @@ fn plans_start_with_the_reference_and_keep_valid_knobs() {
         real.iter().map(|s| s.fidelity).collect::<Vec<_>>(),
         full[..2].iter().map(|s| s.fidelity).collect::<Vec<_>>()
     );
-    for shared in stiffness.iter().chain(&candidates).chain(&real) {
+    for shared in stiffness.iter().chain(&candidates) {
         assert!(
             full.iter().any(|s| s.fidelity == shared.fidelity),
             "{} is not in the full plan",

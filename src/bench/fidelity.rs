@@ -828,8 +828,8 @@ fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Compari
             "accepted: under 0.5 deg and under the spread".to_string()
         }
         (true, true) => format!(
-            "under 0.5 deg and under the spread, but not resolved (2 SE = {:.1} deg): more seeds",
-            2.0 * se.unwrap_or(f64::NAN)
+            "under 0.5 deg and under the spread, but not resolved ({}): more seeds",
+            two_se(se)
         ),
         (true, false) => "under 0.5 deg but above the spread".to_string(),
         (false, true) => "above 0.5 deg but under the spread: noise, more seeds needed".to_string(),
@@ -837,10 +837,18 @@ fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Compari
             "shifted: above 0.5 deg, above the spread and beyond 2 SE".to_string()
         }
         (false, false) => format!(
-            "above 0.5 deg and above the spread, but within 2 SE ({:.1} deg): more seeds",
-            2.0 * se.unwrap_or(f64::NAN)
+            "above 0.5 deg and above the spread, but within 2 SE ({}): more seeds",
+            two_se(se)
         ),
     }
+}
+
+/// Twice the standard error for a verdict's text; with one test on a side there is none.
+fn two_se(se: Option<f64>) -> String {
+    se.map_or_else(
+        || "no SE with one test on a side".to_string(),
+        |se| format!("2 SE = {:.1} deg", 2.0 * se),
+    )
 }
 
 fn cell(v: Option<f64>) -> String {
@@ -1035,8 +1043,8 @@ mod tests {
     /// reference alpha1 26 +- 1.41 (sd), alpha2 22 +- 1.41; "close" moves alpha1 by +0.3
     /// (under 0.5 deg and the spread, but two seeds cannot resolve it: 2 SE = 2.8 deg), "far"
     /// by +4.0 (shifted: beyond the spread and 2 SE = 2.8), "unsure" by +2.0 (beyond the
-    /// spread, within 2 SE), "noisy" by 0.8 (above 0.5 deg, under the spread); the failed
-    /// setting is named; the front is the cheapest good setting and the reference; nothing is
+    /// spread, within 2 SE), "noisy" by 0.8 (above 0.5 deg, under the spread); "single" by
+    /// +0.1 on one test, which has no SE and so is not resolved; the failed setting is named; the front is the cheapest good setting and the reference; nothing is
     /// chosen. With a precise reference (sd 0.07) a change of 0.025 deg is resolved and chosen.
     #[test]
     fn comparison_statistics_verdicts_and_front() {
@@ -1047,6 +1055,7 @@ mod tests {
             setting("noisy", 0.3),
             setting("broken", 0.5),
             setting("unsure", 0.6),
+            setting("single", 0.7),
         ];
         let mut runs = vec![
             run("reference", 1, 25.0, 21.0, 100.0),
@@ -1064,6 +1073,7 @@ mod tests {
         runs.push(broken);
         runs.push(run("unsure", 1, 27.0, 22.0, 200.0));
         runs.push(run("unsure", 2, 29.0, 22.0, 200.0));
+        runs.push(run("single", 1, 26.1, 22.0, 300.0));
         let rows = compare(&settings, &runs);
         let sd = 2f64.sqrt();
         assert!((rows[0].alpha1_sd_deg.unwrap() - sd).abs() < 1e-12);
@@ -1082,9 +1092,16 @@ mod tests {
         );
         assert!(rows[3].verdict.contains("noise"), "{}", rows[3].verdict);
         assert!(
-            rows[5].verdict.contains("within 2 SE (2.8 deg)"),
+            rows[5].verdict.contains("within 2 SE (2 SE = 2.8 deg)"),
             "{}",
             rows[5].verdict
+        );
+        assert!(
+            rows[6]
+                .verdict
+                .contains("not resolved (no SE with one test on a side)"),
+            "{}",
+            rows[6].verdict
         );
         assert!(rows[4].verdict.contains("overlap beyond the limit"));
         let front: Vec<&str> = rows
