@@ -186,7 +186,7 @@ fn records_of_an_older_build_are_read_and_rewritten() {
 }
 
 /// The plans put the reference first and vary the knobs the issue names; the full plan's other
-/// rows are the defaults with one knob changed (or four), and hold the stiffness, candidates
+/// rows are the defaults with one knob changed (or three), and hold the stiffness, candidates
 /// and real-stiffness plans' settings, so one folder shares their tests.
 #[test]
 fn plans_start_with_the_reference_and_keep_valid_knobs() {
@@ -238,6 +238,7 @@ fn plans_start_with_the_reference_and_keep_valid_knobs() {
         full[0].fidelity,
         Fidelity {
             stiffness_scale: 1.0,
+            time_step_fraction: 0.2,
             ..at_fill
         }
     );

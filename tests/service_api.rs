@@ -63,7 +63,7 @@ async fn sweep_submit_poll_download() {
     let done = wait_for(addr, &job, is_final).await;
     assert_eq!(done["status"], "succeeded", "{done}");
     assert_eq!(done["progress"]["runs_done"], 2);
-    assert_eq!(done["request"]["fidelity"]["time_step_fraction"], 0.2);
+    assert_eq!(done["request"]["fidelity"]["time_step_fraction"], 0.4);
     assert!(done["started_at"].is_string() && done["finished_at"].is_string());
 
     let listed = get(addr, "/v1/jobs?status=succeeded&limit=1").await.json();

@@ -30,12 +30,13 @@ pub const DENSE_DIRECTION_SETS: usize = 4;
 pub enum FidelityMode {
     /// A reduced scene (8% of the fill: 6% is too little to heap on every seed) at the cheap
     /// knobs of [`QUICK_BASE`] as the reference, and one knob at a time moved to its default
-    /// (stiffer, finer step, slower lift) or further (fewer spheres, higher rest threshold,
-    /// freezing): minutes, to rerun after every engine change.
+    /// (stiffer, slower lift), to a finer step (0.2, the default before BENCHMARKS.md 5.10) or
+    /// further (fewer spheres, higher rest threshold, freezing): minutes, to rerun after every
+    /// engine change.
     Quick,
-    /// The real stiffness (stiffness scale 1) as the reference, everything else at the
-    /// defaults; against it the defaults, and the defaults with one knob changed (stiffness,
-    /// time step, spheres per clump, fill, lift, rest threshold, freezing) or four at once, on
+    /// The real stiffness (stiffness scale 1) at time step 0.2 as the reference, everything
+    /// else at the defaults; against it the defaults, and the defaults with one knob changed (stiffness,
+    /// time step, spheres per clump, fill, lift, rest threshold, freezing) or three at once, on
     /// a larger fill: every row's change is what that setting would cost a calibration against
     /// the real material stiffness. Only the reference pays the real stiffness's steps (3.2x
     /// those of 1e-1 per simulated second); a reference strict in every knob would make every
@@ -50,15 +51,15 @@ pub enum FidelityMode {
     /// tests are the full plan's, shared through `--resume` in one folder.
     RealStiffness,
     /// The defaults as the reference against the shortcuts that could replace them (freezing,
-    /// a larger time step, a faster lift, a higher rest threshold), on the full plan's fill,
+    /// a faster lift, a higher rest threshold), on the full plan's fill,
     /// for many seeds; its reference tests are the stiffness plan's "the defaults", shared
     /// through `--resume` in one folder.
     Candidates,
 }
 
 /// The quick plan's reference: the cheapest combination of the first quick report (a tenth of
-/// the default stiffness, twice the time step, four times the lift speed: 87% fewer steps
-/// than the defaults, BENCHMARKS.md 5.4).
+/// the default stiffness, the default time step, four times the lift speed: 87% fewer steps
+/// than the defaults of then, whose time step was half as long, BENCHMARKS.md 5.4).
 pub const QUICK_BASE: Fidelity = Fidelity {
     stiffness_scale: 1e-3,
     time_step_fraction: 0.4,
@@ -69,10 +70,13 @@ pub const QUICK_BASE: Fidelity = Fidelity {
     sleep_speed_m_s: None,
 };
 
-/// `fidelity` at the material's own stiffness (the reference of the full plan).
+/// `fidelity` at the material's own stiffness and half the default time step (the reference
+/// of the full plan). The step stays at 0.2, the default before BENCHMARKS.md 5.10, so the
+/// reference is finer than the defaults and its tests of then are reused.
 fn real_stiffness(fidelity: Fidelity) -> Fidelity {
     Fidelity {
         stiffness_scale: 1.0,
+        time_step_fraction: 0.2,
         ..fidelity
     }
 }
@@ -121,13 +125,6 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 },
             );
             add(
-                "time_step_fraction 0.4".into(),
-                Fidelity {
-                    time_step_fraction: 0.4,
-                    ..d
-                },
-            );
-            add(
                 "lift_speed_m_s 0.2".into(),
                 Fidelity {
                     lift_speed_m_s: 0.2,
@@ -156,9 +153,9 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 },
             );
             add(
-                format!("time_step_fraction {}", defaults.time_step_fraction),
+                "time_step_fraction 0.2".into(),
                 Fidelity {
-                    time_step_fraction: defaults.time_step_fraction,
+                    time_step_fraction: 0.2,
                     ..r
                 },
             );
@@ -208,7 +205,7 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                     },
                 );
             }
-            for dt in [0.05, 0.1, 0.4] {
+            for dt in [0.05, 0.1, 0.2] {
                 knob(
                     format!("time_step_fraction {dt}"),
                     Fidelity {
@@ -260,10 +257,9 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 },
             );
             knob(
-                "stiffness 1e-3 + time step 0.4 + lift 0.2 + 4 spheres".into(),
+                "stiffness 1e-3 + lift 0.2 + 4 spheres".into(),
                 Fidelity {
                     stiffness_scale: 1e-3,
-                    time_step_fraction: 0.4,
                     lift_speed_m_s: 0.2,
                     spheres_per_clump: Some(4),
                     ..d
@@ -847,7 +843,7 @@ fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Compari
 fn two_se(se: Option<f64>) -> String {
     se.map_or_else(
         || "no SE with one test on a side".to_string(),
-        |se| format!("2 SE = {:.1} deg", 2.0 * se),
+        |se| format!("2 SE = {:.2} deg", 2.0 * se),
     )
 }
 
@@ -1092,7 +1088,7 @@ mod tests {
         );
         assert!(rows[3].verdict.contains("noise"), "{}", rows[3].verdict);
         assert!(
-            rows[5].verdict.contains("within 2 SE (2 SE = 2.8 deg)"),
+            rows[5].verdict.contains("within 2 SE (2 SE = 2.83 deg)"),
             "{}",
             rows[5].verdict
         );

@@ -51,14 +51,15 @@ pub struct Fidelity {
 impl Default for Fidelity {
     /// Defaults (BENCHMARKS.md section 4): E scaled to 1e-2 (5e8 Pa for gravel): at 1e-3 the
     /// angular M3 grains' tip spheres overlap beyond the guard's 25% in 2 of 4 tests, while M2's
-    /// angles do not move beyond the seed-to-seed spread from 1e-3 to 1e-1; dt = 0.2 of the
-    /// critical step; the full fill; a lift at 0.05 m/s (slow against the grains' free-fall
-    /// speed over a grain diameter, sqrt(2 g d50) ~ 0.5 m/s, so the cylinder does not drag the
-    /// material); rest below 0.01 m/s.
+    /// angles do not move beyond the seed-to-seed spread from 1e-3 to 1e-1; dt = 0.4 of the
+    /// critical step (section 5.10: against 0.2, 2.1x fewer steps and the angles within 0.5
+    /// deg, resolved on 50 tests against 97); the full fill; a lift at 0.05 m/s (slow against
+    /// the grains' free-fall speed over a grain diameter, sqrt(2 g d50) ~ 0.5 m/s, so the
+    /// cylinder does not drag the material); rest below 0.01 m/s.
     fn default() -> Self {
         Self {
             stiffness_scale: 1e-2,
-            time_step_fraction: 0.2,
+            time_step_fraction: 0.4,
             fill_mass_fraction: 1.0,
             lift_speed_m_s: 0.05,
             rest_speed_m_s: 0.01,
