@@ -29,7 +29,10 @@ fn report_runs_every_setting_and_writes_its_files() {
     let settings = [
         Setting {
             label: "reference".into(),
-            fidelity: heap(),
+            fidelity: Fidelity {
+                time_step_fraction: 0.2,
+                ..heap()
+            },
         },
         Setting {
             label: "time_step_fraction 0.4".into(),
@@ -133,8 +136,8 @@ fn report_runs_every_setting_and_writes_its_files() {
     assert_ne!(run_key(&job, knobs, 1), run_key(&other, knobs, 1));
     // The same knobs under another label (another plan) are the same test, relabelled.
     let renamed = [Setting {
-        label: "the defaults, renamed".into(),
-        fidelity: heap(),
+        label: "the reference, renamed".into(),
+        fidelity: settings[0].fidelity,
     }];
     let another_plan = FidelityJob {
         settings: &renamed,
@@ -144,7 +147,7 @@ fn report_runs_every_setting_and_writes_its_files() {
         panic!("nothing should run")
     })
     .expect("reused");
-    assert_eq!(reused.runs[0].setting, "the defaults, renamed");
+    assert_eq!(reused.runs[0].setting, "the reference, renamed");
     assert_eq!(
         reused.runs[0].alpha1_mean_deg,
         report.runs[0].alpha1_mean_deg

@@ -35,12 +35,12 @@ pub enum FidelityMode {
     /// engine change.
     Quick,
     /// The real stiffness (stiffness scale 1) at time step 0.2 as the reference, everything
-    /// else at the defaults; against it the defaults, and the defaults with one knob changed (stiffness,
-    /// time step, spheres per clump, fill, lift, rest threshold, freezing) or three at once, on
-    /// a larger fill: every row's change is what that setting would cost a calibration against
-    /// the real material stiffness. Only the reference pays the real stiffness's steps (3.2x
-    /// those of 1e-1 per simulated second); a reference strict in every knob would make every
-    /// row pay them.
+    /// else at the defaults; against it the defaults, and the defaults with one knob changed
+    /// (stiffness, time step, spheres per clump, fill, lift, rest threshold, freezing) or three
+    /// at once, on a larger fill: every row's change is what that setting would cost a
+    /// calibration against the real material stiffness. Only the reference pays the real
+    /// stiffness's steps (3.2x those of 1e-1 per simulated second); a reference strict in every
+    /// knob would make every row pay them.
     Full,
     /// The default stiffness against a 10x stiffer reference, everything else at the defaults,
     /// on the full plan's fill: the stiffness check of the scene's defaults, which needs many
