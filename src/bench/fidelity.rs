@@ -70,13 +70,17 @@ pub const QUICK_BASE: Fidelity = Fidelity {
     sleep_speed_m_s: None,
 };
 
-/// `fidelity` at the material's own stiffness and half the default time step (the reference
-/// of the full plan). The step stays at 0.2, the default before BENCHMARKS.md 5.10, so the
-/// reference is finer than the defaults and its tests of then are reused.
+/// The default time step fraction before BENCHMARKS.md 5.10, half today's: the full plan's
+/// reference keeps it (finer than the defaults, and its tests of then are reused), and the
+/// quick plan moves its step to it.
+const FINER_TIME_STEP_FRACTION: f64 = 0.2;
+
+/// `fidelity` at the material's own stiffness and [`FINER_TIME_STEP_FRACTION`] (the reference
+/// of the full plan).
 fn real_stiffness(fidelity: Fidelity) -> Fidelity {
     Fidelity {
         stiffness_scale: 1.0,
-        time_step_fraction: 0.2,
+        time_step_fraction: FINER_TIME_STEP_FRACTION,
         ..fidelity
     }
 }
@@ -153,9 +157,9 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                 },
             );
             add(
-                "time_step_fraction 0.2".into(),
+                format!("time_step_fraction {FINER_TIME_STEP_FRACTION}"),
                 Fidelity {
-                    time_step_fraction: 0.2,
+                    time_step_fraction: FINER_TIME_STEP_FRACTION,
                     ..r
                 },
             );
@@ -205,7 +209,7 @@ pub fn fidelity_plan(mode: FidelityMode, fill: Option<f64>) -> Vec<Setting> {
                     },
                 );
             }
-            for dt in [0.05, 0.1, 0.2] {
+            for dt in [0.05, 0.1, FINER_TIME_STEP_FRACTION] {
                 knob(
                     format!("time_step_fraction {dt}"),
                     Fidelity {
@@ -1040,8 +1044,9 @@ mod tests {
     /// (under 0.5 deg and the spread, but two seeds cannot resolve it: 2 SE = 2.8 deg), "far"
     /// by +4.0 (shifted: beyond the spread and 2 SE = 2.8), "unsure" by +2.0 (beyond the
     /// spread, within 2 SE), "noisy" by 0.8 (above 0.5 deg, under the spread); "single" by
-    /// +0.1 on one test, which has no SE and so is not resolved; the failed setting is named; the front is the cheapest good setting and the reference; nothing is
-    /// chosen. With a precise reference (sd 0.07) a change of 0.025 deg is resolved and chosen.
+    /// +0.1 on one test, which has no SE and so is not resolved; the failed setting is named;
+    /// the front is the cheapest good setting and the reference; nothing is chosen. With a
+    /// precise reference (sd 0.07) a change of 0.025 deg is resolved and chosen.
     #[test]
     fn comparison_statistics_verdicts_and_front() {
         let settings = [
