@@ -157,9 +157,15 @@ pub struct CalibrateArgs {
     /// Evenly spaced angles of the first stage (default 5).
     #[arg(long)]
     pub design_points: Option<u32>,
-    /// Angles added around the first stage's estimate (default 2).
+    /// Angles added by each adaptive step (default 2).
     #[arg(long)]
-    pub refine_points: Option<u32>,
+    pub step_points: Option<u32>,
+    /// Stop once the interval is narrower than this [deg] (default 2).
+    #[arg(long)]
+    pub target_interval_deg: Option<f64>,
+    /// Runs the calibration may use in all (default 15 x replicates).
+    #[arg(long)]
+    pub max_runs: Option<u32>,
     #[command(flatten)]
     pub fidelity: FidelityArgs,
     /// Simulations run at once (default: the machine's cores).
@@ -928,7 +934,9 @@ fn calibrate_request(args: &CalibrateArgs, material_id: String) -> Result<JobReq
         objective: args.objective,
         friction_range_deg: range,
         design_points: args.design_points,
-        refine_points: args.refine_points,
+        step_points: args.step_points,
+        target_interval_deg: args.target_interval_deg,
+        max_runs: args.max_runs,
         fidelity: Some(fidelity),
     })
 }
@@ -1032,6 +1040,10 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
         service::request::JobKind::Calibration
     };
     let summary = service::results::JobSummary::new(kind, &runs, None);
+    let answer = job.summary.as_deref().and_then(service::results::answer_of);
+    if let Some(a) = &answer {
+        eprintln!("{}", service::results::answer_text(a));
+    }
     let succeeded = job.status == "succeeded";
     let view = service::app::job_view(&state, job)
         .await
@@ -1041,7 +1053,7 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
         ("runs.csv", service::results::runs_csv(&runs)),
         (
             "summary.csv",
-            service::results::summary_csv(&summary.frictions),
+            service::results::summary_csv(&summary.frictions, answer.as_ref()),
         ),
         ("job.json", Ok(json.clone())),
     ];

@@ -1,9 +1,11 @@
-//! The calibration's pure mathematics: fits, the argmin search, the Eq. 1 estimate, the
-//! bootstrap's determinism, per-friction statistics, the design of a calibration.
+//! The calibration's pure mathematics (analytic tier: answers known in closed form): fits, the
+//! argmin search, the Eq. 1 estimate, identification, the interval's determinism,
+//! per-friction statistics, the adaptive design of a calibration.
 
 use repose::calibration::{
-    CalibrationError, CalibrationSettings, LabTarget, Objective, Polynomial, RunAngles, calibrate,
-    design_points, minimise, refine_points, summarise_by_friction,
+    CalibrationError, CalibrationSettings, DesignSettings, IntervalMethod, LabTarget, NextStep,
+    Objective, Polynomial, ResponseFit, RunAngles, StopReason, calibrate, design_points, minimise,
+    next_step, summarise_by_friction,
 };
 use repose::material::DepositTest;
 
@@ -92,7 +94,11 @@ fn calibration_recovers_the_friction_of_linear_trends() {
     let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 3);
     let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     let c = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
-    for e in [c.estimates.alpha1, c.estimates.alpha2, c.estimates.combined] {
+    for e in [
+        &c.estimates.alpha1,
+        &c.estimates.alpha2,
+        &c.estimates.combined,
+    ] {
         assert!((e.friction_deg - 27.0).abs() < 0.05, "{e:?}");
         assert!(
             e.interval_deg[0] <= 27.0 && 27.0 <= e.interval_deg[1],
@@ -101,13 +107,18 @@ fn calibration_recovers_the_friction_of_linear_trends() {
         assert!(!e.at_bound);
     }
     assert_eq!(c.friction_deg, c.estimates.combined.friction_deg);
-    assert_eq!(c.fit.degree, 2);
     assert_eq!(c.points.len(), 4);
-    assert_eq!(c.bootstrap.used, settings.bootstrap_resamples);
+    assert_eq!(c.interval.method, IntervalMethod::Residual);
+    assert_eq!(c.interval.used, settings.resamples);
+    assert!(c.identified, "{:?}", c.reasons);
     // Disagreeing angles: alpha1 says 27, alpha2 says 17 (18.8 - 4 = 14.8 = 8 + 0.4 * 17);
     // the combined estimate lies between.
     let c = calibrate(&runs, &lab(23.5, 14.8), &settings).unwrap();
-    let (e1, e2, ec) = (c.estimates.alpha1, c.estimates.alpha2, c.estimates.combined);
+    let (e1, e2, ec) = (
+        &c.estimates.alpha1,
+        &c.estimates.alpha2,
+        &c.estimates.combined,
+    );
     assert!((e1.friction_deg - 27.0).abs() < 0.1 && (e2.friction_deg - 17.0).abs() < 0.1);
     assert!(
         e2.friction_deg < ec.friction_deg && ec.friction_deg < e1.friction_deg,
@@ -118,6 +129,77 @@ fn calibration_recovers_the_friction_of_linear_trends() {
     assert!(c.estimates.alpha1.at_bound && (c.estimates.alpha1.friction_deg - 45.0).abs() < 1e-6);
 }
 
+/// A lab angle the response never reaches is not an answer: alpha1 = 10 + 0.5 phi reaches
+/// 32.5 deg at most over 10-45 deg, so a lab alpha1 of 70 deg (and alpha2 of 65) must come back
+/// `identified: false` with the reach in words, not as a bare number.
+#[test]
+fn unreachable_lab_angles_are_not_identified() {
+    let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 3);
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    let c = calibrate(&runs, &lab(70.0, 65.0), &settings).unwrap();
+    assert!(!c.identified);
+    let id = &c.estimates.combined.identification;
+    assert!(!id.target_reached && !id.alpha1.target_reached && !id.alpha2.target_reached);
+    assert!((id.alpha1.reachable_deg[1] - 32.5).abs() < 0.05, "{id:?}");
+    let text = c.reasons.join(" ");
+    assert!(text.contains("above every fitted alpha1"), "{text}");
+    assert!(text.contains("70.0 deg"), "{text}");
+    assert!(text.contains("end of the searched range"), "{text}");
+    // Reachable but disagreeing angles are a compromise, not a match.
+    let c = calibrate(&runs, &lab(23.5, 14.8), &settings).unwrap();
+    assert!(c.estimates.alpha1.identification.identified);
+    assert!(!c.identified, "combined of disagreeing angles: {c:?}");
+    assert!(
+        c.reasons[0].contains("alpha1 alone calls for"),
+        "{:?}",
+        c.reasons
+    );
+}
+
+/// A flat response pins nothing: alpha1 and alpha2 that do not change with phi but for seed
+/// noise give an estimate whose slope is under two standard errors.
+#[test]
+fn flat_responses_are_flagged() {
+    let runs: Vec<RunAngles> = [10.0, 20.0, 30.0, 40.0]
+        .iter()
+        .flat_map(|&phi| {
+            (1..=3u64).map(move |s| {
+                let noise = [0.0, 0.6, -0.6][s as usize - 1] * if phi > 25.0 { 1.0 } else { -1.0 };
+                run(phi, s, Some(25.0 + noise), Some(20.0 - noise))
+            })
+        })
+        .collect();
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    let c = calibrate(&runs, &lab(25.0, 20.0), &settings).unwrap();
+    let id = &c.estimates.combined.identification;
+    assert!(id.flat_response, "{id:?}");
+    assert!(!c.identified);
+    assert!(
+        c.reasons.iter().any(|r| r.contains("flat")),
+        "{:?}",
+        c.reasons
+    );
+}
+
+/// Cross-check: the slope's standard error of a line fitted to points with known residuals is
+/// sqrt(s^2 / Sxx), s^2 = RSS / (n - 2).
+#[test]
+fn slope_standard_error_of_a_line() {
+    let points = [(0.0, 0.1), (1.0, 0.9), (2.0, 2.2), (3.0, 2.8)];
+    let fit = ResponseFit::fit(&points, 1).unwrap();
+    let (mx, my) = (1.5, 1.5);
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let b = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / sxx;
+    let rss: f64 = points
+        .iter()
+        .map(|p| (p.1 - (my + b * (p.0 - mx))).powi(2))
+        .sum();
+    assert!((fit.slope(1.0) - b).abs() < 1e-12);
+    let se = (rss / 2.0 / sxx).sqrt();
+    assert!((fit.slope_se(7.0).unwrap() - se).abs() < 1e-12);
+    assert_eq!(fit.dof, 2);
+}
+
 #[test]
 fn bootstrap_is_deterministic_and_seeded() {
     let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 5);
@@ -126,7 +208,7 @@ fn bootstrap_is_deterministic_and_seeded() {
     let b = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
     assert_eq!(a, b);
     let other = CalibrationSettings {
-        bootstrap_seed: 2,
+        seed: 2,
         ..settings
     };
     let c = calibrate(&runs, &lab(23.5, 18.8), &other).unwrap();
@@ -180,19 +262,51 @@ fn per_friction_statistics_pool_directions_of_deposit_runs() {
 }
 
 #[test]
-fn design_and_refinement_angles() {
+fn design_and_adaptive_steps() {
     assert_eq!(
         design_points([10.0, 45.0], 5),
         vec![10.0, 18.75, 27.5, 36.25, 45.0]
     );
-    let design = design_points([10.0, 40.0], 4);
+    let angles = design_points([10.0, 45.0], 5);
+    let runs = linear_runs(&angles, 3);
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    let c = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
+    let design = DesignSettings {
+        design_points: 5,
+        step_points: 2,
+        replicates: 3,
+        target_interval_deg: 0.01,
+        max_runs: 100,
+    };
+    // Too wide: two new angles, inside the range, away from the simulated ones.
+    let NextStep::Run(more) = next_step(&c, &angles, runs.len(), &design, [10.0, 45.0]) else {
+        panic!("a step was due");
+    };
+    assert_eq!(more.len(), 2);
+    for phi in &more {
+        assert!((10.0..=45.0).contains(phi));
+        assert!(angles.iter().all(|a| (a - phi).abs() >= 0.25), "{more:?}");
+    }
+    // Narrow enough; out of budget; out of reach.
+    let wide = DesignSettings {
+        target_interval_deg: 50.0,
+        ..design
+    };
     assert_eq!(
-        refine_points([10.0, 40.0], 10.0, &design, 27.0, 2),
-        vec![24.5, 29.5]
+        next_step(&c, &angles, runs.len(), &wide, [10.0, 45.0]),
+        NextStep::Stop(StopReason::TargetWidth)
     );
+    let tight = DesignSettings {
+        max_runs: runs.len() + 5,
+        ..design
+    };
     assert_eq!(
-        refine_points([10.0, 40.0], 10.0, &design, 39.0, 2),
-        vec![36.5]
+        next_step(&c, &angles, runs.len(), &tight, [10.0, 45.0]),
+        NextStep::Stop(StopReason::Budget)
     );
-    assert!(refine_points([10.0, 40.0], 10.0, &design, 20.0, 1).is_empty());
+    let far = calibrate(&runs, &lab(70.0, 65.0), &settings).unwrap();
+    assert_eq!(
+        next_step(&far, &angles, runs.len(), &design, [10.0, 45.0]),
+        NextStep::Stop(StopReason::Unreachable)
+    );
 }

@@ -1,15 +1,14 @@
-//! The calibration proper: fits of alpha1(phi) and alpha2(phi) over the evaluated friction
-//! angles, the best angle of each objective on the fits, and bootstrap intervals.
+//! The calibration proper: fits of alpha1(phi) and alpha2(phi) over the simulated runs, the
+//! best angle of each objective on the fits, whether the data identify it, and its interval.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::fit::Polynomial;
+use super::fit::{Polynomial, ResponseFit};
+use super::identify::{Identification, identify};
+use super::interval::{IntervalReport, resampled_estimates};
 use super::objective::{LabTarget, Objective, discrepancy};
-use super::search::minimise;
+use super::search::{minimise, minimise_near};
 use super::summary::RunAngles;
-use crate::material::quantile;
 
 /// How the best friction angle and its interval are found.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -18,11 +17,11 @@ pub struct CalibrationSettings {
     pub objective: Objective,
     /// Friction angles searched [deg].
     pub friction_range_deg: [f64; 2],
-    /// Bootstrap resamples for the interval.
-    pub bootstrap_resamples: usize,
-    /// Seed of the bootstrap's random draws: the same runs give the same interval.
-    pub bootstrap_seed: u64,
-    /// Coverage of the percentile interval [-].
+    /// Resamples for the interval.
+    pub resamples: usize,
+    /// Seed of the resamples' random draws: the same runs give the same interval.
+    pub seed: u64,
+    /// Coverage of the interval [-].
     pub confidence: f64,
 }
 
@@ -32,8 +31,8 @@ impl CalibrationSettings {
         Self {
             objective,
             friction_range_deg,
-            bootstrap_resamples: 1000,
-            bootstrap_seed: 1,
+            resamples: 1000,
+            seed: 1,
             confidence: 0.95,
         }
     }
@@ -66,21 +65,38 @@ pub struct EvaluatedPoint {
     pub alpha2_mean_deg: f64,
 }
 
-/// The least-squares fits the search runs on: degree 2 from four evaluated angles on (alpha1
-/// grows non-linearly with phi, paper Figure 3), else a line.
+/// One angle's fit as reported.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurveReport {
+    #[serde(flatten)]
+    pub polynomial: Polynomial,
+    /// Standard deviation of a run's mean angle about the fit (seed noise and lack of fit)
+    /// [deg]; None without residual degrees of freedom.
+    pub residual_sd_deg: Option<f64>,
+}
+
+/// The least-squares fits, over every run with a deposit (degree by AICc, see
+/// [`MAX_DEGREE`]), and over the runs near the chosen estimate, which it is read from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitReport {
     pub degree: usize,
-    pub alpha1: Polynomial,
-    pub alpha2: Polynomial,
+    /// Runs minus coefficients.
+    pub dof: usize,
+    pub alpha1: CurveReport,
+    pub alpha2: CurveReport,
+    /// The friction angles the local fit covers [deg].
+    pub local_span_deg: [f64; 2],
+    pub local_degree: usize,
+    pub local_alpha1: CurveReport,
+    pub local_alpha2: CurveReport,
 }
 
 /// The best friction angle of one objective.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Estimate {
     /// [deg]
     pub friction_deg: f64,
-    /// Bootstrap percentile interval [deg].
+    /// The interval of [`Calibration::interval`]'s method [deg].
     pub interval_deg: [f64; 2],
     /// The minimum lies on an end of the searched range: the answer may lie beyond it.
     pub at_bound: bool,
@@ -89,13 +105,31 @@ pub struct Estimate {
     pub fitted_alpha2_deg: f64,
     /// The objective's value there [-].
     pub discrepancy: f64,
+    /// Whether the data pin this estimate, and why not.
+    pub identification: Identification,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+impl Estimate {
+    pub fn interval_width_deg(&self) -> f64 {
+        self.interval_deg[1] - self.interval_deg[0]
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Estimates {
     pub alpha1: Estimate,
     pub alpha2: Estimate,
     pub combined: Estimate,
+}
+
+impl Estimates {
+    pub fn of(&self, objective: Objective) -> &Estimate {
+        match objective {
+            Objective::Alpha1 => &self.alpha1,
+            Objective::Alpha2 => &self.alpha2,
+            Objective::Combined => &self.combined,
+        }
+    }
 }
 
 /// The lab's means and the spreads that standardise the errors [deg].
@@ -105,17 +139,8 @@ pub struct LabReport {
     pub alpha1_scale_deg: f64,
     pub alpha2_mean_deg: f64,
     pub alpha2_scale_deg: f64,
+    pub tests: usize,
     pub observations: usize,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct BootstrapReport {
-    pub resamples: usize,
-    /// Resamples that could be fitted (one whose drawn seeds leave too few angles with a
-    /// deposit is skipped).
-    pub used: usize,
-    pub seed: u64,
-    pub confidence: f64,
 }
 
 /// The result of a calibration.
@@ -125,105 +150,291 @@ pub struct Calibration {
     /// The chosen objective's estimate and interval [deg].
     pub friction_deg: f64,
     pub interval_deg: [f64; 2],
+    /// The chosen estimate is identified: inside the range, the lab's angle reached, matched
+    /// within a lab standard deviation, and the response resolved there.
+    pub identified: bool,
+    /// Why it is not, in words (empty when identified).
+    pub reasons: Vec<String>,
     pub estimates: Estimates,
     pub fit: FitReport,
     pub points: Vec<EvaluatedPoint>,
     pub lab: LabReport,
-    pub bootstrap: BootstrapReport,
+    pub interval: IntervalReport,
+    /// The fits themselves, for the design of the next step.
+    #[serde(skip)]
+    pub(crate) fits: Fits,
 }
 
-/// Runs as a friction x seed table of mean angles.
-struct Table {
-    frictions: Vec<f64>,
-    /// cells[friction][seed]: the run's mean angles, None without a deposit or without a run.
-    cells: Vec<Vec<Option<(f64, f64)>>>,
+impl Calibration {
+    pub fn chosen(&self) -> &Estimate {
+        self.estimates.of(self.objective)
+    }
 }
 
-impl Table {
+/// The runs with a deposit, as (friction [deg], seed, alpha1 mean, alpha2 mean [deg]).
+#[derive(Debug, Clone)]
+pub(crate) struct RunMeans {
+    pub runs: Vec<(f64, u64, f64, f64)>,
+    /// Distinct seeds, ascending.
+    pub seeds: Vec<u64>,
+}
+
+impl RunMeans {
     fn new(runs: &[RunAngles]) -> Self {
-        let mut frictions: Vec<f64> = runs.iter().map(|r| r.friction_deg).collect();
-        frictions.sort_by(f64::total_cmp);
-        frictions.dedup();
-        let mut seeds: Vec<u64> = runs.iter().map(|r| r.seed).collect();
+        let runs: Vec<(f64, u64, f64, f64)> = runs
+            .iter()
+            .filter_map(|r| r.means().map(|(a1, a2)| (r.friction_deg, r.seed, a1, a2)))
+            .collect();
+        let mut seeds: Vec<u64> = runs.iter().map(|r| r.1).collect();
         seeds.sort_unstable();
         seeds.dedup();
-        let mut cells = vec![vec![None; seeds.len()]; frictions.len()];
-        for r in runs {
-            let i = frictions.partition_point(|&f| f < r.friction_deg);
-            let j = seeds.partition_point(|&s| s < r.seed);
-            cells[i][j] = r.means();
-        }
-        Self { frictions, cells }
+        Self { runs, seeds }
     }
 
-    fn seeds(&self) -> usize {
-        self.cells.first().map_or(0, Vec::len)
-    }
-
-    /// Mean angles per friction over the seed columns `picks` (repeats count again).
-    fn points(&self, picks: &[usize]) -> Vec<EvaluatedPoint> {
-        self.frictions
+    /// The runs at friction angles inside `span` [deg].
+    fn within(&self, span: [f64; 2]) -> Self {
+        let runs: Vec<_> = self
+            .runs
             .iter()
-            .zip(&self.cells)
-            .filter_map(|(&phi, row)| {
-                let values: Vec<(f64, f64)> = picks.iter().filter_map(|&j| row[j]).collect();
-                let n = values.len();
-                (n > 0).then(|| EvaluatedPoint {
+            .copied()
+            .filter(|r| span[0] <= r.0 && r.0 <= span[1])
+            .collect();
+        let mut seeds: Vec<u64> = runs.iter().map(|r| r.1).collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        Self { runs, seeds }
+    }
+
+    /// Mean angles per friction angle, ascending.
+    fn points(&self) -> Vec<EvaluatedPoint> {
+        let mut frictions: Vec<f64> = self.runs.iter().map(|r| r.0).collect();
+        frictions.sort_by(f64::total_cmp);
+        frictions.dedup();
+        frictions
+            .into_iter()
+            .map(|phi| {
+                let at: Vec<_> = self.runs.iter().filter(|r| r.0 == phi).collect();
+                let n = at.len() as f64;
+                EvaluatedPoint {
                     friction_deg: phi,
-                    deposit_runs: n,
-                    alpha1_mean_deg: values.iter().map(|v| v.0).sum::<f64>() / n as f64,
-                    alpha2_mean_deg: values.iter().map(|v| v.1).sum::<f64>() / n as f64,
-                })
+                    deposit_runs: at.len(),
+                    alpha1_mean_deg: at.iter().map(|r| r.2).sum::<f64>() / n,
+                    alpha2_mean_deg: at.iter().map(|r| r.3).sum::<f64>() / n,
+                }
             })
             .collect()
     }
 }
 
-fn degree_for(points: usize) -> usize {
-    if points >= 4 { 2 } else { 1 }
+/// alpha1(phi) and alpha2(phi), fitted to the same runs.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Fits {
+    pub alpha1: ResponseFit,
+    pub alpha2: ResponseFit,
 }
 
-fn fit_curves(points: &[EvaluatedPoint], degree: usize) -> Option<FitReport> {
-    let curve = |f: fn(&EvaluatedPoint) -> f64| {
-        let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.friction_deg, f(p))).collect();
-        Polynomial::fit(&xy, degree)
-    };
-    Some(FitReport {
-        degree,
-        alpha1: curve(|p| p.alpha1_mean_deg)?,
-        alpha2: curve(|p| p.alpha2_mean_deg)?,
-    })
-}
+impl Fits {
+    /// Fits of `degree` to runs (friction, alpha1, alpha2).
+    pub fn of(runs: impl Iterator<Item = (f64, f64, f64)>, degree: usize) -> Option<Self> {
+        type Points = Vec<(f64, f64)>;
+        let (p1, p2): (Points, Points) = runs.map(|(phi, a1, a2)| ((phi, a1), (phi, a2))).unzip();
+        Some(Self {
+            alpha1: ResponseFit::fit(&p1, degree)?,
+            alpha2: ResponseFit::fit(&p2, degree)?,
+        })
+    }
 
-fn best_on_fit(
-    fit: &FitReport,
-    objective: Objective,
-    means: (f64, f64),
-    scales: (f64, f64),
-    range: [f64; 2],
-) -> Result<f64, CalibrationError> {
-    let cost = |phi: f64| {
-        discrepancy(
-            objective,
-            (fit.alpha1.eval(phi), fit.alpha2.eval(phi)),
-            means,
-            scales,
+    pub fn eval(&self, phi: f64) -> (f64, f64) {
+        (self.alpha1.eval(phi), self.alpha2.eval(phi))
+    }
+
+    /// The local minimum of `objective` on the fits in `range` nearest `near` [deg].
+    pub fn best_near(
+        &self,
+        objective: Objective,
+        means: (f64, f64),
+        scales: (f64, f64),
+        range: [f64; 2],
+        near: f64,
+    ) -> Result<f64, CalibrationError> {
+        minimise_near(
+            |phi| discrepancy(objective, self.eval(phi), means, scales),
+            range[0],
+            range[1],
+            near,
         )
-    };
-    minimise(cost, range[0], range[1]).map_err(|e| CalibrationError::Search(e.to_string()))
+        .map_err(|e| CalibrationError::Search(e.to_string()))
+    }
+
+    /// The best friction angle of `objective` on the fits over `range` [deg].
+    pub fn best(
+        &self,
+        objective: Objective,
+        means: (f64, f64),
+        scales: (f64, f64),
+        range: [f64; 2],
+    ) -> Result<f64, CalibrationError> {
+        minimise(
+            |phi| discrepancy(objective, self.eval(phi), means, scales),
+            range[0],
+            range[1],
+        )
+        .map_err(|e| CalibrationError::Search(e.to_string()))
+    }
 }
 
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
+/// Highest polynomial degree tried for alpha(phi).
+pub const MAX_DEGREE: usize = 3;
+
+/// The degree of the fits: the one of lowest corrected Akaike criterion (AICc, Hurvich & Tsai
+/// 1989) summed over alpha1 and alpha2, from 1 to [`MAX_DEGREE`], each with at least two more
+/// evaluated angles than coefficients. A saturating response (alpha1 levels off with phi_mu)
+/// leaves a quadratic over the whole range biased by more than the seed noise once the
+/// replicates are many; the criterion raises the degree when the runs show it.
+fn choose_degree(data: &RunMeans, points: usize) -> Option<(usize, Fits)> {
+    let n = data.runs.len() as f64;
+    let max = MAX_DEGREE.min(points.saturating_sub(2)).max(1);
+    (1..=max)
+        .filter_map(|d| {
+            let fits = Fits::of(data.runs.iter().map(|r| (r.0, r.2, r.3)), d)?;
+            let k = (d + 2) as f64;
+            let aicc = |f: &ResponseFit| {
+                if n - k - 1.0 <= 0.0 {
+                    return f64::INFINITY;
+                }
+                n * (f.residual_ss / n).max(f64::MIN_POSITIVE).ln()
+                    + 2.0 * k
+                    + 2.0 * k * (k + 1.0) / (n - k - 1.0)
+            };
+            let score = aicc(&fits.alpha1) + aicc(&fits.alpha2);
+            Some((d, fits, score))
+        })
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(d, f, _)| (d, f))
 }
 
-/// The points and fits of all runs, or why there are too few.
-fn full_fit(
+/// Distinct evaluated angles a local fit spans at least: the nearest this many to the estimate,
+/// and every angle as near.
+pub const LOCAL_ANGLES: usize = 5;
+
+/// A local fit reaches at least this fraction of the range either side of the estimate [-]:
+/// once an adaptive design has clustered angles around the estimate, a window of the nearest
+/// few would be narrower than the estimate's uncertainty and would cut its interval short.
+pub const LOCAL_MIN_HALF_WIDTH: f64 = 0.25;
+
+/// Resampled estimates are searched this fraction of the local fit's span beyond it [-].
+const SEARCH_EXTENSION: f64 = 0.25;
+
+/// Re-centrings of a local fit whose estimate lands on the edge of its window.
+const LOCAL_ITERATIONS: usize = 4;
+
+/// A fit over the runs near one objective's estimate.
+#[derive(Debug, Clone)]
+pub(crate) struct LocalFit {
+    pub data: RunMeans,
+    pub fits: Fits,
+    /// The friction angles it covers: its evaluated angles, and on to the range's end past
+    /// the outermost evaluated angle [deg].
+    pub span: [f64; 2],
+    pub best: f64,
+}
+
+impl LocalFit {
+    /// Where resampled estimates are searched: the span, inside the range [deg]. A local
+    /// quadratic of a response that levels off turns down beyond its data, and a second root
+    /// there is an artefact of the fit, not a second answer.
+    pub fn search(&self, range: [f64; 2]) -> [f64; 2] {
+        let ext = SEARCH_EXTENSION * (self.span[1] - self.span[0]);
+        [
+            (self.span[0] - ext).max(range[0]),
+            (self.span[1] + ext).min(range[1]),
+        ]
+    }
+}
+
+/// The local fit of `objective` started at `start` [deg]: the runs at the [`LOCAL_ANGLES`]
+/// evaluated angles nearest the estimate, refitted around a new estimate while it lands on an
+/// inner edge of the window. A polynomial over the whole range is biased where the response
+/// bends (alpha1 rises steeply, then levels off): the synthetic study of BENCHMARKS.md
+/// section 7 finds whole-range quadratics covering the truth in 70-80% of cases, not 95%.
+fn local_fit(
+    data: &RunMeans,
+    objective: Objective,
+    lab: &LabTarget,
+    range: [f64; 2],
+    start: f64,
+) -> Result<LocalFit, CalibrationError> {
+    let (means, scales) = (lab.means(), lab.scales());
+    let mut angles: Vec<f64> = data.runs.iter().map(|r| r.0).collect();
+    angles.sort_by(f64::total_cmp);
+    angles.dedup();
+    let mut centre = start;
+    let mut last: Option<LocalFit> = None;
+    for _ in 0..LOCAL_ITERATIONS {
+        let mut near = angles.clone();
+        near.sort_by(|a, b| (a - centre).abs().total_cmp(&(b - centre).abs()));
+        let half = near
+            .get(LOCAL_ANGLES - 1)
+            .map_or(f64::INFINITY, |a| (a - centre).abs())
+            .max(LOCAL_MIN_HALF_WIDTH * (range[1] - range[0]));
+        let inside: Vec<f64> = near
+            .into_iter()
+            .filter(|a| (a - centre).abs() <= half + 1e-9)
+            .collect();
+        // A window holding the outermost evaluated angle reaches on to the range's end, as
+        // the whole-range fit does: an answer beyond the last angle is still searched.
+        let lowest = inside.iter().copied().fold(f64::INFINITY, f64::min);
+        let highest = inside.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let span = [
+            if lowest <= angles[0] {
+                range[0]
+            } else {
+                lowest
+            },
+            if highest >= angles[angles.len() - 1] {
+                range[1]
+            } else {
+                highest
+            },
+        ];
+        if last.as_ref().is_some_and(|l| l.span == span) {
+            break;
+        }
+        let local = data.within(span);
+        let points = local.points().len();
+        let degree = if points >= 4 { 2 } else { 1 };
+        let fits = Fits::of(local.runs.iter().map(|r| (r.0, r.2, r.3)), degree)
+            .ok_or(CalibrationError::TooFewPoints { found: points })?;
+        let best = fits.best(objective, means, scales, span)?;
+        let tol = 1e-3 * (range[1] - range[0]);
+        let inner_edge = (best - span[0] < tol && span[0] > range[0] + tol)
+            || (span[1] - best < tol && span[1] < range[1] - tol);
+        last = Some(LocalFit {
+            data: local,
+            fits,
+            span,
+            best,
+        });
+        if !inner_edge {
+            break;
+        }
+        centre = best;
+    }
+    last.ok_or(CalibrationError::TooFewPoints { found: 0 })
+}
+
+/// Calibrates: fits alpha1(phi) and alpha2(phi) to the runs' mean angles over the whole range,
+/// minimises each objective there, refits locally around each estimate ([`LOCAL_ANGLES`]),
+/// checks whether the data identify each estimate (reach on the whole-range fit, the rest on
+/// the local one), and resamples the local fits for the intervals ([`IntervalMethod`] says
+/// how).
+pub fn calibrate(
     runs: &[RunAngles],
-) -> Result<(Table, Vec<EvaluatedPoint>, FitReport), CalibrationError> {
-    let table = Table::new(runs);
-    let all: Vec<usize> = (0..table.seeds()).collect();
-    let points = table.points(&all);
+    lab: &LabTarget,
+    settings: &CalibrationSettings,
+) -> Result<Calibration, CalibrationError> {
+    let data = RunMeans::new(runs);
+    let points = data.points();
     if points.is_empty() {
         return Err(CalibrationError::NoDeposit { runs: runs.len() });
     }
@@ -232,90 +443,46 @@ fn full_fit(
             found: points.len(),
         });
     }
-    let fit =
-        fit_curves(&points, degree_for(points.len())).ok_or(CalibrationError::TooFewPoints {
+    let (degree, global) =
+        choose_degree(&data, points.len()).ok_or(CalibrationError::TooFewPoints {
             found: points.len(),
         })?;
-    Ok((table, points, fit))
-}
-
-/// The best friction angle of `objective` on the fits of all runs (no interval): what a
-/// calibration refines around.
-pub fn best_friction(
-    runs: &[RunAngles],
-    lab: &LabTarget,
-    objective: Objective,
-    range: [f64; 2],
-) -> Result<f64, CalibrationError> {
-    let (_, _, fit) = full_fit(runs)?;
-    let means = (mean(&lab.alpha1_deg), mean(&lab.alpha2_deg));
-    best_on_fit(&fit, objective, means, lab.scales(), range)
-}
-
-/// Calibrates: fits alpha1(phi) and alpha2(phi) to the runs' mean angles, minimises each
-/// objective on the fits over the range, and bootstraps the estimates. A bootstrap resample
-/// draws the seeds with replacement (the same draw at every friction angle, since replicates
-/// share seeds across angles) and the lab's observations with replacement (the lab means are
-/// uncertain too), refits and re-minimises; the interval is the percentile interval of the
-/// resampled estimates.
-pub fn calibrate(
-    runs: &[RunAngles],
-    lab: &LabTarget,
-    settings: &CalibrationSettings,
-) -> Result<Calibration, CalibrationError> {
-    let (table, points, fit) = full_fit(runs)?;
     let range = settings.friction_range_deg;
     let scales = lab.scales();
-    let means = (mean(&lab.alpha1_deg), mean(&lab.alpha2_deg));
-    let best: Vec<f64> = Objective::ALL
+    let means = lab.means();
+    let locals: Vec<LocalFit> = Objective::ALL
         .iter()
-        .map(|&o| best_on_fit(&fit, o, means, scales, range))
+        .map(|&o| local_fit(&data, o, lab, range, global.best(o, means, scales, range)?))
         .collect::<Result<_, _>>()?;
-
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.bootstrap_seed);
-    let mut draws: Vec<Vec<f64>> = vec![Vec::new(); Objective::ALL.len()];
-    let n_seeds = table.seeds();
-    for _ in 0..settings.bootstrap_resamples {
-        let picks: Vec<usize> = (0..n_seeds).map(|_| rng.random_range(0..n_seeds)).collect();
-        let resample = |v: &[f64], rng: &mut ChaCha8Rng| -> f64 {
-            mean(
-                &(0..v.len())
-                    .map(|_| v[rng.random_range(0..v.len())])
-                    .collect::<Vec<_>>(),
-            )
-        };
-        let lab_means = (
-            resample(&lab.alpha1_deg, &mut rng),
-            resample(&lab.alpha2_deg, &mut rng),
-        );
-        let Some(resampled) = fit_curves(&table.points(&picks), fit.degree) else {
-            continue;
-        };
-        for (o, d) in Objective::ALL.iter().zip(draws.iter_mut()) {
-            if let Ok(phi) = best_on_fit(&resampled, *o, lab_means, scales, range) {
-                d.push(phi);
-            }
-        }
-    }
-    let tail = 0.5 * (1.0 - settings.confidence);
+    let chosen_k = Objective::ALL
+        .iter()
+        .position(|&o| o == settings.objective)
+        .unwrap_or(2);
+    let (intervals, interval) = resampled_estimates(&data, &locals, chosen_k, lab, settings);
+    let single = (locals[0].best, locals[1].best);
     let estimate = |k: usize| -> Estimate {
-        let phi = best[k];
-        let mut d = draws[k].clone();
-        d.sort_by(f64::total_cmp);
-        let interval_deg = if d.is_empty() {
-            [phi, phi]
-        } else {
-            [quantile(&d, tail), quantile(&d, 1.0 - tail)]
-        };
-        let fitted = (fit.alpha1.eval(phi), fit.alpha2.eval(phi));
+        let objective = Objective::ALL[k];
+        let local = &locals[k];
+        let phi = local.best;
+        let fitted = local.fits.eval(phi);
         let tol = 1e-3 * (range[1] - range[0]);
+        let at_bound = phi - range[0] < tol || range[1] - phi < tol;
         Estimate {
             friction_deg: phi,
-            interval_deg,
-            at_bound: phi - range[0] < tol || range[1] - phi < tol,
+            interval_deg: intervals[k],
+            at_bound,
             fitted_alpha1_deg: fitted.0,
             fitted_alpha2_deg: fitted.1,
-            discrepancy: discrepancy(Objective::ALL[k], fitted, means, scales),
+            discrepancy: discrepancy(objective, fitted, means, scales),
+            identification: identify(
+                objective,
+                phi,
+                at_bound,
+                (&global, &local.fits),
+                lab,
+                range,
+                single,
+            ),
         }
     };
     let estimates = Estimates {
@@ -323,30 +490,39 @@ pub fn calibrate(
         alpha2: estimate(1),
         combined: estimate(2),
     };
-    let k = Objective::ALL
-        .iter()
-        .position(|&o| o == settings.objective)
-        .unwrap_or(2);
-    let chosen = [estimates.alpha1, estimates.alpha2, estimates.combined][k];
+    let chosen = estimates.of(settings.objective).clone();
+    let curve = |f: &ResponseFit| CurveReport {
+        polynomial: f.polynomial.clone(),
+        residual_sd_deg: f.residual_variance().map(f64::sqrt),
+    };
+    let local = &locals[chosen_k];
     Ok(Calibration {
         objective: settings.objective,
         friction_deg: chosen.friction_deg,
         interval_deg: chosen.interval_deg,
+        identified: chosen.identification.identified,
+        reasons: chosen.identification.reasons.clone(),
         estimates,
-        fit,
+        fit: FitReport {
+            degree,
+            dof: global.alpha1.dof,
+            alpha1: curve(&global.alpha1),
+            alpha2: curve(&global.alpha2),
+            local_span_deg: local.span,
+            local_degree: local.fits.alpha1.degree(),
+            local_alpha1: curve(&local.fits.alpha1),
+            local_alpha2: curve(&local.fits.alpha2),
+        },
         points,
         lab: LabReport {
             alpha1_mean_deg: means.0,
             alpha1_scale_deg: scales.0,
             alpha2_mean_deg: means.1,
             alpha2_scale_deg: scales.1,
-            observations: lab.alpha1_deg.len(),
+            tests: lab.tests.len(),
+            observations: lab.observations(),
         },
-        bootstrap: BootstrapReport {
-            resamples: settings.bootstrap_resamples,
-            used: draws[k].len(),
-            seed: settings.bootstrap_seed,
-            confidence: settings.confidence,
-        },
+        interval,
+        fits: local.fits.clone(),
     })
 }

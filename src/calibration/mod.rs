@@ -1,23 +1,35 @@
 //! Friction calibration from simulated deposit angles (paper Eq. 1): per-friction box-plot
 //! statistics, the objective, least-squares fits of alpha1(phi) and alpha2(phi), the search for
-//! the best friction angle on the fits (argmin), and its bootstrap interval.
+//! the best friction angle on the fits (argmin), whether the data identify it, its interval,
+//! and the adaptive choice of the angles to simulate; synthetic responses check the interval's
+//! coverage and the design's savings without a DEM run.
 //!
 //! Pure computation: what a job's runs measured goes in, numbers come out; the service and the
 //! `calibrate` command store and schedule the runs.
 
 mod analysis;
 mod fit;
+mod identify;
+mod interval;
 mod objective;
 mod plan;
 mod search;
 mod summary;
+mod synthetic;
 
 pub use analysis::{
-    BootstrapReport, Calibration, CalibrationError, CalibrationSettings, Estimate, Estimates,
-    EvaluatedPoint, FitReport, best_friction, calibrate,
+    Calibration, CalibrationError, CalibrationSettings, CurveReport, Estimate, Estimates,
+    EvaluatedPoint, FitReport, LabReport, calibrate,
 };
-pub use fit::Polynomial;
+pub use fit::{Polynomial, ResponseFit};
+pub use identify::{AngleCheck, Identification, MAX_MISFIT_SD, MIN_SLOPE_SE};
+pub use interval::{IntervalMethod, IntervalReport, MIN_BOOTSTRAP_SEEDS};
 pub use objective::{LabTarget, MIN_SCALE_DEG, Objective};
-pub use plan::{design_points, refine_points, round_friction};
+pub use plan::{
+    DesignSettings, NextStep, StopReason, UNREACHABLE_SE, design_points, next_step, round_friction,
+};
 pub use search::minimise;
 pub use summary::{FrictionSummary, RunAngles, summarise_by_friction};
+pub use synthetic::{
+    AdaptiveOutcome, CoverageOutcome, Saturating, SyntheticResponse, run_adaptive, run_coverage,
+};

@@ -27,33 +27,57 @@ impl Objective {
 /// zero spread (identical observations) must not divide by zero.
 pub const MIN_SCALE_DEG: f64 = 0.5;
 
-/// The lab's deposit observations the simulation must match [deg].
+/// The lab's deposit observations the simulation must match [deg], kept per test: the
+/// directions of one deposit are one test, not independent observations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LabTarget {
-    pub alpha1_deg: Vec<f64>,
-    pub alpha2_deg: Vec<f64>,
+    pub tests: Vec<DepositTest>,
 }
 
 impl LabTarget {
-    /// All observations of all lab tests, pooled; None when either angle has none.
+    /// The lab's tests that observed both angles; None when there is none.
     pub fn from_tests(tests: &[DepositTest]) -> Option<Self> {
-        let target = Self {
-            alpha1_deg: tests
+        let tests: Vec<DepositTest> = tests
+            .iter()
+            .filter(|t| !t.alpha1_deg.is_empty() && !t.alpha2_deg.is_empty())
+            .cloned()
+            .collect();
+        (!tests.is_empty()).then_some(Self { tests })
+    }
+
+    /// Every observation of alpha1 and of alpha2, pooled over the tests.
+    pub fn pooled(&self) -> (Vec<f64>, Vec<f64>) {
+        self.pooled_over(&(0..self.tests.len()).collect::<Vec<_>>())
+    }
+
+    /// The observations of the tests `picks` (repeats count again), pooled.
+    fn pooled_over(&self, picks: &[usize]) -> (Vec<f64>, Vec<f64>) {
+        let of = |f: fn(&DepositTest) -> &Vec<f64>| {
+            picks
                 .iter()
-                .flat_map(|t| t.alpha1_deg.iter().copied())
-                .collect(),
-            alpha2_deg: tests
-                .iter()
-                .flat_map(|t| t.alpha2_deg.iter().copied())
-                .collect(),
+                .flat_map(|&k| f(&self.tests[k]).iter().copied())
+                .collect()
         };
-        (!target.alpha1_deg.is_empty() && !target.alpha2_deg.is_empty()).then_some(target)
+        (of(|t| &t.alpha1_deg), of(|t| &t.alpha2_deg))
+    }
+
+    /// Means of all observations of alpha1 and alpha2 [deg].
+    pub fn means(&self) -> (f64, f64) {
+        let (a1, a2) = self.pooled();
+        (mean(&a1), mean(&a2))
+    }
+
+    /// Means of the observations of the tests `picks` [deg]: a resample of whole tests.
+    pub fn means_over(&self, picks: &[usize]) -> (f64, f64) {
+        let (a1, a2) = self.pooled_over(picks);
+        (mean(&a1), mean(&a2))
     }
 
     /// Statistics of the observations of alpha1 and of alpha2.
     pub fn summaries(&self) -> (Summary, Summary) {
+        let (a1, a2) = self.pooled();
         let of = |v: &[f64]| Summary::of(v).expect("a lab target has observations");
-        (of(&self.alpha1_deg), of(&self.alpha2_deg))
+        (of(&a1), of(&a2))
     }
 
     /// Standardising spreads of alpha1 and alpha2: the sample standard deviations of all
@@ -62,6 +86,14 @@ impl LabTarget {
         let (s1, s2) = self.summaries();
         (s1.std.max(MIN_SCALE_DEG), s2.std.max(MIN_SCALE_DEG))
     }
+
+    pub fn observations(&self) -> usize {
+        self.tests.iter().map(|t| t.alpha1_deg.len()).sum()
+    }
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
 }
 
 /// The discrepancy of simulated mean angles `(alpha1, alpha2)` from lab means `means`, with

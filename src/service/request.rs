@@ -10,7 +10,7 @@ use super::config::Limits;
 use axum::http::StatusCode;
 
 use super::error::{ApiError, FieldError};
-use crate::calibration::{Objective, design_points, round_friction};
+use crate::calibration::{DesignSettings, Objective, design_points, round_friction};
 use crate::deposit::Fidelity;
 use crate::material::Material;
 
@@ -18,10 +18,15 @@ use crate::material::Material;
 pub const DEFAULT_REPLICATES: u32 = 3;
 /// Evenly spaced friction angles of a calibration's first stage.
 pub const DEFAULT_DESIGN_POINTS: u32 = 5;
-/// Angles added around the first stage's best estimate.
-pub const DEFAULT_REFINE_POINTS: u32 = 2;
+/// Angles added by each adaptive step (two: one per worker of a 2-core machine).
+pub const DEFAULT_STEP_POINTS: u32 = 2;
+/// A calibration stops once its interval is narrower than this [deg].
+pub const DEFAULT_TARGET_INTERVAL_DEG: f64 = 2.0;
+/// Default run budget of a calibration, in angles times the replicates: the first design and
+/// five steps of two angles.
+pub const DEFAULT_BUDGET_ANGLES: u32 = 15;
 const MAX_DESIGN_POINTS: u32 = 50;
-const MAX_REFINE_POINTS: u32 = 10;
+const MAX_STEP_POINTS: u32 = 10;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -45,7 +50,13 @@ pub struct JobRequest {
     /// Calibration: the range searched [deg] (default the material's `test.friction_range_deg`).
     pub friction_range_deg: Option<[f64; 2]>,
     pub design_points: Option<u32>,
-    pub refine_points: Option<u32>,
+    /// Calibration: angles added by each adaptive step (`refine_points` is its former name).
+    #[serde(alias = "refine_points")]
+    pub step_points: Option<u32>,
+    /// Calibration: stop once the interval is narrower [deg].
+    pub target_interval_deg: Option<f64>,
+    /// Calibration: runs it may use in all.
+    pub max_runs: Option<u32>,
     /// Fidelity knobs by name; missing ones take their defaults.
     pub fidelity: Option<Map<String, Value>>,
 }
@@ -70,8 +81,18 @@ pub enum Plan {
         objective: Objective,
         friction_range_deg: [f64; 2],
         design_points: u32,
-        refine_points: u32,
+        #[serde(alias = "refine_points")]
+        step_points: u32,
+        #[serde(default = "default_target_interval")]
+        target_interval_deg: f64,
+        /// None in jobs stored before the adaptive design: today's default budget.
+        #[serde(default)]
+        max_runs: Option<u32>,
     },
+}
+
+fn default_target_interval() -> f64 {
+    DEFAULT_TARGET_INTERVAL_DEG
 }
 
 impl JobSpec {
@@ -87,18 +108,33 @@ impl JobSpec {
         1..=u64::from(self.replicates)
     }
 
-    /// Simulations planned (a calibration may need fewer when a refinement angle coincides with
-    /// a design angle).
+    /// Simulations planned: a sweep's, or a calibration's budget (it may stop before).
     pub fn planned_runs(&self) -> usize {
-        let angles = match &self.plan {
-            Plan::Sweep { friction_deg } => friction_deg.len(),
-            Plan::Calibration {
-                design_points,
-                refine_points,
-                ..
-            } => (design_points + refine_points) as usize,
+        match &self.plan {
+            Plan::Sweep { friction_deg } => friction_deg.len() * self.replicates as usize,
+            Plan::Calibration { .. } => self.design().map_or(0, |d| d.max_runs),
+        }
+    }
+
+    /// A calibration's design settings.
+    pub fn design(&self) -> Option<DesignSettings> {
+        let Plan::Calibration {
+            design_points,
+            step_points,
+            target_interval_deg,
+            max_runs,
+            ..
+        } = self.plan
+        else {
+            return None;
         };
-        angles * self.replicates as usize
+        Some(DesignSettings {
+            design_points: design_points as usize,
+            step_points: step_points as usize,
+            replicates: self.replicates as usize,
+            target_interval_deg,
+            max_runs: max_runs.map_or(DEFAULT_BUDGET_ANGLES * self.replicates, |m| m) as usize,
+        })
     }
 }
 
@@ -218,7 +254,9 @@ pub fn job_spec(
                 ("objective", request.objective.is_some()),
                 ("friction_range_deg", request.friction_range_deg.is_some()),
                 ("design_points", request.design_points.is_some()),
-                ("refine_points", request.refine_points.is_some()),
+                ("step_points", request.step_points.is_some()),
+                ("target_interval_deg", request.target_interval_deg.is_some()),
+                ("max_runs", request.max_runs.is_some()),
             ];
             for (field, present) in calibration_only {
                 only(field, present, "calibration", &mut errors);
@@ -293,18 +331,43 @@ pub fn job_spec(
                     format!("must lie in 2..={MAX_DESIGN_POINTS} (a fit needs two angles)"),
                 ));
             }
-            let refine = request.refine_points.unwrap_or(DEFAULT_REFINE_POINTS);
-            if refine > MAX_REFINE_POINTS {
+            let step = request.step_points.unwrap_or(DEFAULT_STEP_POINTS);
+            if step > MAX_STEP_POINTS {
                 errors.push(FieldError::new(
-                    "refine_points",
-                    format!("must lie in 0..={MAX_REFINE_POINTS}"),
+                    "step_points",
+                    format!("must lie in 0..={MAX_STEP_POINTS}"),
+                ));
+            }
+            let target = request
+                .target_interval_deg
+                .unwrap_or(DEFAULT_TARGET_INTERVAL_DEG);
+            if !(target > 0.0 && target.is_finite()) {
+                errors.push(FieldError::new(
+                    "target_interval_deg",
+                    "must be a positive width [deg]",
+                ));
+            }
+            // The default budget yields to the server's limit; one asked for is checked against it.
+            let budget = request.max_runs.unwrap_or_else(|| {
+                (DEFAULT_BUDGET_ANGLES * replicates.max(1))
+                    .min(u32::try_from(limits.max_runs_per_job).unwrap_or(u32::MAX))
+            });
+            if budget < design * replicates {
+                errors.push(FieldError::new(
+                    "max_runs",
+                    format!(
+                        "must hold at least the first design: design_points x replicates = {}",
+                        design * replicates
+                    ),
                 ));
             }
             Some(Plan::Calibration {
                 objective: request.objective.unwrap_or_default(),
                 friction_range_deg: range,
                 design_points: design,
-                refine_points: refine,
+                step_points: step,
+                target_interval_deg: target,
+                max_runs: Some(budget),
             })
         }
     };
@@ -320,10 +383,14 @@ pub fn job_spec(
     if runs > limits.max_runs_per_job {
         return Err(ApiError::limit(
             StatusCode::UNPROCESSABLE_ENTITY,
-            "replicates",
+            if spec.kind() == JobKind::Calibration {
+                "max_runs"
+            } else {
+                "replicates"
+            },
             format!(
-                "the job asks for {runs} simulations, more than the limit max_runs_per_job = {}: \
-                 fewer angles or replicates",
+                "the job asks for up to {runs} simulations, more than the limit max_runs_per_job \
+                 = {}: fewer angles, replicates or a smaller max_runs",
                 limits.max_runs_per_job
             ),
             "max_runs_per_job",

@@ -4,7 +4,9 @@ use serde::{Deserialize, Serialize};
 
 use super::db::RunRow;
 use super::request::JobKind;
-use crate::calibration::{Calibration, FrictionSummary, RunAngles, summarise_by_friction};
+use crate::calibration::{
+    Calibration, DesignSettings, FrictionSummary, RunAngles, StopReason, summarise_by_friction,
+};
 use crate::material::Summary;
 
 /// Observation directions of a deposit (the lab's eight).
@@ -18,22 +20,81 @@ pub struct JobSummary {
     pub no_deposit_runs: usize,
     /// Per friction angle, ascending: box-plot statistics of alpha1 and alpha2 (paper Figure 3).
     pub frictions: Vec<FrictionSummary>,
-    /// Calibrations only: the chosen friction angle with its interval, and the estimate of
-    /// each objective.
+    /// Calibrations only: the chosen friction angle with its interval, whether it is
+    /// identified, and the estimate of each objective.
     pub calibration: Option<Calibration>,
+    /// Calibrations only: the angles run and why the design stopped.
+    pub design: Option<DesignReport>,
+}
+
+/// How a calibration's adaptive design went.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignReport {
+    pub settings: DesignSettings,
+    pub runs_used: usize,
+    /// Friction angles in the order they were run [deg].
+    pub angles: Vec<f64>,
+    pub stop: StopReason,
+    pub stop_text: String,
+}
+
+/// A calibration's answer and the design that led to it.
+#[derive(Debug, Clone)]
+pub struct CalibrationOutcome {
+    pub calibration: Calibration,
+    pub design: DesignReport,
 }
 
 impl JobSummary {
-    pub fn new(kind: JobKind, runs: &[RunRow], calibration: Option<Calibration>) -> Self {
+    pub fn new(kind: JobKind, runs: &[RunRow], outcome: Option<CalibrationOutcome>) -> Self {
         let angles = angles(runs);
+        let (calibration, design) =
+            outcome.map_or((None, None), |o| (Some(o.calibration), Some(o.design)));
         Self {
             kind,
             runs: runs.len(),
             no_deposit_runs: angles.iter().filter(|a| a.means().is_none()).count(),
             frictions: summarise_by_friction(&angles),
             calibration,
+            design,
         }
     }
+}
+
+/// The answer of a finished calibration, as `summary.csv` repeats it on every row.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct Answer {
+    pub friction_deg: f64,
+    pub interval_deg: [f64; 2],
+    pub identified: bool,
+    pub reasons: Vec<String>,
+}
+
+/// The answer in words: the friction angle and interval, and whether they can be trusted.
+pub fn answer_text(a: &Answer) -> String {
+    let head = format!(
+        "friction angle {:.2} deg, 95% interval {:.2}-{:.2} deg",
+        a.friction_deg, a.interval_deg[0], a.interval_deg[1]
+    );
+    if a.identified {
+        format!("{head}: identified")
+    } else {
+        format!(
+            "{head}: NOT identified, the number is not an answer: {}",
+            a.reasons.join("; ")
+        )
+    }
+}
+
+/// The answer inside a stored job summary (JSON), if it holds a calibration.
+pub fn answer_of(summary_json: &str) -> Option<Answer> {
+    #[derive(Deserialize)]
+    struct Stored {
+        calibration: Option<Answer>,
+    }
+    serde_json::from_str::<Stored>(summary_json)
+        .ok()?
+        .calibration
 }
 
 /// The per-direction angles inside a stored result.
@@ -118,8 +179,13 @@ pub fn runs_csv(runs: &[RunRow]) -> Result<String, csv::Error> {
 }
 
 /// `summary.csv`: one row per friction angle, the box-plot statistics of alpha1 and alpha2
-/// over every direction of every run with a deposit [deg].
-pub fn summary_csv(frictions: &[FrictionSummary]) -> Result<String, csv::Error> {
+/// over every direction of every run with a deposit [deg]; a finished calibration's answer
+/// (friction, interval, `identified` and why not) is repeated on every row, so a reader of the
+/// file alone cannot miss it.
+pub fn summary_csv(
+    frictions: &[FrictionSummary],
+    answer: Option<&Answer>,
+) -> Result<String, csv::Error> {
     let stats = ["n", "min", "q1", "median", "q3", "max", "mean", "std"];
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec![
@@ -136,6 +202,25 @@ pub fn summary_csv(frictions: &[FrictionSummary]) -> Result<String, csv::Error> 
             }
         }));
     }
+    header.extend(
+        [
+            "answer_friction_deg",
+            "answer_interval_low_deg",
+            "answer_interval_high_deg",
+            "identified",
+            "not_identified_because",
+        ]
+        .map(String::from),
+    );
+    let answer_cells = answer.map_or(vec![String::new(); 5], |a| {
+        vec![
+            a.friction_deg.to_string(),
+            a.interval_deg[0].to_string(),
+            a.interval_deg[1].to_string(),
+            a.identified.to_string(),
+            a.reasons.join("; "),
+        ]
+    });
     w.write_record(&header)?;
     for f in frictions {
         let mut row = vec![
@@ -158,6 +243,7 @@ pub fn summary_csv(frictions: &[FrictionSummary]) -> Result<String, csv::Error> 
             };
             row.extend(s.as_ref().map_or(vec![String::new(); stats.len()], values));
         }
+        row.extend(answer_cells.iter().cloned());
         w.write_record(&row)?;
     }
     into_string(w)

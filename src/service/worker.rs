@@ -19,8 +19,10 @@ use tracing::{Instrument, info, info_span, warn};
 
 use super::db::{JobRow, RunRow, Store, StoreError};
 use super::request::{JobSpec, Plan, design};
-use super::results::{JobSummary, angles};
-use crate::calibration::{CalibrationSettings, LabTarget, best_friction, calibrate, refine_points};
+use super::results::{CalibrationOutcome, DesignReport, JobSummary, angles};
+use crate::calibration::{
+    Calibration, CalibrationSettings, LabTarget, NextStep, calibrate, next_step,
+};
 use crate::dem::EngineError;
 use crate::deposit::{ProgressUpdate, TestInputs, TestResult, run_test};
 use crate::material::{self, Material};
@@ -223,32 +225,54 @@ impl Worker {
                 )));
             }
         };
-        let first = design(&spec.plan);
-        let mut runs = self.run_batch(job, &material, &spec, &first, live).await?;
-        let calibration = match spec.plan {
-            Plan::Sweep { .. } => None,
-            Plan::Calibration {
-                objective,
-                friction_range_deg: range,
-                design_points,
-                refine_points: refine,
-            } => {
+        let mut angles = design(&spec.plan);
+        let mut runs = self.run_batch(job, &material, &spec, &angles, live).await?;
+        let calibration = match (&spec.plan, spec.design()) {
+            (
+                Plan::Calibration {
+                    objective,
+                    friction_range_deg: range,
+                    ..
+                },
+                Some(design),
+            ) => {
                 let lab = LabTarget::from_tests(&material.definition.deposit).ok_or_else(|| {
                     JobError::Failed("the material has no deposit measurements".to_string())
                 })?;
-                let failed = |e: crate::calibration::CalibrationError| {
-                    JobError::Failed(format!("calibration: {e}"))
-                };
-                let best = best_friction(&angles(&runs), &lab, objective, range).map_err(failed)?;
-                let spacing = (range[1] - range[0]) / (design_points.max(2) - 1) as f64;
-                let more = refine_points(range, spacing, &first, best, refine as usize);
-                let total = (first.len() + more.len()) * spec.replicates as usize;
-                self.store.set_runs_total(&job.id, total).await?;
-                info!(best_deg = best, refine = ?more, "first stage done");
-                runs.extend(self.run_batch(job, &material, &spec, &more, live).await?);
-                let settings = CalibrationSettings::new(objective, range);
-                Some(calibrate(&angles(&runs), &lab, &settings).map_err(failed)?)
+                let settings = CalibrationSettings::new(*objective, *range);
+                loop {
+                    let c = calibrate_blocking(&runs, &lab, settings).await?;
+                    match next_step(&c, &angles, runs.len(), &design, *range) {
+                        NextStep::Run(more) => {
+                            let total = runs.len() + more.len() * design.replicates;
+                            self.store.set_runs_total(&job.id, total).await?;
+                            info!(
+                                width_deg = c.chosen().interval_width_deg(),
+                                next = ?more,
+                                "adaptive step"
+                            );
+                            runs.extend(self.run_batch(job, &material, &spec, &more, live).await?);
+                            angles.extend(more);
+                        }
+                        NextStep::Stop(reason) => {
+                            self.store.set_runs_total(&job.id, runs.len()).await?;
+                            let width = c.chosen().interval_width_deg();
+                            info!(?reason, width_deg = width, runs = runs.len(), "design done");
+                            break Some(CalibrationOutcome {
+                                design: DesignReport {
+                                    settings: design,
+                                    runs_used: runs.len(),
+                                    angles: angles.clone(),
+                                    stop: reason,
+                                    stop_text: reason.describe(&design, width, runs.len()),
+                                },
+                                calibration: c,
+                            });
+                        }
+                    }
+                }
             }
+            _ => None,
         };
         Ok(JobSummary::new(spec.kind(), &runs, calibration))
     }
@@ -424,6 +448,20 @@ impl Worker {
             });
         });
     }
+}
+
+/// Calibrates `runs` on a blocking thread: the resamples take tens of milliseconds, too long
+/// for an async one.
+async fn calibrate_blocking(
+    runs: &[RunRow],
+    lab: &LabTarget,
+    settings: CalibrationSettings,
+) -> Result<Calibration, JobError> {
+    let (angles, lab) = (angles(runs), lab.clone());
+    tokio::task::spawn_blocking(move || calibrate(&angles, &lab, &settings))
+        .await
+        .map_err(|e| JobError::Failed(format!("calibration: the analysis panicked: {e}")))?
+        .map_err(|e| JobError::Failed(format!("calibration: {e}")))
 }
 
 fn failure_text(friction_deg: f64, seed: u64, error: Option<&str>) -> String {

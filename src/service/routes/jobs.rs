@@ -9,7 +9,9 @@ use crate::service::app::{AppState, job_view, submit_job};
 use crate::service::db::{JobRow, STATUSES};
 use crate::service::error::{ApiError, FieldError};
 use crate::service::request::{JobRequest, parse_json};
-use crate::service::results::{JobSummary, runs_csv as write_runs, summary_csv as write_summary};
+use crate::service::results::{
+    JobSummary, answer_of, runs_csv as write_runs, summary_csv as write_summary,
+};
 
 async fn find(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
     state
@@ -106,7 +108,11 @@ pub async fn summary_csv(
     let kind = serde_json::from_value(json!(job.kind))
         .map_err(|e| ApiError::Internal(format!("stored job kind unreadable: {e}")))?;
     let summary = JobSummary::new(kind, &runs, None);
-    csv_response("summary.csv", write_summary(&summary.frictions))
+    let answer = job.summary.as_deref().and_then(answer_of);
+    csv_response(
+        "summary.csv",
+        write_summary(&summary.frictions, answer.as_ref()),
+    )
 }
 
 /// `POST /v1/jobs/{id}/cancel`: a queued job is cancelled at once; a running one stops within

@@ -1,0 +1,262 @@
+//! Synthetic responses with a known answer, to measure what the calibration claims without a
+//! DEM run: how often its interval covers the true friction angle, and how many runs the
+//! adaptive design needs against the fixed design it replaced (BENCHMARKS.md section 7).
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::Serialize;
+
+use super::analysis::{Calibration, CalibrationSettings, calibrate};
+use super::objective::{LabTarget, Objective};
+use super::plan::{DesignSettings, NextStep, StopReason, design_points, next_step, round_friction};
+use super::summary::RunAngles;
+use crate::material::DepositTest;
+
+/// a + b (1 - exp(-(phi - phi0) / tau)) [deg]: a rise that levels off, as alpha1 and alpha2 do
+/// with phi_mu (BENCHMARKS.md 4.3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Saturating {
+    pub base_deg: f64,
+    pub rise_deg: f64,
+    pub start_deg: f64,
+    pub scale_deg: f64,
+}
+
+impl Saturating {
+    pub fn eval(&self, phi: f64) -> f64 {
+        self.base_deg + self.rise_deg * (1.0 - (-(phi - self.start_deg) / self.scale_deg).exp())
+    }
+}
+
+/// Mean responses and the seed noise of one test's mean angles about them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SyntheticResponse {
+    pub alpha1: Saturating,
+    pub alpha2: Saturating,
+    /// Seed-to-seed standard deviation of a test's mean alpha1 and alpha2 [deg].
+    pub sd_deg: (f64, f64),
+    /// Their correlation [-].
+    pub correlation: f64,
+}
+
+impl SyntheticResponse {
+    /// M2 at the defaults (15% fill, BENCHMARKS.md 4.3): alpha1 20.2 deg at 10 deg levelling
+    /// off near 27, alpha2 20.3 levelling off near 23; seed sd 1.5 and 1.0 deg (the 97 default
+    /// tests: 1.4 and 1.0), correlation 0.5.
+    pub fn m2_like() -> Self {
+        Self {
+            alpha1: Saturating {
+                base_deg: 20.2,
+                rise_deg: 7.0,
+                start_deg: 10.0,
+                scale_deg: 7.0,
+            },
+            alpha2: Saturating {
+                base_deg: 20.3,
+                rise_deg: 2.8,
+                start_deg: 10.0,
+                scale_deg: 8.0,
+            },
+            sd_deg: (1.5, 1.0),
+            correlation: 0.5,
+        }
+    }
+
+    pub fn mean(&self, phi: f64) -> (f64, f64) {
+        (self.alpha1.eval(phi), self.alpha2.eval(phi))
+    }
+
+    /// One test at `phi` with `seed` of repetition `repetition`: its noise depends on all three
+    /// only, so a design that revisits an angle draws the same runs.
+    fn run(&self, phi: f64, seed: u64, repetition: u64) -> RunAngles {
+        let key = phi.to_bits() ^ seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (repetition << 40);
+        let mut rng = ChaCha8Rng::seed_from_u64(key);
+        let z1: f64 = StandardNormal.sample(&mut rng);
+        let z2: f64 = StandardNormal.sample(&mut rng);
+        let rho = self.correlation;
+        let (m1, m2) = self.mean(phi);
+        let a1 = m1 + self.sd_deg.0 * z1;
+        let a2 = m2 + self.sd_deg.1 * (rho * z1 + (1.0 - rho * rho).sqrt() * z2);
+        RunAngles {
+            friction_deg: phi,
+            seed,
+            alpha1_deg: vec![Some(a1); 8],
+            alpha2_deg: vec![Some(a2); 8],
+            alpha1_mean_deg: Some(a1),
+            alpha2_mean_deg: Some(a2),
+        }
+    }
+
+    fn runs(&self, frictions: &[f64], replicates: usize, repetition: u64) -> Vec<RunAngles> {
+        frictions
+            .iter()
+            .flat_map(|&phi| (1..=replicates as u64).map(move |s| self.run(phi, s, repetition)))
+            .collect()
+    }
+
+    /// A lab of two tests whose means are the response at `phi` exactly, their directions
+    /// spread by about the lab's sd: the study measures the simulation's share of the
+    /// uncertainty, the share a design controls.
+    pub fn lab_at(&self, phi: f64) -> LabTarget {
+        let (m1, m2) = self.mean(phi);
+        let spread = [-2.0, -1.0, 0.0, 1.0, 2.0, 0.5, -0.5, 0.0];
+        let test = |sign: f64| DepositTest {
+            alpha1_deg: spread.iter().map(|d| m1 + sign * 0.8 * d).collect(),
+            alpha2_deg: spread.iter().map(|d| m2 + sign * 0.5 * d).collect(),
+        };
+        LabTarget::from_tests(&[test(1.0), test(-1.0)]).expect("two tests")
+    }
+}
+
+/// The calibration's first design before the adaptive one: 5 evenly spaced angles, then 2 a
+/// quarter spacing either side of the first estimate.
+fn fixed_design_angles(first: &Calibration, range: [f64; 2]) -> Vec<f64> {
+    let spacing = (range[1] - range[0]) / 4.0;
+    let best = first.chosen().friction_deg;
+    [-0.25, 0.25]
+        .iter()
+        .map(|k| round_friction((best + k * spacing).clamp(range[0], range[1])))
+        .collect()
+}
+
+/// How often intervals covered the truth.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CoverageOutcome {
+    pub repetitions: usize,
+    /// Repetitions whose calibration succeeded.
+    pub calibrated: usize,
+    /// Per objective (alpha1, alpha2, combined): intervals that held the truth.
+    pub covered: [usize; 3],
+    /// Median interval width per objective [deg].
+    pub median_width_deg: [f64; 3],
+    pub runs_per_repetition: usize,
+}
+
+impl CoverageOutcome {
+    pub fn coverage(&self, k: usize) -> f64 {
+        self.covered[k] as f64 / self.calibrated.max(1) as f64
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    crate::material::quantile(&v, 0.5)
+}
+
+/// Coverage of the intervals of the fixed 5 + 2 design with `replicates` seeds per angle, over
+/// `repetitions` synthetic calibrations whose lab angles are the response at `truth_deg`.
+pub fn run_coverage(
+    response: &SyntheticResponse,
+    truth_deg: f64,
+    replicates: usize,
+    repetitions: usize,
+    settings: &CalibrationSettings,
+) -> CoverageOutcome {
+    let range = settings.friction_range_deg;
+    let lab = response.lab_at(truth_deg);
+    let first_angles = design_points(range, 5);
+    let mut covered = [0; 3];
+    let mut widths: [Vec<f64>; 3] = Default::default();
+    let mut calibrated = 0;
+    for rep in 0..repetitions as u64 {
+        let mut runs = response.runs(&first_angles, replicates, rep);
+        let Ok(first) = calibrate(&runs, &lab, settings) else {
+            continue;
+        };
+        runs.extend(response.runs(&fixed_design_angles(&first, range), replicates, rep));
+        let Ok(c) = calibrate(&runs, &lab, settings) else {
+            continue;
+        };
+        calibrated += 1;
+        for (k, &o) in Objective::ALL.iter().enumerate() {
+            let e = c.estimates.of(o);
+            if e.interval_deg[0] <= truth_deg && truth_deg <= e.interval_deg[1] {
+                covered[k] += 1;
+            }
+            widths[k].push(e.interval_width_deg());
+        }
+    }
+    CoverageOutcome {
+        repetitions,
+        calibrated,
+        covered,
+        median_width_deg: widths.map(median),
+        runs_per_repetition: 7 * replicates,
+    }
+}
+
+/// What the adaptive design did over many synthetic calibrations.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AdaptiveOutcome {
+    pub repetitions: usize,
+    /// Runs each repetition used.
+    pub runs: Vec<usize>,
+    /// Stops by the target width, the budget, and out of reach.
+    pub stopped_by_target: usize,
+    pub stopped_by_budget: usize,
+    pub stopped_unreachable: usize,
+    /// Final intervals of the chosen objective that held the truth.
+    pub covered: usize,
+    pub median_width_deg: f64,
+}
+
+impl AdaptiveOutcome {
+    pub fn median_runs(&self) -> f64 {
+        median(self.runs.iter().map(|&r| r as f64).collect())
+    }
+}
+
+/// The adaptive design, as the service runs it, on `repetitions` synthetic calibrations whose
+/// lab angles are the response at `truth_deg`.
+pub fn run_adaptive(
+    response: &SyntheticResponse,
+    truth_deg: f64,
+    design: &DesignSettings,
+    repetitions: usize,
+    settings: &CalibrationSettings,
+) -> AdaptiveOutcome {
+    let range = settings.friction_range_deg;
+    let lab = response.lab_at(truth_deg);
+    let mut out = AdaptiveOutcome {
+        repetitions,
+        runs: Vec::new(),
+        stopped_by_target: 0,
+        stopped_by_budget: 0,
+        stopped_unreachable: 0,
+        covered: 0,
+        median_width_deg: f64::NAN,
+    };
+    let mut widths = Vec::new();
+    for rep in 0..repetitions as u64 {
+        let mut angles = design_points(range, design.design_points);
+        let mut runs = response.runs(&angles, design.replicates, rep);
+        while let Ok(c) = calibrate(&runs, &lab, settings) {
+            match next_step(&c, &angles, runs.len(), design, range) {
+                NextStep::Run(more) => {
+                    runs.extend(response.runs(&more, design.replicates, rep));
+                    angles.extend(more);
+                }
+                NextStep::Stop(reason) => {
+                    match reason {
+                        StopReason::TargetWidth => out.stopped_by_target += 1,
+                        StopReason::Budget => out.stopped_by_budget += 1,
+                        StopReason::Unreachable => out.stopped_unreachable += 1,
+                    }
+                    let e = c.chosen();
+                    if e.interval_deg[0] <= truth_deg && truth_deg <= e.interval_deg[1] {
+                        out.covered += 1;
+                    }
+                    widths.push(e.interval_width_deg());
+                    out.runs.push(runs.len());
+                    break;
+                }
+            }
+        }
+    }
+    out.median_width_deg = median(widths);
+    out
+}
