@@ -1,0 +1,202 @@
+//! The report as a whole: the tests and their comparison, and its files (CSV, Markdown and
+//! the SVG plot of wall time against error).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+use serde::Serialize;
+
+use super::compare::{ACCEPTED_ERROR_DEG, SettingRow, cheapest_accepted, compare};
+use super::runs::{FidelityJob, RunRecord, collect_runs, write_runs};
+
+/// The report: the reference's spread and one row per setting (the reference first).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FidelityReport {
+    pub material: String,
+    pub friction_deg: f64,
+    pub seeds: Vec<u64>,
+    /// The engine fingerprint the runs were keyed with.
+    pub fingerprint: String,
+    pub rows: Vec<SettingRow>,
+    pub runs: Vec<RunRecord>,
+    /// The cheapest setting whose changes stay under `ACCEPTED_ERROR_DEG` and under the
+    /// reference's spread, if any.
+    pub choice: Option<String>,
+}
+
+/// Runs every setting on every seed, or reuses the tests found in `previous` with the same key
+/// (`collect_runs`), and compares each setting with the first.
+pub fn run_fidelity(
+    job: &FidelityJob,
+    previous: &[RunRecord],
+    partial: Option<&Path>,
+    report_progress: &(dyn Fn(&RunRecord, usize, usize) + Sync),
+) -> std::io::Result<FidelityReport> {
+    let runs = collect_runs(job, previous, partial, report_progress)?;
+    let rows = compare(job.settings, &runs);
+    let choice = cheapest_accepted(&rows);
+    Ok(FidelityReport {
+        material: job.material.definition.name.clone(),
+        friction_deg: job.friction_deg,
+        seeds: job.seeds.to_vec(),
+        fingerprint: job.fingerprint.to_string(),
+        rows,
+        runs,
+        choice,
+    })
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_string(), |v| format!("{v:.2}"))
+}
+
+/// The report as Markdown: the command, the reference's spread, the table and the choice.
+pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
+    let mut s = format!(
+        "Fidelity report: {}, phi_mu = {} deg, seeds {:?}, engine fingerprint {}.\n\n`{command}`\n\n",
+        report.material, report.friction_deg, report.seeds, report.fingerprint
+    );
+    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | tests on 32 directions | alpha1, alpha2 sd on 32 | d alpha1, d alpha2 on 32 | compared on | SE | Pareto | verdict |\n";
+    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for r in &report.rows {
+        s += &format!(
+            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {}, {} | {}, {} | {} | {} | {} | {} |\n",
+            r.setting,
+            r.stiffness_scale,
+            r.time_step_fraction,
+            r.fill_mass_fraction,
+            r.lift_speed_m_s,
+            r.rest_speed_m_s,
+            r.spheres_per_clump
+                .map_or_else(|| "all".to_string(), |n| n.to_string()),
+            r.runs,
+            r.measured,
+            r.wall_s,
+            r.steps,
+            cell(r.alpha1_mean_deg),
+            cell(r.alpha1_sd_deg),
+            cell(r.alpha2_mean_deg),
+            cell(r.alpha2_sd_deg),
+            cell(r.d_alpha1_deg),
+            cell(r.d_alpha2_deg),
+            r.dense_measured,
+            cell(r.alpha1_dense_sd_deg),
+            cell(r.alpha2_dense_sd_deg),
+            cell(r.d_alpha1_dense_deg),
+            cell(r.d_alpha2_dense_deg),
+            r.compared_directions,
+            cell(r.error_se_deg),
+            if r.pareto { "yes" } else { "" },
+            r.verdict
+        );
+    }
+    s += &match &report.choice {
+        Some(c) => format!(
+            "\nCheapest setting under {ACCEPTED_ERROR_DEG} deg and under the reference's spread, resolved: **{c}**.\n"
+        ),
+        None => format!(
+            "\nNo cheaper setting is shown to stay under {ACCEPTED_ERROR_DEG} deg and under the reference's spread (twice the standard error of its change under {ACCEPTED_ERROR_DEG} deg): keep the reference's knobs, or rerun with more seeds.\n"
+        ),
+    };
+    s
+}
+
+/// Writes `fidelity.csv`, `runs.csv`, `fidelity.md` and `fidelity.svg` into `dir`; `runs.csv`
+/// also keeps the tests of `previous` this report did not use (another plan's, for a later
+/// `--resume`).
+pub fn write_fidelity_report(
+    report: &FidelityReport,
+    previous: &[RunRecord],
+    dir: &Path,
+    command: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir)?;
+    let mut w = csv::Writer::from_path(dir.join("fidelity.csv"))?;
+    for r in &report.rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    write_runs(&dir.join("runs.csv"), report.runs.iter().chain(previous))?;
+    std::fs::write(dir.join("fidelity.md"), fidelity_markdown(report, command))?;
+    plot(report, &dir.join("fidelity.svg"))?;
+    Ok(())
+}
+
+/// Wall time against error, the Pareto front joined, the 0.5 deg line and the reference's
+/// spread (the smaller of the two angles' sd) dashed.
+fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let points: Vec<(&SettingRow, f64, f64)> = report
+        .rows
+        .iter()
+        .filter(|r| r.wall_s.is_finite() && r.wall_s > 0.0)
+        .filter_map(|r| r.error_deg.map(|e| (r, r.wall_s, e)))
+        .collect();
+    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (w_lo, w_hi) = points.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.1), hi.max(p.1))
+    });
+    let (w_lo, w_hi) = if points.is_empty() {
+        (1.0, 10.0)
+    } else {
+        (0.7 * w_lo, 1.4 * w_hi)
+    };
+    let spread = report
+        .rows
+        .first()
+        .and_then(|r| r.alpha1_sd_deg.zip(r.alpha2_sd_deg))
+        .map(|(a, b)| a.min(b));
+    let e_hi = points
+        .iter()
+        .map(|p| p.2)
+        .chain(spread)
+        .fold(ACCEPTED_ERROR_DEG, f64::max)
+        * 1.15;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{}: wall time per test against the change of the mean angles",
+                report.material
+            ),
+            ("sans-serif", 18),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d((w_lo..w_hi).log_scale(), 0.0..e_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("median wall time of one test [s]")
+        .y_desc("max |change| of mean alpha1, alpha2 [deg]")
+        .draw()?;
+    let mut front: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.0.pareto)
+        .map(|p| (p.1, p.2))
+        .collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart.draw_series(LineSeries::new(front, RED.stroke_width(2)))?;
+    chart.draw_series(LineSeries::new(
+        [(w_lo, ACCEPTED_ERROR_DEG), (w_hi, ACCEPTED_ERROR_DEG)],
+        BLACK.mix(0.5),
+    ))?;
+    if let Some(sd) = spread {
+        chart.draw_series(DashedLineSeries::new(
+            [(w_lo, sd), (w_hi, sd)],
+            6,
+            4,
+            BLUE.mix(0.6).into(),
+        ))?;
+    }
+    chart.draw_series(points.iter().map(|p| {
+        let colour = if p.0.pareto { RED } else { BLUE };
+        Circle::new((p.1, p.2), 5, colour.filled())
+    }))?;
+    chart.draw_series(
+        points
+            .iter()
+            .map(|p| Text::new(p.0.setting.clone(), (p.1, p.2), ("sans-serif", 12))),
+    )?;
+    root.present()?;
+    Ok(())
+}
