@@ -2,9 +2,10 @@
 //! every setting runs on every seed, the files are written, the CSV agrees with the runs, a
 //! resumed report reruns only the missing test and that rerun gives the recorded result (the
 //! same seed gives the same test), another engine fingerprint reuses nothing, every deposit
-//! also has its 32-direction means, and an older build's records are read (empirical
-//! tier for the machinery, not for the physics: BENCHMARKS.md section 5 has the measured
-//! report).
+//! also has its 32-direction means, the verdict is the equivalence test on each angle's own
+//! change and SE, the Markdown table keeps its columns, and an older build's records are read
+//! (empirical tier for the machinery, not for the physics: BENCHMARKS.md section 5 has the
+//! measured report).
 
 mod common;
 
@@ -12,8 +13,8 @@ use common::{heap_fidelity, temp_dir};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use repose::bench::{
-    FidelityJob, FidelityMode, Setting, fidelity_plan, read_runs, run_fidelity, run_key,
-    write_fidelity_report, write_runs,
+    ACCEPTED_ERROR_DEG, FidelityJob, FidelityMode, Setting, TOST_Z, fidelity_plan, read_runs,
+    run_fidelity, run_key, write_fidelity_report, write_runs,
 };
 use repose::deposit::Fidelity;
 use repose::material::{BundledMaterial, Material, bundled_material};
@@ -73,7 +74,31 @@ fn report_runs_every_setting_and_writes_its_files() {
     assert_eq!(reference.dense_measured, 2);
     assert_eq!(reference.d_alpha1_deg, Some(0.0));
     assert!(reference.alpha1_sd_deg.is_some());
+    assert_eq!(reference.alpha1_tost_bound_deg, None);
     let cheap = &report.rows[1];
+    // The verdict is the equivalence test (TOST) per angle on the comparison it names: each
+    // bound is that angle's |d| + 1.645 SE, and the row is accepted exactly when both are
+    // under 0.5 deg; the verdict states both.
+    let (d1, d2) = if cheap.compared_directions == 32 {
+        (cheap.d_alpha1_dense_deg, cheap.d_alpha2_dense_deg)
+    } else {
+        (cheap.d_alpha1_deg, cheap.d_alpha2_deg)
+    };
+    let b1 = d1.expect("d alpha1").abs() + TOST_Z * cheap.alpha1_se_deg.expect("SE alpha1");
+    let b2 = d2.expect("d alpha2").abs() + TOST_Z * cheap.alpha2_se_deg.expect("SE alpha2");
+    assert_eq!(cheap.alpha1_tost_bound_deg, Some(b1));
+    assert_eq!(cheap.alpha2_tost_bound_deg, Some(b2));
+    assert_eq!(
+        cheap.accepted,
+        b1 < ACCEPTED_ERROR_DEG && b2 < ACCEPTED_ERROR_DEG
+    );
+    assert!(
+        cheap.verdict.contains(&format!(
+            "|d| + 1.645 SE: alpha1 {b1:.2}, alpha2 {b2:.2} deg"
+        )),
+        "{}",
+        cheap.verdict
+    );
     assert!(
         cheap.steps < 0.7 * reference.steps,
         "{} vs {}",
@@ -94,9 +119,24 @@ fn report_runs_every_setting_and_writes_its_files() {
     let mut rows = csv::Reader::from_path(dir.join("fidelity.csv")).expect("csv");
     let header = rows.headers().expect("header").clone();
     let col = |name: &str| header.iter().position(|h| h == name).expect(name);
-    let first = rows.records().next().expect("a row").expect("row");
-    let mean: f64 = first[col("alpha1_mean_deg")].parse().expect("number");
+    let written: Vec<csv::StringRecord> = rows.records().map(|r| r.expect("row")).collect();
+    let mean: f64 = written[0][col("alpha1_mean_deg")].parse().expect("number");
     assert_eq!(Some(mean), reference.alpha1_mean_deg);
+    let bound: f64 = written[1][col("alpha2_tost_bound_deg")]
+        .parse()
+        .expect("number");
+    assert_eq!(Some(bound), cheap.alpha2_tost_bound_deg);
+    // The verdict's "|d|" is escaped, so every line of the Markdown table has the header's
+    // cells.
+    let markdown = std::fs::read_to_string(dir.join("fidelity.md")).expect("markdown");
+    let cells = |line: &str| line.replace("\\|", "").matches('|').count();
+    let table: Vec<&str> = markdown.lines().filter(|l| l.starts_with('|')).collect();
+    assert_eq!(table.len(), 2 + report.rows.len());
+    assert!(
+        table.iter().all(|l| cells(l) == cells(table[0])),
+        "{markdown}"
+    );
+    assert!(table[0].contains("\\|d\\| + 1.645 SE alpha1, alpha2"));
     let svg = std::fs::read_to_string(dir.join("fidelity.svg")).expect("svg");
     assert!(svg.contains("<svg") && svg.contains("reference"));
 

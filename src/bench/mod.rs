@@ -10,6 +10,6 @@ pub use engine::{
 };
 pub use fidelity::{
     ACCEPTED_ERROR_DEG, DENSE_DIRECTION_SETS, FidelityJob, FidelityMode, FidelityReport,
-    QUICK_BASE, RunRecord, Setting, SettingRow, engine_fingerprint, fidelity_markdown,
+    QUICK_BASE, RunRecord, Setting, SettingRow, TOST_Z, engine_fingerprint, fidelity_markdown,
     fidelity_plan, read_runs, run_fidelity, run_key, write_fidelity_report, write_runs,
 };

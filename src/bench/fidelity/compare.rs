@@ -1,5 +1,6 @@
 //! The comparison of each setting with the reference: statistics over 8 and 32 directions,
-//! the changes and their standard errors, the verdicts, the Pareto front and the choice.
+//! the changes and their standard errors, the verdicts (an equivalence test per angle), the
+//! Pareto front and the choice.
 
 use serde::Serialize;
 
@@ -9,6 +10,12 @@ use crate::material::Summary;
 
 /// The largest change of a mean angle the report accepts for a default [deg].
 pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
+
+/// The one-sided 95% quantile of the normal distribution: a change is shown to lie within
+/// +-[`ACCEPTED_ERROR_DEG`] by two one-sided tests at 5% (TOST) when |d| + `TOST_Z` SE is under
+/// it. The normal quantile, not Student's t, is a little lenient for a side of few tests (t at
+/// 4 degrees of freedom is 2.13); the many-seed plans have tens of tests a side.
+pub const TOST_Z: f64 = 1.645;
 
 /// One setting's line of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -43,16 +50,22 @@ pub struct SettingRow {
     pub alpha2_dense_sd_deg: Option<f64>,
     pub d_alpha1_dense_deg: Option<f64>,
     pub d_alpha2_dense_deg: Option<f64>,
-    /// The directions (8 or 32) of the comparison the verdict uses: the one with the smaller
-    /// standard error (both estimate the same change).
+    /// The directions (8 or 32) of the comparison the verdict uses: the one whose larger
+    /// standard error of the two angles is the smaller (both estimate the same changes).
     pub compared_directions: usize,
     /// The larger of the two changes of that comparison, in magnitude [deg].
     pub error_deg: Option<f64>,
-    /// Standard error of its changes (the larger of the two angles'),
-    /// sqrt(sd^2 / n + sd_ref^2 / n_ref) [deg]: a change is resolved when twice this is under
-    /// `ACCEPTED_ERROR_DEG`.
-    pub error_se_deg: Option<f64>,
-    /// Accepted (under 0.5 deg and under the reference's spread) and resolved.
+    /// Each angle's standard error of its change, sqrt(sd^2 / n + sd_ref^2 / n_ref) [deg].
+    pub alpha1_se_deg: Option<f64>,
+    pub alpha2_se_deg: Option<f64>,
+    /// Each angle's |d| + [`TOST_Z`] SE [deg]: the change is shown within
+    /// [`ACCEPTED_ERROR_DEG`] at 5% when this is under it.
+    pub alpha1_tost_bound_deg: Option<f64>,
+    pub alpha2_tost_bound_deg: Option<f64>,
+    /// Tests per side that would show both changes within [`ACCEPTED_ERROR_DEG`] if the changes
+    /// and sds stay as measured; none when already shown, or when a change is 0.5 deg or more.
+    pub equivalence_tests_per_side: Option<usize>,
+    /// Shown equivalent: both TOST bounds under [`ACCEPTED_ERROR_DEG`].
     pub accepted: bool,
     pub pareto: bool,
     pub verdict: String,
@@ -117,7 +130,11 @@ pub(super) fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRo
                 d_alpha2_dense_deg: None,
                 compared_directions: 8,
                 error_deg: None,
-                error_se_deg: None,
+                alpha1_se_deg: None,
+                alpha2_se_deg: None,
+                alpha1_tost_bound_deg: None,
+                alpha2_tost_bound_deg: None,
+                equivalence_tests_per_side: None,
                 accepted: false,
                 pareto: false,
                 verdict: String::new(),
@@ -125,8 +142,7 @@ pub(super) fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRo
             (row, [eight, dense])
         })
         .unzip();
-    let (Some(reference), Some([eight_ref, dense_ref])) = (rows.first().cloned(), stats.first())
-    else {
+    let Some([eight_ref, dense_ref]) = stats.first() else {
         return rows;
     };
     for (i, row) in rows.iter_mut().enumerate() {
@@ -138,22 +154,29 @@ pub(super) fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRo
         let eight = Comparison::between(8, eight, eight_ref);
         let dense = Comparison::between(8 * DENSE_DIRECTION_SETS, dense, dense_ref);
         (row.d_alpha1_deg, row.d_alpha2_deg) = (
-            eight.as_ref().map(|c| c.d_alpha1),
-            eight.as_ref().map(|c| c.d_alpha2),
+            eight.as_ref().map(|c| c.alpha1.d_deg),
+            eight.as_ref().map(|c| c.alpha2.d_deg),
         );
         (row.d_alpha1_dense_deg, row.d_alpha2_dense_deg) = (
-            dense.as_ref().map(|c| c.d_alpha1),
-            dense.as_ref().map(|c| c.d_alpha2),
+            dense.as_ref().map(|c| c.alpha1.d_deg),
+            dense.as_ref().map(|c| c.alpha2.d_deg),
         );
+        // A comparison without a standard error loses to one with.
+        let worst_se = |c: &Comparison| c.worst_se().unwrap_or(f64::INFINITY);
         let chosen = match (eight, dense) {
-            (Some(e), Some(d)) if d.se < e.se => Some(d),
+            (Some(e), Some(d)) if worst_se(&d) < worst_se(&e) => Some(d),
             (None, d) => d,
             (e, _) => e,
         };
         if let Some(c) = &chosen {
             row.compared_directions = c.directions;
-            row.error_deg = Some(c.d_alpha1.abs().max(c.d_alpha2.abs()));
-            row.error_se_deg = (i > 0).then_some(c.se).flatten();
+            row.error_deg = Some(c.alpha1.d_deg.abs().max(c.alpha2.d_deg.abs()));
+            if i > 0 {
+                (row.alpha1_se_deg, row.alpha2_se_deg) = (c.alpha1.se_deg, c.alpha2.se_deg);
+                (row.alpha1_tost_bound_deg, row.alpha2_tost_bound_deg) =
+                    (c.alpha1.tost_bound_deg(), c.alpha2.tost_bound_deg());
+                row.equivalence_tests_per_side = c.tests_per_side();
+            }
         }
         row.verdict = if let Some(first) = failed.first() {
             format!(
@@ -171,7 +194,7 @@ pub(super) fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRo
         } else if i == 0 {
             "reference".to_string()
         } else {
-            verdict(row, &reference, chosen.as_ref())
+            verdict(row, chosen.as_ref())
         };
     }
     let points: Vec<(usize, f64, f64)> = rows
@@ -189,8 +212,8 @@ pub(super) fn compare(settings: &[Setting], runs: &[RunRecord]) -> Vec<SettingRo
     rows
 }
 
-/// The cheapest setting after the reference that is accepted and resolved, and cheaper than
-/// the reference (a dearer one is no shortcut).
+/// The cheapest setting after the reference that is shown equivalent, and cheaper than the
+/// reference (a dearer one is no shortcut).
 pub(super) fn cheapest_accepted(rows: &[SettingRow]) -> Option<String> {
     let reference_wall = rows.first().map_or(f64::INFINITY, |r| r.wall_s);
     rows.iter()
@@ -198,14 +221,6 @@ pub(super) fn cheapest_accepted(rows: &[SettingRow]) -> Option<String> {
         .filter(|r| r.accepted && r.wall_s < reference_wall)
         .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
         .map(|r| r.setting.clone())
-}
-
-/// Standard error of a difference of two means from their sds and counts [deg].
-fn difference_se(a: (Option<f64>, usize), b: (Option<f64>, usize)) -> Option<f64> {
-    let ((Some(sa), na), (Some(sb), nb)) = (a, b) else {
-        return None;
-    };
-    Some((sa * sa / na as f64 + sb * sb / nb as f64).sqrt())
 }
 
 /// Mean and sample sd of alpha1 and alpha2 over the tests that have both of one measurement.
@@ -232,82 +247,142 @@ impl AngleStats {
     }
 }
 
+/// One angle's change of the mean against the reference's.
+#[derive(Clone, Copy)]
+struct Change {
+    d_deg: f64,
+    /// sqrt(sd^2 + sd_ref^2): the standard error the change would have with one test a side,
+    /// so with n a side it is this / sqrt(n) [deg].
+    unit_se_deg: Option<f64>,
+    /// sqrt(sd^2 / n + sd_ref^2 / n_ref), with two or more tests on each side [deg].
+    se_deg: Option<f64>,
+}
+
+impl Change {
+    /// The change of `row`'s (mean, sd) over `n` tests against `reference`'s over `n_ref`,
+    /// None unless both have a mean.
+    fn between(
+        row: (Option<f64>, Option<f64>),
+        n: usize,
+        reference: (Option<f64>, Option<f64>),
+        n_ref: usize,
+    ) -> Option<Self> {
+        let sds = row.1.zip(reference.1);
+        Some(Self {
+            d_deg: row.0? - reference.0?,
+            unit_se_deg: sds.map(|(s, r)| s.hypot(r)),
+            se_deg: sds.map(|(s, r)| (s * s / n as f64 + r * r / n_ref as f64).sqrt()),
+        })
+    }
+
+    /// |d| + [`TOST_Z`] SE: the change is shown within +-[`ACCEPTED_ERROR_DEG`] when this is
+    /// under it.
+    fn tost_bound_deg(&self) -> Option<f64> {
+        self.se_deg.map(|se| self.d_deg.abs() + TOST_Z * se)
+    }
+
+    /// Shown within +-[`ACCEPTED_ERROR_DEG`] at 5% (TOST).
+    fn equivalent(&self) -> bool {
+        self.tost_bound_deg()
+            .is_some_and(|b| b < ACCEPTED_ERROR_DEG)
+    }
+
+    /// Over 0.5 deg and beyond twice its standard error: a change that is there, and larger
+    /// than the tolerance as measured.
+    fn shifted(&self) -> bool {
+        self.se_deg
+            .is_some_and(|se| self.d_deg.abs() > ACCEPTED_ERROR_DEG.max(2.0 * se))
+    }
+
+    /// The fewest tests per side with |d| + [`TOST_Z`] unit_se / sqrt(n) under
+    /// [`ACCEPTED_ERROR_DEG`], if d and the sds stay; None when |d| is 0.5 deg or more.
+    fn tests_per_side(&self) -> Option<usize> {
+        let margin = ACCEPTED_ERROR_DEG - self.d_deg.abs();
+        let unit = self.unit_se_deg?;
+        (margin > 0.0).then(|| ((TOST_Z * unit / margin).powi(2).floor() as usize + 1).max(2))
+    }
+}
+
 /// The change of a setting's mean angles against the reference's, over 8 or 32 directions.
 struct Comparison {
     directions: usize,
-    d_alpha1: f64,
-    d_alpha2: f64,
-    /// The larger of the two angles' standard errors, with two or more tests on each side.
-    se: Option<f64>,
+    alpha1: Change,
+    alpha2: Change,
 }
 
 impl Comparison {
     /// `row`'s change against `reference`, None unless both have mean angles.
     fn between(directions: usize, row: &AngleStats, reference: &AngleStats) -> Option<Self> {
-        let change = |a: (Option<f64>, _), b: (Option<f64>, _)| a.0.zip(b.0).map(|(a, b)| a - b);
-        let se = |a: (_, Option<f64>), b: (_, Option<f64>)| {
-            difference_se((a.1, row.n), (b.1, reference.n))
-        };
         Some(Self {
             directions,
-            d_alpha1: change(row.alpha1, reference.alpha1)?,
-            d_alpha2: change(row.alpha2, reference.alpha2)?,
-            se: se(row.alpha1, reference.alpha1)
-                .zip(se(row.alpha2, reference.alpha2))
-                .map(|(a, b)| a.max(b)),
+            alpha1: Change::between(row.alpha1, row.n, reference.alpha1, reference.n)?,
+            alpha2: Change::between(row.alpha2, row.n, reference.alpha2, reference.n)?,
         })
     }
-}
 
-/// The verdict on a setting from the chosen comparison of its changes; the spread is the
-/// reference's seed-to-seed sd of the 8 directions' means (what one test reports). A change
-/// over 0.5 deg and over the spread is "shifted" only when it is also beyond twice its
-/// standard error: with a few seeds the reference's sd can fall far below the true spread
-/// (M2 alpha2: 0.21 deg on 3 seeds, 1.0 on 97), so beating it alone proves nothing.
-fn verdict(row: &mut SettingRow, reference: &SettingRow, chosen: Option<&Comparison>) -> String {
-    let Some(&Comparison {
-        d_alpha1: d1,
-        d_alpha2: d2,
-        se,
-        ..
-    }) = chosen
-    else {
-        return "no comparison".to_string();
-    };
-    let (Some(sd1), Some(sd2)) = (reference.alpha1_sd_deg, reference.alpha2_sd_deg) else {
-        return "no spread at the reference (one seed)".to_string();
-    };
-    let small = d1.abs() < ACCEPTED_ERROR_DEG && d2.abs() < ACCEPTED_ERROR_DEG;
-    let noise = d1.abs() < sd1 && d2.abs() < sd2;
-    let resolved = se.is_some_and(|se| 2.0 * se < ACCEPTED_ERROR_DEG);
-    let beyond_se = se.is_some_and(|se| d1.abs().max(d2.abs()) > 2.0 * se);
-    match (small, noise) {
-        (true, true) if resolved => {
-            row.accepted = true;
-            "accepted: under 0.5 deg and under the spread".to_string()
+    /// The larger of the two angles' standard errors, None unless both have one.
+    fn worst_se(&self) -> Option<f64> {
+        self.alpha1
+            .se_deg
+            .zip(self.alpha2.se_deg)
+            .map(|(a, b)| a.max(b))
+    }
+
+    /// Tests per side that would show both changes equivalent, if they and the sds stay; None
+    /// when both are shown already or one cannot be.
+    fn tests_per_side(&self) -> Option<usize> {
+        if self.alpha1.equivalent() && self.alpha2.equivalent() {
+            return None;
         }
-        (true, true) => format!(
-            "under 0.5 deg and under the spread, but not resolved ({}): more seeds",
-            two_se(se)
-        ),
-        (true, false) => "under 0.5 deg but above the spread".to_string(),
-        (false, true) => "above 0.5 deg but under the spread: noise, more seeds needed".to_string(),
-        (false, false) if beyond_se => {
-            "shifted: above 0.5 deg, above the spread and beyond 2 SE".to_string()
-        }
-        (false, false) => format!(
-            "above 0.5 deg and above the spread, but within 2 SE ({}): more seeds",
-            two_se(se)
-        ),
+        Some(
+            self.alpha1
+                .tests_per_side()?
+                .max(self.alpha2.tests_per_side()?),
+        )
     }
 }
 
-/// Twice the standard error for a verdict's text; with one test on a side there is none.
-fn two_se(se: Option<f64>) -> String {
-    se.map_or_else(
-        || "no SE with one test on a side".to_string(),
-        |se| format!("2 SE = {:.2} deg", 2.0 * se),
-    )
+/// The verdict on a setting from the chosen comparison of its changes, per angle: equivalent
+/// (both TOST bounds under 0.5 deg); "shifted" when a change is over 0.5 deg and beyond twice
+/// its standard error; otherwise not shown equivalent, with the tests per side that would show
+/// it if the changes stay, or why it cannot be. The reference's seed-to-seed spread takes no
+/// part: it is the scatter of one test, not how well a mean's change is known.
+fn verdict(row: &mut SettingRow, chosen: Option<&Comparison>) -> String {
+    let Some(c) = chosen else {
+        return "no comparison".to_string();
+    };
+    let (Some(b1), Some(b2)) = (c.alpha1.tost_bound_deg(), c.alpha2.tost_bound_deg()) else {
+        return "not shown equivalent: no SE with one test on a side".to_string();
+    };
+    let bounds = format!("|d| + {TOST_Z} SE: alpha1 {b1:.2}, alpha2 {b2:.2} deg");
+    let angles = [("alpha1", &c.alpha1), ("alpha2", &c.alpha2)];
+    let named = |pick: fn(&Change) -> bool| {
+        angles
+            .iter()
+            .filter(|(_, a)| pick(a))
+            .map(|(name, a)| format!("d {name} = {:+.2} deg", a.d_deg))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    if c.alpha1.equivalent() && c.alpha2.equivalent() {
+        row.accepted = true;
+        format!("equivalent within 0.5 deg ({bounds})")
+    } else if c.alpha1.shifted() || c.alpha2.shifted() {
+        format!(
+            "shifted: {}, over 0.5 deg and beyond 2 SE ({bounds})",
+            named(Change::shifted)
+        )
+    } else if let Some(n) = c.tests_per_side() {
+        format!(
+            "not shown equivalent ({bounds}): needs about {n} tests per side if the changes stay"
+        )
+    } else {
+        format!(
+            "not shown equivalent ({bounds}): {}, over 0.5 deg but within 2 SE, cannot be shown \
+             equivalent while it stays (more tests tell whether it is shifted)",
+            named(|a| a.d_deg.abs() >= ACCEPTED_ERROR_DEG)
+        )
+    }
 }
 
 #[cfg(test)]
@@ -344,14 +419,42 @@ mod tests {
         }
     }
 
+    /// `n` tests of `setting` whose angles have exactly the given (mean, sample sd): half a
+    /// step above the mean and half below, and one at the mean when `n` is odd.
+    fn runs_with(
+        setting: &str,
+        n: usize,
+        alpha1: (f64, f64),
+        alpha2: (f64, f64),
+        wall_s: f64,
+    ) -> Vec<RunRecord> {
+        let pairs = n / 2;
+        // The step whose 2 * pairs squared deviations sum to (n - 1) sd^2.
+        let step = |sd: f64| sd * ((n - 1) as f64 / (2 * pairs) as f64).sqrt();
+        (0..n)
+            .map(|k| {
+                let sign = match k {
+                    k if k < pairs => 1.0,
+                    k if k < 2 * pairs => -1.0,
+                    _ => 0.0,
+                };
+                let a1 = alpha1.0 + sign * step(alpha1.1);
+                let a2 = alpha2.0 + sign * step(alpha2.1);
+                run(setting, k as u64 + 1, a1, a2, wall_s)
+            })
+            .collect()
+    }
+
     /// Cross-check of the comparison on made-up runs whose statistics are known by hand:
-    /// reference alpha1 26 +- 1.41 (sd), alpha2 22 +- 1.41; "close" moves alpha1 by +0.3
-    /// (under 0.5 deg and the spread, but two seeds cannot resolve it: 2 SE = 2.8 deg), "far"
-    /// by +4.0 (shifted: beyond the spread and 2 SE = 2.8), "unsure" by +2.0 (beyond the
-    /// spread, within 2 SE), "noisy" by 0.8 (above 0.5 deg, under the spread); "single" by
-    /// +0.1 on one test, which has no SE and so is not resolved; the failed setting is named;
-    /// the front is the cheapest good setting and the reference; nothing is chosen. With a
-    /// precise reference (sd 0.07) a change of 0.025 deg is resolved and chosen.
+    /// reference alpha1 26 +- 1.41 (sd), alpha2 22 +- 1.41, so every two-test row has SE 1.41
+    /// per angle (alpha2 1.0 where the row's sd is 0) and a TOST bound |d| + 2.33. "close"
+    /// moves alpha1 by +0.3: not shown equivalent, and 271 tests per side would show it
+    /// (1.645 * sqrt(2 + 2) / 0.2 = 16.45, squared 270.6); "far" by +4.0 (shifted: over 0.5 deg
+    /// and beyond 2 SE = 2.83), "noisy" by +0.8 and "unsure" by +2.0 (over 0.5 deg, within 2 SE:
+    /// cannot be shown equivalent); "single" by +0.1 on one test, which has no SE; the failed
+    /// setting is named; the front is the cheapest good setting and the reference; nothing is
+    /// chosen. With a precise reference (sd 0.07) a change of 0.025 deg is shown equivalent and
+    /// chosen.
     #[test]
     fn comparison_statistics_verdicts_and_front() {
         let settings = [
@@ -384,30 +487,40 @@ mod tests {
         let sd = 2f64.sqrt();
         assert!((rows[0].alpha1_sd_deg.unwrap() - sd).abs() < 1e-12);
         assert_eq!(rows[0].verdict, "reference");
-        assert!((rows[1].d_alpha1_deg.unwrap() - 0.3).abs() < 1e-9);
-        assert!(
-            rows[1].verdict.contains("not resolved"),
-            "{}",
-            rows[1].verdict
+        assert_eq!(rows[0].alpha1_tost_bound_deg, None);
+        let close = &rows[1];
+        assert!((close.d_alpha1_deg.unwrap() - 0.3).abs() < 1e-9);
+        assert!((close.alpha1_se_deg.unwrap() - sd).abs() < 1e-9);
+        assert!((close.alpha2_se_deg.unwrap() - sd).abs() < 1e-9);
+        assert!((close.alpha1_tost_bound_deg.unwrap() - (0.3 + TOST_Z * sd)).abs() < 1e-9);
+        assert_eq!(close.equivalence_tests_per_side, Some(271));
+        assert!(!close.accepted);
+        assert_eq!(
+            close.verdict,
+            "not shown equivalent (|d| + 1.645 SE: alpha1 2.63, alpha2 2.33 deg): needs about \
+             271 tests per side if the changes stay"
         );
-        assert!((rows[1].error_se_deg.unwrap() - sd).abs() < 1e-9);
+        let far = &rows[2];
+        assert!((far.alpha2_se_deg.unwrap() - 1.0).abs() < 1e-9);
         assert!(
-            rows[2].verdict.starts_with("shifted"),
+            far.verdict
+                .starts_with("shifted: d alpha1 = +4.00 deg, over 0.5 deg and beyond 2 SE"),
             "{}",
-            rows[2].verdict
+            far.verdict
         );
-        assert!(rows[3].verdict.contains("noise"), "{}", rows[3].verdict);
-        assert!(
-            rows[5].verdict.contains("within 2 SE (2 SE = 2.83 deg)"),
-            "{}",
-            rows[5].verdict
-        );
-        assert!(
-            rows[6]
-                .verdict
-                .contains("not resolved (no SE with one test on a side)"),
-            "{}",
-            rows[6].verdict
+        for row in [&rows[3], &rows[5]] {
+            assert!(
+                row.verdict
+                    .contains("over 0.5 deg but within 2 SE, cannot be shown equivalent"),
+                "{}",
+                row.verdict
+            );
+            assert_eq!(row.equivalence_tests_per_side, None);
+        }
+        assert!(rows[3].verdict.contains("d alpha1 = +0.80 deg"));
+        assert_eq!(
+            rows[6].verdict,
+            "not shown equivalent: no SE with one test on a side"
         );
         assert!(rows[4].verdict.contains("overlap beyond the limit"));
         let front: Vec<&str> = rows
@@ -427,18 +540,88 @@ mod tests {
         ];
         let rows = compare(&settings, &runs);
         assert!(
-            rows[1].verdict.starts_with("accepted"),
+            rows[1].verdict.starts_with("equivalent within 0.5 deg"),
             "{}",
             rows[1].verdict
         );
         assert_eq!(cheapest_accepted(&rows).as_deref(), Some("precise"));
     }
 
+    /// Analytic check of the equivalence rule (TOST), on runs built to exact means and sds, 8
+    /// tests a side, reference sd 0.48 in both angles. A change of +0.45 deg in alpha1 with SE
+    /// 0.24 (sqrt(2 * 0.48^2 / 8)) was accepted by the old rule (|d| < 0.5, under the spread
+    /// 0.48, 2 SE = 0.48 < 0.5) but its 95% interval reaches 0.84 deg: refused, with its bound
+    /// |d| + 1.645 SE = 0.8448 and the 499 tests per side that would show it
+    /// (1.645 * 0.48 sqrt(2) / 0.05 = 22.33, squared 498.8). The same means and sds on 498 tests
+    /// a side give a bound of 0.50004 (refused), on 499 of 0.49999 (accepted). Changes of +0.10
+    /// and -0.05 deg with sd 0.40 (SE 0.221, bounds 0.463 and 0.413) pass and are chosen.
+    #[test]
+    fn equivalence_needs_both_tost_bounds_under_half_a_degree() {
+        let settings = [
+            setting("reference", 0.1),
+            setting("old rule accepted", 0.2),
+            setting("equivalent", 0.3),
+        ];
+        let mut runs = runs_with("reference", 8, (26.0, 0.48), (22.0, 0.48), 100.0);
+        runs.extend(runs_with(
+            "old rule accepted",
+            8,
+            (26.45, 0.48),
+            (22.0, 0.48),
+            50.0,
+        ));
+        runs.extend(runs_with("equivalent", 8, (26.1, 0.4), (21.95, 0.4), 60.0));
+        let rows = compare(&settings, &runs);
+
+        let refused = &rows[1];
+        assert!((refused.d_alpha1_deg.unwrap() - 0.45).abs() < 1e-9);
+        assert!((refused.alpha1_se_deg.unwrap() - 0.24).abs() < 1e-9);
+        assert!((refused.alpha1_tost_bound_deg.unwrap() - 0.8448).abs() < 1e-9);
+        assert!(refused.alpha2_tost_bound_deg.unwrap() < ACCEPTED_ERROR_DEG);
+        assert!(!refused.accepted);
+        assert_eq!(refused.equivalence_tests_per_side, Some(499));
+        assert!(
+            refused.verdict.starts_with(
+                "not shown equivalent (|d| + 1.645 SE: alpha1 0.84, alpha2 0.39 deg): needs \
+                 about 499 tests per side"
+            ),
+            "{}",
+            refused.verdict
+        );
+
+        let passed = &rows[2];
+        let se = (0.4f64.powi(2) / 8.0 + 0.48f64.powi(2) / 8.0).sqrt();
+        assert!((passed.alpha2_se_deg.unwrap() - se).abs() < 1e-9);
+        assert!((passed.alpha1_tost_bound_deg.unwrap() - (0.1 + TOST_Z * se)).abs() < 1e-9);
+        assert!((passed.alpha2_tost_bound_deg.unwrap() - (0.05 + TOST_Z * se)).abs() < 1e-9);
+        assert!(passed.accepted, "{}", passed.verdict);
+        assert_eq!(passed.equivalence_tests_per_side, None);
+        assert_eq!(
+            passed.verdict,
+            "equivalent within 0.5 deg (|d| + 1.645 SE: alpha1 0.46, alpha2 0.41 deg)"
+        );
+        assert_eq!(cheapest_accepted(&rows).as_deref(), Some("equivalent"));
+
+        for (n, accepted) in [(498, false), (499, true)] {
+            let mut runs = runs_with("reference", n, (26.0, 0.48), (22.0, 0.48), 100.0);
+            runs.extend(runs_with(
+                "old rule accepted",
+                n,
+                (26.45, 0.48),
+                (22.0, 0.48),
+                50.0,
+            ));
+            let rows = compare(&settings[..2], &runs);
+            assert_eq!(rows[1].accepted, accepted, "{n}: {}", rows[1].verdict);
+        }
+    }
+
     /// Cross-check of the choice between the two comparisons on made-up runs: the 8-direction
-    /// means are noisy (sd 2 and 2.8, 2 SE = 4.6 deg: not resolved), the 32-direction means of the
-    /// same tests precise (sd 0.07, SE 0.07): the verdict uses the 32 directions, whose change (+0.05)
-    /// is resolved and accepted; records without 32-direction means (older builds) count for
-    /// the 8-direction comparison only.
+    /// means are noisy (alpha1 sd 2 and 2.8, SE 2.3 deg: not shown equivalent), the
+    /// 32-direction means of the same tests precise (sd 0.07, SE 0.07 per angle): the verdict
+    /// uses the 32 directions, whose changes (+0.05, TOST bounds 0.17) are shown equivalent;
+    /// records without 32-direction means (older builds) count for the 8-direction comparison
+    /// only, and a comparison without an SE (one 32-direction test a side) loses to one with.
     #[test]
     fn the_more_precise_comparison_decides() {
         let settings = [setting("reference", 0.1), setting("cheap", 0.2)];
@@ -458,12 +641,9 @@ mod tests {
         assert_eq!((rows[0].measured, rows[0].dense_measured), (3, 2));
         assert_eq!(rows[1].compared_directions, 32);
         assert!((rows[1].d_alpha1_dense_deg.unwrap() - 0.05).abs() < 1e-9);
-        assert!((rows[1].error_se_deg.unwrap() - 0.005f64.sqrt()).abs() < 1e-9);
-        assert!(
-            rows[1].verdict.starts_with("accepted"),
-            "{}",
-            rows[1].verdict
-        );
+        assert!((rows[1].alpha1_se_deg.unwrap() - 0.005f64.sqrt()).abs() < 1e-9);
+        assert!((rows[1].alpha2_se_deg.unwrap() - 0.005f64.sqrt()).abs() < 1e-9);
+        assert!(rows[1].accepted, "{}", rows[1].verdict);
 
         let eight_only: Vec<RunRecord> = runs
             .iter()
@@ -476,9 +656,20 @@ mod tests {
         let rows = compare(&settings, &eight_only);
         assert_eq!(rows[1].compared_directions, 8);
         assert!(
-            rows[1].verdict.contains("not resolved"),
+            rows[1].verdict.starts_with("not shown equivalent"),
             "{}",
             rows[1].verdict
         );
+
+        let one_dense_each: Vec<RunRecord> = eight_only
+            .iter()
+            .cloned()
+            .enumerate()
+            .map(|(i, r)| if i == 0 || i == 3 { runs[i].clone() } else { r })
+            .collect();
+        let rows = compare(&settings, &one_dense_each);
+        assert_eq!(rows[1].dense_measured, 1);
+        assert_eq!(rows[1].compared_directions, 8);
+        assert!(rows[1].alpha1_se_deg.is_some());
     }
 }

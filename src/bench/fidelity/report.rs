@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 use serde::Serialize;
 
-use super::compare::{ACCEPTED_ERROR_DEG, SettingRow, cheapest_accepted, compare};
+use super::compare::{ACCEPTED_ERROR_DEG, SettingRow, TOST_Z, cheapest_accepted, compare};
 use super::runs::{FidelityJob, RunRecord, collect_runs, write_runs};
 
 /// The report: the reference's spread and one row per setting (the reference first).
@@ -19,8 +19,8 @@ pub struct FidelityReport {
     pub fingerprint: String,
     pub rows: Vec<SettingRow>,
     pub runs: Vec<RunRecord>,
-    /// The cheapest setting whose changes stay under `ACCEPTED_ERROR_DEG` and under the
-    /// reference's spread, if any.
+    /// The cheapest setting whose changes are shown within `ACCEPTED_ERROR_DEG` (both TOST
+    /// bounds under it), if any.
     pub choice: Option<String>,
 }
 
@@ -50,17 +50,17 @@ fn cell(v: Option<f64>) -> String {
     v.map_or_else(|| "-".to_string(), |v| format!("{v:.2}"))
 }
 
-/// The report as Markdown: the command, the reference's spread, the table and the choice.
+/// The report as Markdown: the command, the table and the choice.
 pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
     let mut s = format!(
         "Fidelity report: {}, phi_mu = {} deg, seeds {:?}, engine fingerprint {}.\n\n`{command}`\n\n",
         report.material, report.friction_deg, report.seeds, report.fingerprint
     );
-    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | tests on 32 directions | alpha1, alpha2 sd on 32 | d alpha1, d alpha2 on 32 | compared on | SE | Pareto | verdict |\n";
-    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    s += "| setting | K | dt | fill | lift [m/s] | rest [m/s] | spheres | tests (measured) | median wall [s] | steps | alpha1 mean (sd) | alpha2 mean (sd) | d alpha1 | d alpha2 | tests on 32 directions | alpha1, alpha2 sd on 32 | d alpha1, d alpha2 on 32 | compared on | SE alpha1, alpha2 | \\|d\\| + 1.645 SE alpha1, alpha2 | Pareto | verdict |\n";
+    s += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for r in &report.rows {
         s += &format!(
-            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {}, {} | {}, {} | {} | {} | {} | {} |\n",
+            "| {} | {:e} | {} | {} | {} | {} | {} | {} ({}) | {:.1} | {:.3e} | {} ({}) | {} ({}) | {} | {} | {} | {}, {} | {}, {} | {} | {}, {} | {}, {} | {} | {} |\n",
             r.setting,
             r.stiffness_scale,
             r.time_step_fraction,
@@ -85,17 +85,21 @@ pub fn fidelity_markdown(report: &FidelityReport, command: &str) -> String {
             cell(r.d_alpha1_dense_deg),
             cell(r.d_alpha2_dense_deg),
             r.compared_directions,
-            cell(r.error_se_deg),
+            cell(r.alpha1_se_deg),
+            cell(r.alpha2_se_deg),
+            cell(r.alpha1_tost_bound_deg),
+            cell(r.alpha2_tost_bound_deg),
             if r.pareto { "yes" } else { "" },
-            r.verdict
+            // A bare | would end the cell.
+            r.verdict.replace('|', "\\|")
         );
     }
     s += &match &report.choice {
         Some(c) => format!(
-            "\nCheapest setting under {ACCEPTED_ERROR_DEG} deg and under the reference's spread, resolved: **{c}**.\n"
+            "\nCheapest setting shown within {ACCEPTED_ERROR_DEG} deg of the reference in both angles (|d| + {TOST_Z} SE < {ACCEPTED_ERROR_DEG} deg: two one-sided tests at 5%): **{c}**.\n"
         ),
         None => format!(
-            "\nNo cheaper setting is shown to stay under {ACCEPTED_ERROR_DEG} deg and under the reference's spread (twice the standard error of its change under {ACCEPTED_ERROR_DEG} deg): keep the reference's knobs, or rerun with more seeds.\n"
+            "\nNo cheaper setting is shown within {ACCEPTED_ERROR_DEG} deg of the reference in both angles (|d| + {TOST_Z} SE < {ACCEPTED_ERROR_DEG} deg: two one-sided tests at 5%): keep the reference's knobs, or run the tests per side the verdicts name.\n"
         ),
     };
     s
