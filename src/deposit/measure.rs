@@ -229,6 +229,12 @@ pub fn dense_mean_angles(
                 .map(|(_, a)| a)
         })
         .collect();
+    mean_angles(&angles)
+}
+
+/// Means of alpha1 and alpha2 [deg] over directions, each None unless every direction has a
+/// flank.
+pub fn mean_angles(angles: &[Option<DirectionAngles>]) -> (Option<f64>, Option<f64>) {
     let mean = |pick: fn(&DirectionAngles) -> f64| {
         mean_angle(
             &angles

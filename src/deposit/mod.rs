@@ -7,9 +7,9 @@ mod scene;
 
 pub use measure::{
     DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode, dense_mean_angles,
-    mean_angle, measure,
+    mean_angle, mean_angles, measure,
 };
-pub use output::write_state;
+pub use output::{read_spheres, write_state};
 pub use scene::{
     ClumpState, FILL_SPEED_CAP_M_S, Fidelity, FinalState, ParticleModel, PhaseTime, Progress,
     ProgressUpdate, REST_DURATION_S, SKIN_FRACTION, TestInputs, TestResult, fill_column, run_test,

@@ -1,9 +1,12 @@
 //! Output files of a test: final clumps and spheres (CSV), a VTK PolyData of the spheres with
-//! their radius as a point attribute (opens in ParaView), and the 8 profiles (CSV).
+//! their radius as a point attribute (opens in ParaView), and the 8 profiles (CSV); reading
+//! the spheres back.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
+
+use nalgebra::Vector3;
 
 use super::scene::TestResult;
 
@@ -72,4 +75,12 @@ pub fn write_state(result: &TestResult, dir: &Path) -> Result<(), Box<dyn std::e
     }
     profiles.flush()?;
     Ok(())
+}
+
+/// The spheres (centre, radius) [m] of a `spheres.csv` (header `x,y,z,r`, metres).
+pub fn read_spheres(path: &Path) -> Result<Vec<(Vector3<f64>, f64)>, csv::Error> {
+    csv::Reader::from_path(path)?
+        .deserialize::<(f64, f64, f64, f64)>()
+        .map(|row| row.map(|(x, y, z, r)| (Vector3::new(x, y, z), r)))
+        .collect()
 }

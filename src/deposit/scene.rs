@@ -238,6 +238,33 @@ pub struct ProgressUpdate<'a> {
 pub type Progress<'a> = &'a mut dyn FnMut(&ProgressUpdate);
 
 impl TestInputs {
+    /// Every input outside its range, as (field name, rule), the fidelity knobs' last (named
+    /// as in [`Fidelity::problems`]); empty when all are usable.
+    pub fn problems(&self) -> Vec<(&'static str, &'static str)> {
+        [
+            (
+                self.friction_deg > 0.0 && self.friction_deg < 90.0,
+                "friction_deg",
+                "must lie in (0, 90)",
+            ),
+            (
+                self.restitution > 0.0 && self.restitution <= 1.0,
+                "restitution",
+                "must lie in (0, 1]",
+            ),
+            (
+                self.measure.window_grains > 0.0,
+                "window_grains",
+                "must be positive",
+            ),
+        ]
+        .into_iter()
+        .filter(|(ok, _, _)| !ok)
+        .map(|(_, field, rule)| (field, rule))
+        .chain(self.fidelity.problems())
+        .collect()
+    }
+
     /// The inputs of a test on `material` at `friction_deg` with `seed`: restitution the mean of
     /// the material's pendulum results (0.9, the paper's value, when it has none), measurement
     /// window in units of its d50.

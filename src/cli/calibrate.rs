@@ -1,0 +1,197 @@
+//! `repose calibrate`: a calibration (or sweep) run locally through the service's worker.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use super::{FidelityArgs, LogFormat, default_workers, init_logging, read, runtime};
+use crate::calibration::Objective;
+use crate::material::{self, BundledMaterial};
+use crate::service::{self, Database, Limits, request::JobRequest};
+
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// Material file (JSON); default the bundled M2 (embedded in the binary).
+    #[arg(long)]
+    pub material: Option<PathBuf>,
+    /// Sweep these friction angles [deg] instead of calibrating.
+    #[arg(long, value_delimiter = ',')]
+    pub friction_deg: Vec<f64>,
+    /// Seeds 1..=N at every friction angle (default 3).
+    #[arg(long)]
+    pub replicates: Option<u32>,
+    /// Calibration objective (default combined).
+    #[arg(long, value_enum)]
+    pub objective: Option<Objective>,
+    /// Range searched, LO,HI [deg] (default the material's test.friction_range_deg).
+    #[arg(long, value_delimiter = ',')]
+    pub friction_range_deg: Vec<f64>,
+    /// Evenly spaced angles of the first stage (default 5).
+    #[arg(long)]
+    pub design_points: Option<u32>,
+    /// Angles added around the first stage's estimate (default 2).
+    #[arg(long)]
+    pub refine_points: Option<u32>,
+    #[command(flatten)]
+    pub fidelity: FidelityArgs,
+    /// Simulations run at once (default: the machine's cores).
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// Folder for runs.csv, summary.csv and job.json.
+    #[arg(long, default_value = "out/calibration")]
+    pub out: PathBuf,
+    #[arg(long, value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+}
+
+/// The request `repose calibrate` submits, from its flags.
+fn calibrate_request(args: &CalibrateArgs, material_id: String) -> Result<JobRequest, String> {
+    let range = match args.friction_range_deg.as_slice() {
+        [] => None,
+        [lo, hi] => Some([*lo, *hi]),
+        _ => return Err("--friction-range-deg: give two angles, LO,HI".to_string()),
+    };
+    let sweep = !args.friction_deg.is_empty();
+    let fidelity = match serde_json::to_value(args.fidelity.fidelity()) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => return Err("the fidelity knobs cannot be written as JSON".to_string()),
+    };
+    Ok(JobRequest {
+        material_id,
+        kind: Some(if sweep {
+            service::request::JobKind::Sweep
+        } else {
+            service::request::JobKind::Calibration
+        }),
+        friction_deg: sweep.then(|| args.friction_deg.clone()),
+        replicates: args.replicates,
+        objective: args.objective,
+        friction_range_deg: range,
+        design_points: args.design_points,
+        refine_points: args.refine_points,
+        fidelity: Some(fidelity),
+    })
+}
+
+/// A request error as the command line names it: `fidelity.fill_mass_fraction` is
+/// `--fill-mass-fraction`.
+fn print_api_error(e: &service::error::ApiError) {
+    let mut body = e.body();
+    if let Some(field) = body.get("field").and_then(|f| f.as_str()) {
+        let flag = format!(
+            "--{}",
+            field.trim_start_matches("fidelity.").replace('_', "-")
+        );
+        body["flag"] = serde_json::Value::String(flag);
+    }
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&body).unwrap_or_default()
+    );
+}
+
+pub fn run_calibrate(args: &CalibrateArgs) -> ExitCode {
+    init_logging(args.log_format);
+    let text = match &args.material {
+        Some(file) => match read(file) {
+            Ok(t) => t,
+            Err(code) => return code,
+        },
+        None => material::bundled_json(BundledMaterial::M2),
+    };
+    let rt = match runtime() {
+        Ok(rt) => rt,
+        Err(code) => return code,
+    };
+    rt.block_on(async {
+        match calibrate_locally(args, &text).await {
+            Ok(succeeded) => {
+                if succeeded {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::from(1)
+                }
+            }
+            Err(code) => code,
+        }
+    })
+}
+
+/// Submits the job to an in-memory store and executes it with the service's worker; writes
+/// the files; returns whether the job succeeded.
+async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, ExitCode> {
+    let fail = |message: String| {
+        eprintln!("calibrate: {message}");
+        ExitCode::from(1)
+    };
+    let store = service::Store::open(&Database::Memory)
+        .await
+        .map_err(|e| fail(e.to_string()))?;
+    let worker = service::Worker::new(store.clone(), args.workers.unwrap_or_else(default_workers))
+        .map_err(|e| fail(e.to_string()))?;
+    // Local runs protect no shared host: only the queue of one job is bounded.
+    let state = service::AppState {
+        store: store.clone(),
+        limits: Limits {
+            max_body_bytes: usize::MAX,
+            max_runs_per_job: usize::MAX,
+            max_spheres_per_run: usize::MAX,
+            max_queued_jobs: 1,
+        },
+        worker: worker.clone(),
+    };
+    let (material, _) = service::app::submit_material(&store, text)
+        .await
+        .map_err(|e| {
+            print_api_error(&e);
+            ExitCode::from(2)
+        })?;
+    let request = calibrate_request(args, material.id).map_err(|m| {
+        println!("{}", serde_json::json!({ "error": m }));
+        ExitCode::from(2)
+    })?;
+    let job = service::app::submit_job(&state, &request)
+        .await
+        .map_err(|e| {
+            print_api_error(&e);
+            ExitCode::from(2)
+        })?;
+    worker
+        .execute_next()
+        .await
+        .map_err(|e| fail(e.to_string()))?;
+    let job = store
+        .job(&job.id)
+        .await
+        .map_err(|e| fail(e.to_string()))?
+        .ok_or_else(|| fail("the job vanished".to_string()))?;
+    let runs = store.runs(&job.id).await.map_err(|e| fail(e.to_string()))?;
+    let kind = if request.friction_deg.is_some() {
+        service::request::JobKind::Sweep
+    } else {
+        service::request::JobKind::Calibration
+    };
+    let summary = service::results::JobSummary::new(kind, &runs, None);
+    let succeeded = job.status == "succeeded";
+    let view = service::app::job_view(&state, job)
+        .await
+        .map_err(|e| fail(e.to_string()))?;
+    let json = serde_json::to_string_pretty(&view).unwrap_or_default();
+    let files = [
+        ("runs.csv", service::results::runs_csv(&runs)),
+        (
+            "summary.csv",
+            service::results::summary_csv(&summary.frictions),
+        ),
+        ("job.json", Ok(json.clone())),
+    ];
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| fail(format!("cannot create {}: {e}", args.out.display())))?;
+    for (name, content) in files {
+        let content = content.map_err(|e| fail(format!("cannot write {name}: {e}")))?;
+        let path = args.out.join(name);
+        std::fs::write(&path, content)
+            .map_err(|e| fail(format!("cannot write {}: {e}", path.display())))?;
+    }
+    println!("{json}");
+    Ok(succeeded)
+}

@@ -1,0 +1,191 @@
+//! Command-line interface: argument parsing and the subcommands' output. A thin shell over
+//! the library: each submodule holds one concern's commands with their arguments.
+
+mod calibrate;
+mod engine;
+mod fidelity;
+mod material;
+mod service;
+mod simulate;
+
+use std::net::SocketAddr;
+use std::path::Path;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use crate::deposit::Fidelity;
+use crate::material::{CheckReport, Material};
+
+/// repose: calibration of DEM contact parameters for natural gravels.
+#[derive(Debug, Parser)]
+#[command(name = "repose", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the engine's analytic benchmark suite and print each check.
+    Verify {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Simulate one binary normal impact and print JSON.
+    Impact(engine::ImpactArgs),
+    /// Run one virtual cylinder-lift test and print its result as JSON.
+    Simulate(simulate::SimulateArgs),
+    /// Measure alpha1 and alpha2 of a saved deposit (`spheres.csv` of `simulate --out`).
+    Measure(simulate::MeasureArgs),
+    /// Material definitions: validation, derived quantities, populations.
+    Material {
+        #[command(subcommand)]
+        which: material::MaterialCommand,
+    },
+    /// Performance benchmarks.
+    Bench {
+        #[command(subcommand)]
+        which: BenchCommand,
+    },
+    /// Run the calibration service: REST API, SQLite job queue and worker in one process.
+    Serve(service::ServeArgs),
+    /// Run a calibration (or a sweep) locally, without a server, through the worker's code
+    /// path; writes runs.csv, summary.csv and job.json.
+    Calibrate(calibrate::CalibrateArgs),
+    /// Ask a running service for GET /health (exit 0 when healthy): the Docker healthcheck.
+    Health {
+        /// Address of the service; an unspecified IP (0.0.0.0) means this host.
+        #[arg(long, env = "REPOSE_BIND", default_value = "127.0.0.1:8080")]
+        addr: SocketAddr,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// Sphere-steps per second of the engine on 1 and 2 threads, with a per-phase breakdown.
+    Engine(engine::EngineBenchArgs),
+    /// Speed against error: the cylinder-lift test at a reference fidelity and at cheaper
+    /// settings, on the same seeds; writes fidelity.csv, runs.csv, fidelity.md and
+    /// fidelity.svg.
+    Fidelity(fidelity::FidelityBenchArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LogFormat {
+    Text,
+    Json,
+}
+
+/// The scene's fidelity knobs (defaults: `Fidelity::default()`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct FidelityArgs {
+    /// Factor on the grains' Young's modulus [-].
+    #[arg(long, default_value_t = Fidelity::default().stiffness_scale)]
+    pub stiffness_scale: f64,
+    /// Time step as a fraction of the critical step [-].
+    #[arg(long, default_value_t = Fidelity::default().time_step_fraction)]
+    pub time_step_fraction: f64,
+    /// Share of the test's fill mass simulated [-].
+    #[arg(long, default_value_t = Fidelity::default().fill_mass_fraction)]
+    pub fill_mass_fraction: f64,
+    /// Lift speed of the cylinder [m/s].
+    #[arg(long, default_value_t = Fidelity::default().lift_speed_m_s)]
+    pub lift_speed_m_s: f64,
+    /// Speed below which a grain is at rest [m/s].
+    #[arg(long, default_value_t = Fidelity::default().rest_speed_m_s)]
+    pub rest_speed_m_s: f64,
+    /// At most this many spheres per clump (templates reduced, keeping their volume); default
+    /// the templates as they are.
+    #[arg(long)]
+    pub spheres_per_clump: Option<u32>,
+    /// Freeze grains calm below this speed until a force imbalance wakes them [m/s] (at most
+    /// the rest speed); default no freezing.
+    #[arg(long)]
+    pub sleep_speed_m_s: Option<f64>,
+}
+
+impl FidelityArgs {
+    pub fn fidelity(&self) -> Fidelity {
+        Fidelity {
+            stiffness_scale: self.stiffness_scale,
+            time_step_fraction: self.time_step_fraction,
+            fill_mass_fraction: self.fill_mass_fraction,
+            lift_speed_m_s: self.lift_speed_m_s,
+            rest_speed_m_s: self.rest_speed_m_s,
+            spheres_per_clump: self.spheres_per_clump,
+            sleep_speed_m_s: self.sleep_speed_m_s,
+        }
+    }
+}
+
+/// Runs the parsed command line; returns the process exit code.
+pub fn run(cli: Cli) -> ExitCode {
+    match cli.command {
+        Command::Verify { json } => engine::run_verify(json),
+        Command::Impact(args) => engine::run_impact(&args),
+        Command::Material { which } => material::run_material(which),
+        Command::Simulate(args) => simulate::run_simulate(&args),
+        Command::Measure(args) => simulate::run_measure(&args),
+        Command::Serve(args) => service::run_serve(args),
+        Command::Calibrate(args) => calibrate::run_calibrate(&args),
+        Command::Health { addr } => service::run_health(addr),
+        Command::Bench {
+            which: BenchCommand::Engine(args),
+        } => engine::run_engine_bench(args),
+        Command::Bench {
+            which: BenchCommand::Fidelity(args),
+        } => fidelity::run_fidelity_bench(&args),
+    }
+}
+
+fn read(file: &Path) -> Result<String, ExitCode> {
+    std::fs::read_to_string(file).map_err(|e| {
+        eprintln!("cannot read {}: {e}", file.display());
+        ExitCode::from(2)
+    })
+}
+
+/// Reads and checks a material file; an invalid one prints its report and gives exit code 2.
+fn load_material(file: &Path) -> Result<(CheckReport, Material), ExitCode> {
+    let text = read(file)?;
+    let (report, material) = crate::material::check(&text);
+    match material {
+        Some(m) => Ok((report, m)),
+        None => {
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&report).unwrap_or_default()
+            );
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
+fn init_logging(format: LogFormat) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
+        .with_writer(std::io::stderr);
+    let _ = match format {
+        LogFormat::Text => builder.try_init(),
+        LogFormat::Json => builder.json().try_init(),
+    };
+}
+
+fn runtime() -> Result<tokio::runtime::Runtime, ExitCode> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| {
+            eprintln!("cannot start the async runtime: {e}");
+            ExitCode::from(1)
+        })
+}
+
+fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}

@@ -1,0 +1,86 @@
+//! The service's commands: serve the API, ask a running service for its health.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use super::{LogFormat, default_workers, init_logging, runtime};
+use crate::service::{self, Config, Database, Limits};
+
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    /// SQLite database file, created when missing.
+    #[arg(long, env = "REPOSE_DB", default_value = "repose.db")]
+    pub db: PathBuf,
+    /// Address to listen on.
+    #[arg(long, env = "REPOSE_BIND", default_value = "127.0.0.1:8080")]
+    pub bind: SocketAddr,
+    /// Simulations run at once (default: the machine's cores).
+    #[arg(long, env = "REPOSE_WORKERS")]
+    pub workers: Option<usize>,
+    #[arg(long, env = "REPOSE_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+    /// Largest request body [bytes].
+    #[arg(long, env = "REPOSE_MAX_BODY_BYTES", default_value_t = Limits::default().max_body_bytes)]
+    pub max_body_bytes: usize,
+    /// Most simulations one job may ask for.
+    #[arg(long, env = "REPOSE_MAX_RUNS_PER_JOB", default_value_t = Limits::default().max_runs_per_job)]
+    pub max_runs_per_job: usize,
+    /// Most spheres one simulation may hold (estimated from the fill).
+    #[arg(long, env = "REPOSE_MAX_SPHERES_PER_RUN", default_value_t = Limits::default().max_spheres_per_run)]
+    pub max_spheres_per_run: usize,
+    /// Most jobs waiting in the queue.
+    #[arg(long, env = "REPOSE_MAX_QUEUED_JOBS", default_value_t = Limits::default().max_queued_jobs)]
+    pub max_queued_jobs: usize,
+}
+
+pub fn run_serve(args: ServeArgs) -> ExitCode {
+    init_logging(args.log_format);
+    let config = Config {
+        database: Database::File(args.db),
+        bind: args.bind,
+        workers: args.workers.unwrap_or_else(default_workers),
+        limits: Limits {
+            max_body_bytes: args.max_body_bytes,
+            max_runs_per_job: args.max_runs_per_job,
+            max_spheres_per_run: args.max_spheres_per_run,
+            max_queued_jobs: args.max_queued_jobs,
+        },
+    };
+    let rt = match runtime() {
+        Ok(rt) => rt,
+        Err(code) => return code,
+    };
+    match rt.block_on(service::run(config)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("serve: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+pub fn run_health(addr: SocketAddr) -> ExitCode {
+    let mut addr = addr;
+    if addr.ip().is_unspecified() {
+        addr.set_ip(std::net::Ipv4Addr::LOCALHOST.into());
+    }
+    let rt = match runtime() {
+        Ok(rt) => rt,
+        Err(code) => return code,
+    };
+    match rt.block_on(service::client::request(addr, "GET", "/health", None)) {
+        Ok(r) if r.status == 200 => {
+            println!("{}", r.text());
+            ExitCode::SUCCESS
+        }
+        Ok(r) => {
+            println!("{}", r.text());
+            ExitCode::from(1)
+        }
+        Err(e) => {
+            eprintln!("health: cannot reach {addr}: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! The deposit commands: run one cylinder-lift test, re-measure a saved deposit.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use super::{FidelityArgs, load_material};
+use crate::deposit::{
+    self, DEFAULT_WINDOW_GRAINS, MeasureConfig, ParticleModel, ProfileMode, ProgressUpdate,
+    TestInputs,
+};
+
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// Material file (JSON).
+    #[arg(long)]
+    pub material: PathBuf,
+    /// Contact friction angle phi_mu [deg].
+    #[arg(long)]
+    pub friction_deg: f64,
+    /// Restitution coefficient; default the material's mean.
+    #[arg(long)]
+    pub restitution: Option<f64>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Folder for the final state (clumps.csv, spheres.csv, spheres.vtk, profiles.csv).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Clumps, or their volume-equivalent spheres.
+    #[arg(long, value_enum, default_value_t = ParticleModel::Clumps)]
+    pub particles: ParticleModel,
+    #[command(flatten)]
+    pub fidelity: FidelityArgs,
+    /// alpha1 fitting window, in grain diameters (d50).
+    #[arg(long, default_value_t = DEFAULT_WINDOW_GRAINS)]
+    pub window_grains: f64,
+    #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
+    pub profile: ProfileMode,
+    /// No progress line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MeasureArgs {
+    /// CSV with header x,y,z,r (metres), the plate centred at the origin, its face at z = 0.
+    #[arg(long)]
+    pub spheres: PathBuf,
+    /// Grain diameter the window is expressed in (the material's d50) [m].
+    #[arg(long)]
+    pub grain_diameter_m: f64,
+    /// alpha1 fitting windows to report, in grain diameters.
+    #[arg(long, value_delimiter = ',', default_values_t = [DEFAULT_WINDOW_GRAINS])]
+    pub window_grains: Vec<f64>,
+    #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
+    pub profile: ProfileMode,
+    /// Azimuths of the first of the 8 directions to report [deg] (0: the directions of
+    /// `simulate`; others show how much the choice of directions alone moves the means).
+    #[arg(long, value_delimiter = ',', default_values_t = [0.0])]
+    pub direction_offset_deg: Vec<f64>,
+}
+
+pub fn run_simulate(args: &SimulateArgs) -> ExitCode {
+    let (_, material) = match load_material(&args.material) {
+        Ok(m) => m,
+        Err(code) => return code,
+    };
+    let fidelity = args.fidelity.fidelity();
+    let mut inputs = TestInputs::for_material(&material, args.friction_deg, args.seed, fidelity);
+    if let Some(e) = args.restitution {
+        inputs.restitution = e;
+    }
+    inputs.particles = args.particles;
+    inputs.measure.window_grains = args.window_grains;
+    inputs.measure.mode = args.profile;
+    // The first out-of-range input, named as on the command line.
+    if let Some((field, rule)) = inputs.problems().first() {
+        let problem = format!("--{}: {rule}", field.replace('_', "-"));
+        println!("{}", serde_json::json!({ "error": problem }));
+        return ExitCode::from(2);
+    }
+    let quiet = args.quiet;
+    let started = std::time::Instant::now();
+    let mut last = 0.0;
+    let mut progress = |u: &ProgressUpdate| {
+        let wall = started.elapsed().as_secs_f64();
+        if !quiet && wall - last > 2.0 {
+            last = wall;
+            let eta = match (u.eta_wall_s, u.eta_bound_wall_s) {
+                (Some(s), _) => format!("ETA {s:.0} s"),
+                (None, Some(b)) => format!("ETA: when at rest, at most {b:.0} s"),
+                (None, None) => "ETA: when at rest".to_string(),
+            };
+            eprintln!(
+                "{}: simulated {:.3} s in this phase, wall {wall:.0} s, {eta}",
+                u.phase, u.simulated_s
+            );
+        }
+    };
+    match deposit::run_test(&material, &inputs, &mut progress, None) {
+        Ok(result) => {
+            if let Some(dir) = &args.out
+                && let Err(e) = deposit::write_state(&result, dir)
+            {
+                eprintln!("cannot write {}: {e}", dir.display());
+                return ExitCode::from(1);
+            }
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&result).unwrap_or_default()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            println!("{}", serde_json::json!({ "error": e.to_string() }));
+            ExitCode::from(1)
+        }
+    }
+}
+
+pub fn run_measure(args: &MeasureArgs) -> ExitCode {
+    let spheres = match deposit::read_spheres(&args.spheres) {
+        Ok(s) => s,
+        Err(e) => {
+            println!(
+                "{}",
+                serde_json::json!({ "error": format!("--spheres: {e}") })
+            );
+            return ExitCode::from(2);
+        }
+    };
+    if !(args.grain_diameter_m.is_finite() && args.grain_diameter_m > 0.0) {
+        println!(
+            "{}",
+            serde_json::json!({ "error": "--grain-diameter-m: must be positive" })
+        );
+        return ExitCode::from(2);
+    }
+    let configs = args.window_grains.iter().flat_map(|&w| {
+        args.direction_offset_deg
+            .iter()
+            .map(move |&offset| (w, offset))
+    });
+    let results: Vec<serde_json::Value> = configs
+        .map(|(w, offset)| {
+            let config = MeasureConfig {
+                window_grains: w,
+                mode: args.profile,
+                direction_offset_deg: offset,
+                ..MeasureConfig::new(args.grain_diameter_m)
+            };
+            let angles: Vec<_> = deposit::measure(&spheres, (0.0, 0.0), 0.0, &config)
+                .into_iter()
+                .map(|(_, a)| a)
+                .collect();
+            let (alpha1_mean, alpha2_mean) = deposit::mean_angles(&angles);
+            serde_json::json!({
+                "window_grains": w,
+                "direction_offset_deg": offset,
+                "alpha1_mean_deg": alpha1_mean,
+                "alpha2_mean_deg": alpha2_mean,
+                "directions": angles,
+            })
+        })
+        .collect();
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&results).unwrap_or_default()
+    );
+    ExitCode::SUCCESS
+}
