@@ -3,29 +3,11 @@
 //! the directions turned by an offset) and both profile modes; the 32-direction means are
 //! the means of four turned sets of 8 (cross-check).
 
+mod common;
+
+use common::{cone, spheres_csv};
 use nalgebra::Vector3;
 use repose::deposit::{MeasureConfig, ProfileMode, dense_mean_angles, mean_angle, measure};
-
-/// A shell of spheres of radius r whose centres lie on the cone (base radius `base`, slope
-/// angle `beta_deg`) offset inwards by r along its normal, spaced by r: their envelope is the
-/// cone surface. The lowest ones rest on the floor (z = r).
-fn cone(beta_deg: f64, base: f64, r: f64) -> Vec<(Vector3<f64>, f64)> {
-    let beta = beta_deg.to_radians();
-    let t = beta.tan();
-    let offset = r / beta.cos();
-    let mut out = Vec::new();
-    let mut rho = 0.0;
-    while (base - rho) * t - offset >= r {
-        let z = (base - rho) * t - offset;
-        let count = ((std::f64::consts::TAU * rho / r).ceil() as usize).max(1);
-        for k in 0..count {
-            let phi = std::f64::consts::TAU * k as f64 / count as f64;
-            out.push((Vector3::new(rho * phi.cos(), rho * phi.sin(), z), r));
-        }
-        rho += r * beta.cos();
-    }
-    out
-}
 
 #[test]
 fn cone_angle_is_recovered() {
@@ -70,14 +52,7 @@ fn flat_layer_has_no_flank() {
 #[test]
 fn measure_command_reads_spheres_csv() {
     let spheres = cone(30.0, 0.1, 0.0004);
-    let dir = std::env::temp_dir().join(format!("repose-measure-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("spheres.csv");
-    let mut text = String::from("x,y,z,r\n");
-    for (c, r) in &spheres {
-        text += &format!("{},{},{},{}\n", c.x, c.y, c.z, r);
-    }
-    std::fs::write(&path, text).unwrap();
+    let path = spheres_csv("measure", &spheres);
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_repose"))
         .args([
             "measure",
@@ -102,7 +77,7 @@ fn measure_command_reads_spheres_csv() {
             "{a1} {a2}"
         );
     }
-    std::fs::remove_dir_all(&dir).ok();
+    std::fs::remove_dir_all(path.parent().unwrap()).ok();
 }
 
 /// Cross-check: the 32-direction means of a lopsided heap (a cone with one side cut steeper)

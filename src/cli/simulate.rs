@@ -57,6 +57,11 @@ pub struct MeasureArgs {
     /// `simulate`; others show how much the choice of directions alone moves the means).
     #[arg(long, value_delimiter = ',', default_values_t = [0.0])]
     pub direction_offset_deg: Vec<f64>,
+    /// Diameter of the plate the deposit stands on [mm] (the material's
+    /// test.plate_diameter_mm): alpha2's radius is then the plate's where the deposit covers
+    /// it; default none known (every radius is the silhouette's foot).
+    #[arg(long)]
+    pub plate_diameter_mm: Option<f64>,
 }
 
 pub fn run_simulate(args: &SimulateArgs) -> ExitCode {
@@ -128,11 +133,19 @@ pub fn run_measure(args: &MeasureArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if !(args.grain_diameter_m.is_finite() && args.grain_diameter_m > 0.0) {
-        println!(
-            "{}",
-            serde_json::json!({ "error": "--grain-diameter-m: must be positive" })
-        );
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    let checks = [
+        (
+            positive(args.grain_diameter_m),
+            "--grain-diameter-m: must be positive",
+        ),
+        (
+            args.plate_diameter_mm.is_none_or(positive),
+            "--plate-diameter-mm: must be positive",
+        ),
+    ];
+    if let Some((_, problem)) = checks.iter().find(|(ok, _)| !ok) {
+        println!("{}", serde_json::json!({ "error": problem }));
         return ExitCode::from(2);
     }
     let configs = args.window_grains.iter().flat_map(|&w| {
@@ -146,6 +159,7 @@ pub fn run_measure(args: &MeasureArgs) -> ExitCode {
                 window_grains: w,
                 mode: args.profile,
                 direction_offset_deg: offset,
+                plate_radius_m: args.plate_diameter_mm.map(|d| 0.5e-3 * d),
                 ..MeasureConfig::new(args.grain_diameter_m)
             };
             let angles: Vec<_> = deposit::measure(&spheres, (0.0, 0.0), 0.0, &config)

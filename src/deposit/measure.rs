@@ -9,10 +9,14 @@
 //! - `Sector`: the top of the sphere surfaces whose centres lie within +-22.5 deg of azimuth
 //!   theta_k, against the radial distance s.
 //!
-//! H is the highest point of the profile; R the outer edge of the last occupied bin reached
-//! from the peak without crossing an empty bin (isolated grains beyond a gap do not count).
-//! alpha2 = atan(H / R). alpha1 is the steepest least-squares line through the profile over a
-//! window of `window_grains` grain diameters, slid along the flank from the peak to R.
+//! H is the highest point of the profile; its foot the outer edge of the last occupied bin
+//! reached from the peak without crossing an empty bin (isolated grains beyond a gap do not
+//! count). alpha2 = atan(H / R), R the deposit's radius (the paper's right triangle): the
+//! plate's radius where the deposit covers the plate, the foot where it does not (see
+//! [`RIM_TOLERANCE_GRAINS`]); the foot of a covered plate lies beyond the rim by the grains
+//! overhanging it, which would read alpha2 low. alpha1 is the steepest least-squares line
+//! through the profile over a window of `window_grains` grain diameters, slid along the flank
+//! from the peak to the foot.
 
 use nalgebra::Vector3;
 use serde::Serialize;
@@ -37,7 +41,18 @@ pub struct MeasureConfig {
     pub mode: ProfileMode,
     /// Azimuth of the first of the 8 directions [deg].
     pub direction_offset_deg: f64,
+    /// Radius of the plate the deposit stands on, centred on the deposit's centre [m]; None
+    /// when there is none to know (every direction's radius is then its foot).
+    pub plate_radius_m: Option<f64>,
 }
+
+/// A direction's deposit covers the plate when its foot reaches within this many grain
+/// diameters (d50) of the rim [-]. A grain in a narrower strip along the rim would have its
+/// centre of mass about over the rim, and fall off: a foot that close is material that ran
+/// to the rim, not a deposit stopping short of it. Half a grain also exceeds the profile's
+/// bin (a quarter grain) and, in `Sector` mode (sphere centres, not surfaces), the radius of
+/// the outer spheres of a grain at the rim.
+pub const RIM_TOLERANCE_GRAINS: f64 = 0.5;
 
 /// Default alpha1 window: 4 grain diameters. The flank of a 8 kg deposit of M2 spans about
 /// 8 d50 from the peak to the toe; half of it is the longest window that stays within the
@@ -54,6 +69,7 @@ impl MeasureConfig {
             bin_grains: 0.25,
             mode: ProfileMode::Silhouette,
             direction_offset_deg: 0.0,
+            plate_radius_m: None,
         }
     }
 }
@@ -67,14 +83,30 @@ pub struct Profile {
     pub h_m: Vec<f64>,
 }
 
+/// Which radius alpha2 of a direction uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RadiusSource {
+    /// The plate's: the deposit covers it.
+    Plate,
+    /// The profile's foot: no plate is known, or the deposit stops short of its rim.
+    Silhouette,
+}
+
 /// The angles of one direction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DirectionAngles {
     pub direction_deg: f64,
     pub alpha1_deg: f64,
+    /// atan(height / radius).
     pub alpha2_deg: f64,
+    /// The profile's highest point above the base [m].
     pub height_m: f64,
+    /// The deposit's radius alpha2 uses [m].
     pub radius_m: f64,
+    /// The profile's foot [m]: the silhouette's (in `Sector` mode the sector profile's).
+    pub silhouette_radius_m: f64,
+    pub radius_source: RadiusSource,
 }
 
 /// Profiles and angles of the 8 directions, for spheres (centre, radius) [m] of a deposit
@@ -177,7 +209,13 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
         return None;
     }
     let height = p.h_m[peak];
-    let radius = p.s_m[edge] + 0.5 * bin;
+    let foot = p.s_m[edge] + 0.5 * bin;
+    let (radius, radius_source) = match config.plate_radius_m {
+        Some(plate) if foot >= plate - RIM_TOLERANCE_GRAINS * config.grain_diameter_m => {
+            (plate, RadiusSource::Plate)
+        }
+        _ => (foot, RadiusSource::Silhouette),
+    };
     let window = config.window_grains * config.grain_diameter_m;
     let mut steepest = f64::NEG_INFINITY;
     for start in peak..edge {
@@ -203,6 +241,8 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
         alpha2_deg: (height / radius).atan().to_degrees(),
         height_m: height,
         radius_m: radius,
+        silhouette_radius_m: foot,
+        radius_source,
     })
 }
 

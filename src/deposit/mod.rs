@@ -6,8 +6,8 @@ mod output;
 mod scene;
 
 pub use measure::{
-    DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode, dense_mean_angles,
-    mean_angle, mean_angles, measure,
+    DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode,
+    RIM_TOLERANCE_GRAINS, RadiusSource, dense_mean_angles, mean_angle, mean_angles, measure,
 };
 pub use output::{read_spheres, write_state};
 pub use scene::{

@@ -18,7 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::measure::{MeasureConfig, Profile, mean_angle, measure};
+use super::measure::{DirectionAngles, MeasureConfig, Profile, mean_angles, measure};
 use crate::dem::{
     ClumpTemplate, EngineError, Material as Solid, SleepConfig, Wall, WallShape, World, WorldConfig,
 };
@@ -165,6 +165,10 @@ pub struct TestResult {
     pub alpha2_deg: Vec<Option<f64>>,
     pub alpha1_mean_deg: Option<f64>,
     pub alpha2_mean_deg: Option<f64>,
+    /// Per direction (None where no flank could be measured): both angles, the height, the
+    /// radius alpha2 uses, the silhouette's foot and which of the two the radius is (the
+    /// plate's where the deposit covers it).
+    pub directions: Vec<Option<DirectionAngles>>,
     /// Set when the material left almost no deposit (angles then mean nothing).
     pub no_deposit: bool,
     pub fill_mass_kg: f64,
@@ -293,7 +297,8 @@ impl TestInputs {
 }
 
 /// Runs one cylinder-lift test. Setting `cancel` stops it within one engine step
-/// (`EngineError::Cancelled`).
+/// (`EngineError::Cancelled`). The deposit is measured against the plate: `inputs.measure`'s
+/// plate radius is set to the plate's.
 pub fn run_test(
     material: &Material,
     inputs: &TestInputs,
@@ -466,19 +471,21 @@ pub fn run_test(
         .zip(&world.spheres().radius)
         .map(|(p, r)| (*p, *r))
         .collect();
-    let measured = measure(&spheres, (0.0, 0.0), 0.0, &inputs.measure);
-    let alpha1: Vec<Option<f64>> = measured
-        .iter()
-        .map(|(_, a)| a.map(|a| a.alpha1_deg))
-        .collect();
-    let alpha2: Vec<Option<f64>> = measured
-        .iter()
-        .map(|(_, a)| a.map(|a| a.alpha2_deg))
-        .collect();
-    let heights: Vec<f64> = measured
-        .iter()
-        .filter_map(|(_, a)| a.map(|a| a.height_m))
-        .collect();
+    // alpha2's radius is the plate's where the deposit covers it; the result's inputs record
+    // the plate measured against.
+    let inputs = TestInputs {
+        measure: MeasureConfig {
+            plate_radius_m: Some(plate_r),
+            ..inputs.measure
+        },
+        ..*inputs
+    };
+    let (profiles, directions): (Vec<Profile>, Vec<Option<DirectionAngles>>) =
+        measure(&spheres, (0.0, 0.0), 0.0, &inputs.measure)
+            .into_iter()
+            .unzip();
+    let (alpha1_mean, alpha2_mean) = mean_angles(&directions);
+    let heights: Vec<f64> = directions.iter().flatten().map(|a| a.height_m).collect();
     let mass_on_plate: f64 = world.bodies().mass.iter().sum();
     // No deposit: under 2 grain diameters high, or a direction without a flank.
     let grain = inputs.measure.grain_diameter_m;
@@ -486,19 +493,12 @@ pub fn run_test(
         heights.len() < 8 || heights.iter().fold(f64::MAX, |a, &b| a.min(b)) < 2.0 * grain;
     let (sphere_contacts, wall_contacts) = world.contact_count();
     Ok(TestResult {
-        inputs: *inputs,
-        alpha1_mean_deg: if no_deposit {
-            None
-        } else {
-            mean_angle(&alpha1)
-        },
-        alpha2_mean_deg: if no_deposit {
-            None
-        } else {
-            mean_angle(&alpha2)
-        },
-        alpha1_deg: alpha1,
-        alpha2_deg: alpha2,
+        inputs,
+        alpha1_mean_deg: alpha1_mean.filter(|_| !no_deposit),
+        alpha2_mean_deg: alpha2_mean.filter(|_| !no_deposit),
+        alpha1_deg: directions.iter().map(|a| a.map(|a| a.alpha1_deg)).collect(),
+        alpha2_deg: directions.iter().map(|a| a.map(|a| a.alpha2_deg)).collect(),
+        directions,
         no_deposit,
         fill_mass_kg: population.total_mass_kg,
         mass_on_plate_kg: mass_on_plate,
@@ -512,7 +512,7 @@ pub fn run_test(
         fill,
         lift,
         rest: rest_phase,
-        profiles: measured.into_iter().map(|(p, _)| p).collect(),
+        profiles,
         state: FinalState {
             clumps: (0..world.bodies().len())
                 .map(|b| {

@@ -273,3 +273,38 @@ pub fn brute_force_contacts(w: &World) -> (usize, usize) {
         .sum();
     (spheres, walls)
 }
+
+// Synthetic deposits of the measurement tests (tests/deposit_*.rs).
+
+/// A shell of spheres of radius r whose centres lie on the cone (base radius `base`, slope
+/// angle `beta_deg`) offset inwards by r along its normal, spaced by r: their envelope is the
+/// cone surface. The lowest ones rest on the floor (z = r).
+pub fn cone(beta_deg: f64, base: f64, r: f64) -> Vec<(Vector3<f64>, f64)> {
+    let beta = beta_deg.to_radians();
+    let t = beta.tan();
+    let offset = r / beta.cos();
+    let mut out = Vec::new();
+    let mut rho = 0.0;
+    while (base - rho) * t - offset >= r {
+        let z = (base - rho) * t - offset;
+        let count = ((std::f64::consts::TAU * rho / r).ceil() as usize).max(1);
+        for k in 0..count {
+            let phi = std::f64::consts::TAU * k as f64 / count as f64;
+            out.push((Vector3::new(rho * phi.cos(), rho * phi.sin(), z), r));
+        }
+        rho += r * beta.cos();
+    }
+    out
+}
+
+/// Writes `spheres` (centre, radius) [m] as a `spheres.csv` (header `x,y,z,r`) into a fresh
+/// temporary folder named after `name`; returns the file's path.
+pub fn spheres_csv(name: &str, spheres: &[(Vector3<f64>, f64)]) -> PathBuf {
+    let path = temp_dir(name).join("spheres.csv");
+    let mut text = String::from("x,y,z,r\n");
+    for (c, r) in spheres {
+        text += &format!("{},{},{},{}\n", c.x, c.y, c.z, r);
+    }
+    std::fs::write(&path, text).expect("spheres.csv");
+    path
+}
