@@ -56,3 +56,40 @@ fn invalid_options_name_their_flag() {
     assert_eq!(e["field"], "fidelity.fill_mass_fraction");
     assert_eq!(e["flag"], "--fill-mass-fraction");
 }
+
+/// Lab angles out of reach come back `identified: false` through the CLI: the reason on
+/// standard error and in job.json, not a bare number.
+#[test]
+fn unreachable_lab_angles_are_not_identified() {
+    let out = temp_dir("cli-calibrate-steep");
+    let mut steep: serde_json::Value = serde_json::from_str(&common::m2()).unwrap();
+    steep["deposit"] = serde_json::json!([
+        { "alpha1_deg": [69, 70, 71, 70, 69.5, 70.5, 70, 70],
+          "alpha2_deg": [64, 65, 66, 65, 64.5, 65.5, 65, 65] }
+    ]);
+    let material = out.join("steep.json");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(&material, steep.to_string()).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args(["calibrate", "--material", material.to_str().unwrap()])
+        .args([
+            "--replicates",
+            "1",
+            "--design-points",
+            "2",
+            "--max-runs",
+            "2",
+        ])
+        .args(["--fill-mass-fraction", "0.08", "--stiffness-scale", "3e-4"])
+        .args(["--lift-speed-m-s", "0.2", "--rest-speed-m-s", "0.1"])
+        .args(["--workers", "2", "--out", out.to_str().unwrap()])
+        .output()
+        .expect("repose calibrate runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("NOT identified"), "{stderr}");
+    assert!(stderr.contains("alpha1 of 70.0 deg lies above"), "{stderr}");
+    let job: serde_json::Value = serde_json::from_slice(&o.stdout).expect("job JSON on stdout");
+    assert_eq!(job["summary"]["calibration"]["identified"], false, "{job}");
+    assert_eq!(job["summary"]["design"]["stop"], "budget");
+}

@@ -49,7 +49,7 @@ async fn twin_experiment_recovers_the_friction_angle() {
     let job = submit(
         addr,
         &json!({ "material_id": twin_id, "kind": "calibration", "replicates": 2,
-                 "friction_range_deg": [15, 45], "design_points": 4, "refine_points": 1,
+                 "friction_range_deg": [15, 45], "design_points": 4, "step_points": 1, "max_runs": 10,
                  "fidelity": heap_fidelity() }),
     )
     .await;
@@ -77,5 +77,50 @@ async fn twin_experiment_recovers_the_friction_angle() {
     );
     let frictions = done["summary"]["frictions"].as_array().unwrap();
     assert!(frictions.len() >= 4, "{frictions:?}");
+    let design = &done["summary"]["design"];
+    assert_eq!(design["runs_used"], 10, "{design}");
+    assert!(design["stop_text"].is_string());
+    assert!(c["identified"].is_boolean() && c["reasons"].is_array());
+    server.stop().await.unwrap();
+}
+
+/// Lab angles out of reach (alpha1 70 deg, alpha2 65 deg: no gravel heap stands so steep)
+/// come back `identified: false` with the reach in words, in the job view and in summary.csv,
+/// and the design stops instead of spending its budget.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn unreachable_lab_angles_are_reported_not_identified() {
+    let (server, addr, _) = start_with_m2("steep-lab", 2, Limits::default()).await;
+    let mut steep: Value = serde_json::from_str(&m2()).unwrap();
+    steep["name"] = json!("M2, steep lab");
+    steep["deposit"] = json!([
+        { "alpha1_deg": [69, 70, 71, 70, 69.5, 70.5, 70, 70],
+          "alpha2_deg": [64, 65, 66, 65, 64.5, 65.5, 65, 65] },
+        { "alpha1_deg": [70, 70, 69, 71, 70, 70, 69.5, 70.5],
+          "alpha2_deg": [65, 65, 64, 66, 65, 65, 64.5, 65.5] }
+    ]);
+    let id = add_material(addr, &steep.to_string()).await;
+    let job = submit(
+        addr,
+        &json!({ "material_id": id, "kind": "calibration", "replicates": 2,
+                 "design_points": 2, "fidelity": heap_fidelity() }),
+    )
+    .await;
+    let done = wait_for(addr, &job, is_final).await;
+    assert_eq!(done["status"], "succeeded", "{done}");
+    let c = &done["summary"]["calibration"];
+    assert_eq!(c["identified"], false, "{c}");
+    let reasons = c["reasons"].to_string();
+    assert!(
+        reasons.contains("lab's alpha1 of 70.0 deg lies above"),
+        "{reasons}"
+    );
+    assert_eq!(done["summary"]["design"]["runs_used"], 4, "{done}");
+    let summary = csv_rows(
+        &get(addr, &format!("/v1/jobs/{job}/summary.csv"))
+            .await
+            .text(),
+    );
+    assert_eq!(summary[0]["identified"], "false");
+    assert!(summary[0]["not_identified_because"].contains("alpha1 of 70.0 deg"));
     server.stop().await.unwrap();
 }

@@ -110,6 +110,9 @@ pub fn engine_fingerprint(material: &Material) -> String {
                 serde_json::json!({
                     "alpha1": r.alpha1_deg,
                     "alpha2": r.alpha2_deg,
+                    // Heights and radii with their source: the tiny scenes do not reach the
+                    // plate's rim, so alpha2 alone would not tell how the radius is taken.
+                    "directions": r.directions,
                     "on_plate_kg": r.mass_on_plate_kg,
                     "steps": [r.fill.steps, r.lift.steps, r.rest.steps],
                     "sleeping": [r.fill.sleeping, r.lift.sleeping, r.rest.sleeping],
