@@ -3,7 +3,7 @@
 //! level off as M2's do (BENCHMARKS.md 4.3) with seed noise like the measured one (alpha1 sd
 //! 1.5 deg, alpha2 1.0 deg per test); the truth is the friction angle whose mean angles the
 //! lab reports; the design is the fixed 5 + 2. BENCHMARKS.md section 7 has the numbers: the
-//! combined objective covers 86% (2 replicates), 92% (3) and 93% (5) of 400 cases, short of
+//! combined objective covers 88% (2 replicates), 92% (3) and 93% (5) of 200 cases, short of
 //! 95% with 2 replicates; this test guards those numbers against getting worse.
 
 use repose::calibration::{CalibrationSettings, Objective, SyntheticResponse, run_coverage};
