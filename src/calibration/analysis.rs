@@ -181,10 +181,14 @@ pub(crate) struct RunMeans {
 
 impl RunMeans {
     fn new(runs: &[RunAngles]) -> Self {
-        let runs: Vec<(f64, u64, f64, f64)> = runs
-            .iter()
-            .filter_map(|r| r.means().map(|(a1, a2)| (r.friction_deg, r.seed, a1, a2)))
-            .collect();
+        Self::of(
+            runs.iter()
+                .filter_map(|r| r.means().map(|(a1, a2)| (r.friction_deg, r.seed, a1, a2)))
+                .collect(),
+        )
+    }
+
+    fn of(runs: Vec<(f64, u64, f64, f64)>) -> Self {
         let mut seeds: Vec<u64> = runs.iter().map(|r| r.1).collect();
         seeds.sort_unstable();
         seeds.dedup();
@@ -193,16 +197,13 @@ impl RunMeans {
 
     /// The runs at friction angles inside `span` [deg].
     fn within(&self, span: [f64; 2]) -> Self {
-        let runs: Vec<_> = self
-            .runs
-            .iter()
-            .copied()
-            .filter(|r| span[0] <= r.0 && r.0 <= span[1])
-            .collect();
-        let mut seeds: Vec<u64> = runs.iter().map(|r| r.1).collect();
-        seeds.sort_unstable();
-        seeds.dedup();
-        Self { runs, seeds }
+        Self::of(
+            self.runs
+                .iter()
+                .copied()
+                .filter(|r| span[0] <= r.0 && r.0 <= span[1])
+                .collect(),
+        )
     }
 
     /// Mean angles per friction angle, ascending.
@@ -248,37 +249,21 @@ impl Fits {
         (self.alpha1.eval(phi), self.alpha2.eval(phi))
     }
 
-    /// The local minimum of `objective` on the fits in `range` nearest `near` [deg].
-    pub fn best_near(
-        &self,
-        objective: Objective,
-        means: (f64, f64),
-        scales: (f64, f64),
-        range: [f64; 2],
-        near: f64,
-    ) -> Result<f64, CalibrationError> {
-        minimise_near(
-            |phi| discrepancy(objective, self.eval(phi), means, scales),
-            range[0],
-            range[1],
-            near,
-        )
-        .map_err(|e| CalibrationError::Search(e.to_string()))
-    }
-
-    /// The best friction angle of `objective` on the fits over `range` [deg].
+    /// The friction angle minimising `objective` on the fits over `range` [deg]; with `near`,
+    /// the local minimum nearest it ([`minimise_near`]).
     pub fn best(
         &self,
         objective: Objective,
         means: (f64, f64),
         scales: (f64, f64),
         range: [f64; 2],
+        near: Option<f64>,
     ) -> Result<f64, CalibrationError> {
-        minimise(
-            |phi| discrepancy(objective, self.eval(phi), means, scales),
-            range[0],
-            range[1],
-        )
+        let cost = |phi: f64| discrepancy(objective, self.eval(phi), means, scales);
+        match near {
+            None => minimise(cost, range[0], range[1]),
+            Some(x) => minimise_near(cost, range[0], range[1], x),
+        }
         .map_err(|e| CalibrationError::Search(e.to_string()))
     }
 }
@@ -405,7 +390,7 @@ fn local_fit(
         let degree = if points >= 4 { 2 } else { 1 };
         let fits = Fits::of(local.runs.iter().map(|r| (r.0, r.2, r.3)), degree)
             .ok_or(CalibrationError::TooFewPoints { found: points })?;
-        let best = fits.best(objective, means, scales, span)?;
+        let best = fits.best(objective, means, scales, span, None)?;
         let tol = 1e-3 * (range[1] - range[0]);
         let inner_edge = (best - span[0] < tol && span[0] > range[0] + tol)
             || (span[1] - best < tol && span[1] < range[1] - tol);
@@ -452,7 +437,15 @@ pub fn calibrate(
     let means = lab.means();
     let locals: Vec<LocalFit> = Objective::ALL
         .iter()
-        .map(|&o| local_fit(&data, o, lab, range, global.best(o, means, scales, range)?))
+        .map(|&o| {
+            local_fit(
+                &data,
+                o,
+                lab,
+                range,
+                global.best(o, means, scales, range, None)?,
+            )
+        })
         .collect::<Result<_, _>>()?;
     let chosen_k = Objective::ALL
         .iter()

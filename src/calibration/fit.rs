@@ -115,29 +115,30 @@ impl ResponseFit {
 
     /// Standard error of the fitted angle at `x` [deg], from the residual variance.
     pub fn value_se(&self, x: f64) -> Option<f64> {
-        Some((self.residual_variance()? * self.value_factor(x, &[])).sqrt())
+        let b = self.value_basis(x);
+        Some((self.residual_variance()? * b.dot(&(&self.inverse_gram * &b))).sqrt())
     }
 
-    /// b(x)^T (A^T A + sum_k n_k b(x_k) b(x_k)^T)^-1 b(x): the variance of the fitted angle at
-    /// `x` over the residual variance, after `added` (friction [deg], runs) were added to the
-    /// design. What an experimental design minimises to pin the response at `x` (a c-optimal
-    /// criterion; Atkinson, Donev & Tobias, Optimum Experimental Designs, ch. 10).
-    pub fn value_factor(&self, x: f64, added: &[(f64, usize)]) -> f64 {
-        let b = self.value_basis(x);
-        let inverse = if added.is_empty() {
-            self.inverse_gram.clone()
-        } else {
-            let mut gram = self.gram.clone();
-            for &(xa, n) in added {
-                let ba = self.value_basis(xa);
-                gram += &ba * ba.transpose() * n as f64;
-            }
-            match gram.try_inverse() {
-                Some(i) => i,
-                None => return f64::INFINITY,
-            }
+    /// sum over `xs` of b(x)^T (A^T A + sum_k n_k b(x_k) b(x_k)^T)^-1 b(x): the variance of
+    /// the fitted angle at each x, over the residual variance, after `added` (friction [deg],
+    /// runs) were added to the design. What an experimental design minimises to pin the
+    /// response across `xs` (a c-optimal criterion; Atkinson, Donev & Tobias, Optimum
+    /// Experimental Designs, ch. 10).
+    pub fn value_factor_with(&self, xs: &[f64], added: &[(f64, usize)]) -> f64 {
+        let mut gram = self.gram.clone();
+        for &(xa, n) in added {
+            let ba = self.value_basis(xa);
+            gram += &ba * ba.transpose() * n as f64;
+        }
+        let Some(inverse) = gram.try_inverse() else {
+            return f64::INFINITY;
         };
-        b.dot(&(inverse * &b))
+        xs.iter()
+            .map(|&x| {
+                let b = self.value_basis(x);
+                b.dot(&(&inverse * &b))
+            })
+            .sum()
     }
 
     fn value_basis(&self, x: f64) -> DVector<f64> {

@@ -69,15 +69,14 @@ fn check(
     lab_scale: f64,
     range: [f64; 2],
 ) -> AngleCheck {
-    let fit = local;
     let (lo, hi) = scan(range)
         .map(|phi| global.eval(phi))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(v), hi.max(v))
         });
-    let fitted = fit.eval(phi);
-    let slope = fit.slope(phi);
-    let slope_se = fit.slope_se(phi);
+    let fitted = local.eval(phi);
+    let slope = local.slope(phi);
+    let slope_se = local.slope_se(phi);
     let nearest = where_extreme(global, range, lab_mean > 0.5 * (lo + hi));
     AngleCheck {
         lab_mean_deg: lab_mean,
@@ -123,13 +122,13 @@ pub(crate) fn identify(
     let scales = lab.scales();
     let alpha1 = check(&global.alpha1, &local.alpha1, phi, means.0, scales.0, range);
     let alpha2 = check(&global.alpha2, &local.alpha2, phi, means.1, scales.1, range);
-    let fits = global;
+    // Each angle the objective uses, with the whole-range fit its reach is read from.
     let used: Vec<(&str, &AngleCheck, &ResponseFit)> = match objective {
-        Objective::Alpha1 => vec![("alpha1", &alpha1, &fits.alpha1)],
-        Objective::Alpha2 => vec![("alpha2", &alpha2, &fits.alpha2)],
+        Objective::Alpha1 => vec![("alpha1", &alpha1, &global.alpha1)],
+        Objective::Alpha2 => vec![("alpha2", &alpha2, &global.alpha2)],
         Objective::Combined => vec![
-            ("alpha1", &alpha1, &fits.alpha1),
-            ("alpha2", &alpha2, &fits.alpha2),
+            ("alpha1", &alpha1, &global.alpha1),
+            ("alpha2", &alpha2, &global.alpha2),
         ],
     };
     let mut reasons = Vec::new();

@@ -160,7 +160,7 @@ fn resample(
             residual.draw(data, &local.fits, degree, &mut rng)
         };
         if let Some(phi) = refit.and_then(|f| {
-            f.best_near(objective, lab_means, scales, search, local.best)
+            f.best(objective, lab_means, scales, search, Some(local.best))
                 .ok()
         }) {
             draws.push(phi);

@@ -149,10 +149,7 @@ pub fn next_step(
                 .chain(std::iter::once(&phi))
                 .map(|&p| (p, design.replicates))
                 .collect();
-            across
-                .iter()
-                .map(|&x| calibration.fits.alpha1.value_factor(x, &added))
-                .sum::<f64>()
+            calibration.fits.alpha1.value_factor_with(&across, &added)
         };
         let best = (0..=candidates)
             .map(|i| round_friction(range[0] + CANDIDATE_SPACING_DEG * i as f64))
