@@ -12,3 +12,6 @@ pub mod material;
 pub mod service;
 pub mod tables;
 pub mod verify;
+
+/// This build's version, as every stored run and `GET /health` report it.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

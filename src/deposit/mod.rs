@@ -1,10 +1,13 @@
 //! The virtual cylinder-lift deposit test (paper section 3.1): measurement of the deposit
 //! angles alpha1 and alpha2.
 
+mod fingerprint;
 mod measure;
 mod output;
 mod scene;
 
+pub use fingerprint::engine_fingerprint;
+pub(crate) use fingerprint::short_hash;
 pub use measure::{
     DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode,
     RIM_TOLERANCE_GRAINS, RadiusSource, dense_mean_angles, mean_angle, mean_angles, measure,

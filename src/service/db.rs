@@ -73,6 +73,10 @@ pub struct RunRow {
     pub wall_s: f64,
     /// Set by the database when the row is written.
     pub finished_at: String,
+    /// The engine fingerprint and repose version that computed it (None for runs stored
+    /// before they were recorded).
+    pub engine: Option<String>,
+    pub repose_version: Option<String>,
 }
 
 /// Job statuses; the last three are final.
@@ -115,8 +119,14 @@ fn run_row(r: &SqliteRow) -> Result<RunRow, sqlx::Error> {
         error: r.try_get("error")?,
         wall_s: r.try_get("wall_s")?,
         finished_at: r.try_get("finished_at")?,
+        engine: r.try_get("engine")?,
+        repose_version: r.try_get("repose_version")?,
     })
 }
+
+const RUN_COLUMNS: &str = "friction_deg, seed, status, result, alpha1_mean_deg, \
+    alpha2_mean_deg, no_deposit, mass_on_plate_kg, spilled_mass_kg, error, wall_s, finished_at, \
+    engine, repose_version";
 
 const JOB_COLUMNS: &str = "id, material_id, kind, request, status, error, cancel_requested, \
     runs_total, runs_done, summary, created_at, started_at, finished_at";
@@ -356,8 +366,9 @@ impl Store {
         let mut tx = self.pool.begin().await?;
         sqlx::query(
             "INSERT INTO runs (job_id, friction_deg, seed, status, result, alpha1_mean_deg, \
-             alpha2_mean_deg, no_deposit, mass_on_plate_kg, spilled_mass_kg, error, wall_s) \
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) \
+             alpha2_mean_deg, no_deposit, mass_on_plate_kg, spilled_mass_kg, error, wall_s, \
+             engine, repose_version) \
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?) \
              ON CONFLICT (job_id, friction_deg, seed) DO NOTHING",
         )
         .bind(job_id)
@@ -372,6 +383,8 @@ impl Store {
         .bind(run.spilled_mass_kg)
         .bind(&run.error)
         .bind(run.wall_s)
+        .bind(&run.engine)
+        .bind(&run.repose_version)
         .execute(&mut *tx)
         .await?;
         sqlx::query(
@@ -387,15 +400,43 @@ impl Store {
 
     /// The job's runs ordered by friction angle, then seed.
     pub async fn runs(&self, job_id: &str) -> Result<Vec<RunRow>, StoreError> {
-        let rows = sqlx::query(
-            "SELECT friction_deg, seed, status, result, alpha1_mean_deg, alpha2_mean_deg, \
-             no_deposit, mass_on_plate_kg, spilled_mass_kg, error, wall_s, finished_at \
-             FROM runs WHERE job_id = ? ORDER BY friction_deg, seed",
+        let sql = sqlx::AssertSqlSafe(format!(
+            "SELECT {RUN_COLUMNS} FROM runs WHERE job_id = ? ORDER BY friction_deg, seed"
+        ));
+        let rows = sqlx::query(sql).bind(job_id).fetch_all(&self.pool).await?;
+        Ok(rows.iter().map(run_row).collect::<Result<_, _>>()?)
+    }
+
+    /// Moves the job's runs computed by another engine than `engine` (or by an unrecorded
+    /// one) to `superseded_runs`, so that they are recomputed and never mixed with this
+    /// engine's; returns how many moved.
+    pub async fn supersede_runs(&self, job_id: &str, engine: &str) -> Result<u64, StoreError> {
+        let mut tx = self.pool.begin().await?;
+        let sql = sqlx::AssertSqlSafe(format!(
+            "INSERT INTO superseded_runs (job_id, {RUN_COLUMNS}) SELECT job_id, {RUN_COLUMNS} \
+             FROM runs WHERE job_id = ?1 AND (engine IS NULL OR engine != ?2)"
+        ));
+        sqlx::query(sql)
+            .bind(job_id)
+            .bind(engine)
+            .execute(&mut *tx)
+            .await?;
+        let moved =
+            sqlx::query("DELETE FROM runs WHERE job_id = ?1 AND (engine IS NULL OR engine != ?2)")
+                .bind(job_id)
+                .bind(engine)
+                .execute(&mut *tx)
+                .await?
+                .rows_affected();
+        sqlx::query(
+            "UPDATE jobs SET runs_done = (SELECT COUNT(*) FROM runs WHERE job_id = ?1) \
+             WHERE id = ?1",
         )
         .bind(job_id)
-        .fetch_all(&self.pool)
+        .execute(&mut *tx)
         .await?;
-        Ok(rows.iter().map(run_row).collect::<Result<_, _>>()?)
+        tx.commit().await?;
+        Ok(moved)
     }
 
     /// Whether the database answers (`GET /health`).

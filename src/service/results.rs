@@ -25,6 +25,11 @@ pub struct JobSummary {
     pub calibration: Option<Calibration>,
     /// Calibrations only: the angles run and why the design stopped.
     pub design: Option<DesignReport>,
+    /// The engine fingerprint that computed every run (set by the worker).
+    pub engine: Option<String>,
+    /// Runs of another engine found when the job started, moved to `superseded_runs` and
+    /// recomputed.
+    pub superseded_runs: u64,
 }
 
 /// How a calibration's adaptive design went.
@@ -57,6 +62,8 @@ impl JobSummary {
             frictions: summarise_by_friction(&angles),
             calibration,
             design,
+            engine: None,
+            superseded_runs: 0,
         }
     }
 }
@@ -125,7 +132,8 @@ fn cell(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
 
-/// `runs.csv`: one row per simulation; angles [deg], masses [kg], wall time [s]; empty cells
+/// `runs.csv`: one row per simulation; angles [deg], masses [kg], wall time [s], the engine
+/// fingerprint and repose version that computed it; empty cells
 /// where there is no value (a direction without a flank, a run without a deposit or that
 /// failed).
 pub fn runs_csv(runs: &[RunRow]) -> Result<String, csv::Error> {
@@ -145,6 +153,8 @@ pub fn runs_csv(runs: &[RunRow]) -> Result<String, csv::Error> {
             "wall_s",
             "finished_at",
             "error",
+            "engine",
+            "repose_version",
         ]
         .map(String::from),
     );
@@ -172,6 +182,8 @@ pub fn runs_csv(runs: &[RunRow]) -> Result<String, csv::Error> {
             r.wall_s.to_string(),
             r.finished_at.clone(),
             r.error.clone().unwrap_or_default(),
+            r.engine.clone().unwrap_or_default(),
+            r.repose_version.clone().unwrap_or_default(),
         ]);
         w.write_record(&row)?;
     }

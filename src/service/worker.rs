@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
-use tokio::sync::{Notify, mpsc};
+use tokio::sync::{Notify, OnceCell, mpsc};
 use tracing::{Instrument, info, info_span, warn};
 
 use super::db::{JobRow, RunRow, Store, StoreError};
@@ -24,8 +24,8 @@ use crate::calibration::{
     Calibration, CalibrationSettings, LabTarget, NextStep, calibrate, next_step,
 };
 use crate::dem::EngineError;
-use crate::deposit::{ProgressUpdate, TestInputs, TestResult, run_test};
-use crate::material::{self, Material};
+use crate::deposit::{ProgressUpdate, TestInputs, TestResult, engine_fingerprint, run_test};
+use crate::material::{self, BundledMaterial, Material};
 
 /// How long the dispatcher sleeps when the queue is empty and nobody wakes it.
 const IDLE_POLL: Duration = Duration::from_secs(1);
@@ -116,6 +116,8 @@ pub struct Worker {
     workers: usize,
     pub live: Live,
     pub wake: Arc<Notify>,
+    /// The engine fingerprint every run is stored with, computed at the first job.
+    engine: Arc<OnceCell<String>>,
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -140,7 +142,29 @@ impl Worker {
             workers,
             live: Live::default(),
             wake: Arc::new(Notify::new()),
+            engine: Arc::new(OnceCell::new()),
         })
+    }
+
+    /// This build's engine fingerprint ([`engine_fingerprint`] of the bundled M2: two tiny
+    /// tests, a few seconds, once per process, on a blocking thread).
+    async fn engine(&self) -> Result<String, JobError> {
+        self.engine
+            .get_or_try_init(|| async {
+                tokio::task::spawn_blocking(|| {
+                    match material::check(&material::bundled_json(BundledMaterial::M2)) {
+                        (_, Some(m2)) => Ok(engine_fingerprint(&m2)),
+                        (report, None) => Err(JobError::Failed(format!(
+                            "the bundled M2 is invalid: {:?}",
+                            report.errors
+                        ))),
+                    }
+                })
+                .await
+                .map_err(|e| JobError::Failed(format!("the engine fingerprint panicked: {e}")))?
+            })
+            .await
+            .cloned()
     }
 
     pub fn workers(&self) -> usize {
@@ -225,6 +249,15 @@ impl Worker {
                 )));
             }
         };
+        let engine = self.engine().await?;
+        let superseded = self.store.supersede_runs(&job.id, &engine).await?;
+        if superseded > 0 {
+            warn!(
+                superseded,
+                engine = %engine,
+                "stored runs of another engine are recomputed (kept in superseded_runs)"
+            );
+        }
         let mut angles = design(&spec.plan);
         let mut runs = self.run_batch(job, &material, &spec, &angles, live).await?;
         let calibration = match (&spec.plan, spec.design()) {
@@ -274,7 +307,10 @@ impl Worker {
             }
             _ => None,
         };
-        Ok(JobSummary::new(spec.kind(), &runs, calibration))
+        let mut summary = JobSummary::new(spec.kind(), &runs, calibration);
+        summary.engine = Some(engine);
+        summary.superseded_runs = superseded;
+        Ok(summary)
     }
 
     /// Runs every (friction, seed) of `frictions` x the job's seeds that is not stored yet,
@@ -335,9 +371,11 @@ impl Worker {
             }
             match &outcome.end {
                 RunEnd::Done(result) => {
-                    self.store
-                        .insert_run(&job.id, &succeeded_row(&outcome, result))
-                        .await?;
+                    let row = RunRow {
+                        engine: self.engine.get().cloned(),
+                        ..succeeded_row(&outcome, result)
+                    };
+                    self.store.insert_run(&job.id, &row).await?;
                 }
                 RunEnd::Cancelled => {}
                 RunEnd::Failed(message) => {
@@ -354,6 +392,8 @@ impl Worker {
                         error: Some(message.clone()),
                         wall_s: outcome.wall_s,
                         finished_at: String::new(),
+                        engine: self.engine.get().cloned(),
+                        repose_version: Some(crate::VERSION.to_string()),
                     };
                     self.store.insert_run(&job.id, &row).await?;
                     if failure.is_none() {
@@ -485,5 +525,7 @@ fn succeeded_row(outcome: &Outcome, result: &TestResult) -> RunRow {
         error: None,
         wall_s: outcome.wall_s,
         finished_at: String::new(),
+        engine: None,
+        repose_version: Some(crate::VERSION.to_string()),
     }
 }

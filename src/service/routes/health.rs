@@ -7,7 +7,7 @@ use crate::service::app::AppState;
 
 /// `GET /health`: 200 when the database answers, 503 when it does not.
 pub async fn health(State(state): State<AppState>) -> Response {
-    let version = env!("CARGO_PKG_VERSION");
+    let version = crate::VERSION;
     match state.store.ping().await {
         Ok(()) => Json(serde_json::json!({ "status": "ok", "version": version })).into_response(),
         Err(e) => (
