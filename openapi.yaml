@@ -158,7 +158,8 @@ paths:
       description: |
         friction_deg, seed, status, alpha1_1_deg..alpha1_8_deg, alpha2_1_deg..alpha2_8_deg,
         alpha1_mean_deg, alpha2_mean_deg, no_deposit, mass_on_plate_kg, spilled_mass_kg,
-        wall_s, finished_at, error. Empty cells where there is no value.
+        wall_s, finished_at, error, engine (the engine fingerprint), repose_version. Empty cells
+        where there is no value.
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
@@ -173,7 +174,9 @@ paths:
       summary: Per friction angle, box-plot statistics of alpha1 and alpha2
       description: |
         friction_deg, runs, deposit_runs, then for alpha1 and alpha2: n, min, q1, median, q3,
-        max, mean, std [deg] over every direction of every run with a deposit.
+        max, mean, std [deg] over every direction of every run with a deposit; then a finished
+        calibration's answer on every row: answer_friction_deg, answer_interval_low_deg,
+        answer_interval_high_deg, identified, not_identified_because (empty otherwise).
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
@@ -295,7 +298,21 @@ components:
           maxItems: 2
           description: "calibration only; default the material's test.friction_range_deg"
         design_points: { type: integer, minimum: 2, maximum: 50, default: 5 }
-        refine_points: { type: integer, minimum: 0, maximum: 10, default: 2 }
+        step_points:
+          type: integer
+          minimum: 0
+          maximum: 10
+          default: 2
+          description: "calibration only: angles added by each adaptive step (alias refine_points)"
+        target_interval_deg:
+          type: number
+          minimum: 0
+          exclusiveMinimum: true
+          default: 2
+          description: "calibration only: stop once the interval is narrower [deg]"
+        max_runs:
+          type: integer
+          description: "calibration only: run budget; default 15 x replicates, capped by max_runs_per_job"
         fidelity: { $ref: "#/components/schemas/Fidelity" }
     Job:
       type: object
