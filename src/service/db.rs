@@ -413,7 +413,8 @@ impl Store {
     pub async fn supersede_runs(&self, job_id: &str, engine: &str) -> Result<u64, StoreError> {
         let mut tx = self.pool.begin().await?;
         let sql = sqlx::AssertSqlSafe(format!(
-            "INSERT INTO superseded_runs (job_id, {RUN_COLUMNS}) SELECT job_id, {RUN_COLUMNS} \
+            "INSERT INTO superseded_runs (job_id, {RUN_COLUMNS}, superseded_at) \
+             SELECT job_id, {RUN_COLUMNS}, strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
              FROM runs WHERE job_id = ?1 AND (engine IS NULL OR engine != ?2)"
         ));
         sqlx::query(sql)
