@@ -303,7 +303,7 @@ components:
           minimum: 0
           maximum: 10
           default: 2
-          description: "calibration only: angles added by each adaptive step (alias refine_points)"
+          description: "calibration only: angles added by each adaptive step (alias refine_points), each run with replicates new seeds"
         target_interval_deg:
           type: number
           minimum: 0

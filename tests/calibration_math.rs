@@ -5,7 +5,7 @@
 use repose::calibration::{
     CalibrationError, CalibrationSettings, DesignSettings, IntervalMethod, LabTarget, NextStep,
     Objective, Polynomial, ResponseFit, RunAngles, StopReason, calibrate, design_points, minimise,
-    next_step, summarise_by_friction,
+    next_step, step_seeds, summarise_by_friction,
 };
 use repose::material::DepositTest;
 
@@ -261,6 +261,8 @@ fn per_friction_statistics_pool_directions_of_deposit_runs() {
     assert!(s[1].alpha1_deg.is_none());
 }
 
+/// Analytic (rules by construction): the first design's angles, where a step's angles may
+/// lie, and each reason to stop.
 #[test]
 fn design_and_adaptive_steps() {
     assert_eq!(
@@ -278,14 +280,20 @@ fn design_and_adaptive_steps() {
         target_interval_deg: 0.01,
         max_runs: 100,
     };
-    // Too wide: two new angles, inside the range, away from the simulated ones.
-    let NextStep::Run(more) = next_step(&c, &angles, runs.len(), &design, [10.0, 45.0]) else {
+    // Too wide: two distinct angles (a step's runs share its seeds), inside the window a
+    // local fit spans around the estimate (+/- a quarter of the range).
+    let NextStep::Run(more) = next_step(&c, runs.len(), &design, [10.0, 45.0]) else {
         panic!("a step was due");
     };
     assert_eq!(more.len(), 2);
-    for phi in &more {
-        assert!((10.0..=45.0).contains(phi));
-        assert!(angles.iter().all(|a| (a - phi).abs() >= 0.25), "{more:?}");
+    assert_ne!(more[0], more[1]);
+    let phi = c.chosen().friction_deg;
+    for m in &more {
+        assert!((10.0..=45.0).contains(m));
+        assert!(
+            (m - phi).abs() <= 0.25 * 35.0 + 1e-9,
+            "{more:?} around {phi}"
+        );
     }
     // Narrow enough; out of budget; out of reach.
     let wide = DesignSettings {
@@ -293,7 +301,7 @@ fn design_and_adaptive_steps() {
         ..design
     };
     assert_eq!(
-        next_step(&c, &angles, runs.len(), &wide, [10.0, 45.0]),
+        next_step(&c, runs.len(), &wide, [10.0, 45.0]),
         NextStep::Stop(StopReason::TargetWidth)
     );
     let tight = DesignSettings {
@@ -301,12 +309,14 @@ fn design_and_adaptive_steps() {
         ..design
     };
     assert_eq!(
-        next_step(&c, &angles, runs.len(), &tight, [10.0, 45.0]),
+        next_step(&c, runs.len(), &tight, [10.0, 45.0]),
         NextStep::Stop(StopReason::Budget)
     );
+    assert_eq!(step_seeds(0, 3), 1..=3);
+    assert_eq!(step_seeds(2, 3), 7..=9);
     let far = calibrate(&runs, &lab(70.0, 65.0), &settings).unwrap();
     assert_eq!(
-        next_step(&far, &angles, runs.len(), &design, [10.0, 45.0]),
+        next_step(&far, runs.len(), &design, [10.0, 45.0]),
         NextStep::Stop(StopReason::Unreachable)
     );
 }

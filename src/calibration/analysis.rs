@@ -195,6 +195,21 @@ impl RunMeans {
         Self { runs, seeds }
     }
 
+    /// The fewest distinct seeds at any one friction angle (0 without runs).
+    pub fn fewest_seeds_per_angle(&self) -> usize {
+        let mut pairs: Vec<(u64, u64)> = self.runs.iter().map(|r| (r.0.to_bits(), r.1)).collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        let mut counts: Vec<(u64, usize)> = Vec::new();
+        for (phi, _) in pairs {
+            match counts.last_mut() {
+                Some((p, n)) if *p == phi => *n += 1,
+                _ => counts.push((phi, 1)),
+            }
+        }
+        counts.iter().map(|c| c.1).min().unwrap_or(0)
+    }
+
     /// The runs at friction angles inside `span` [deg].
     fn within(&self, span: [f64; 2]) -> Self {
         Self::of(

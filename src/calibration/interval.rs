@@ -20,8 +20,10 @@ use super::analysis::{CalibrationSettings, Fits, LocalFit, RunMeans};
 use super::objective::{LabTarget, Objective};
 use crate::material::quantile;
 
-/// Distinct seeds from which the runs are bootstrapped by seed; fewer use the residual method.
-/// BENCHMARKS.md (section 7) shows the seed bootstrap's coverage falling short below it.
+/// Distinct seeds at every friction angle of a local fit from which the runs are bootstrapped
+/// by seed; fewer use the residual method. BENCHMARKS.md (section 7) shows the seed
+/// bootstrap's coverage falling short below it. An adaptive design, whose steps add new seeds
+/// at a few angles each, has few seeds at most angles: a seed drawn there brings two runs.
 pub const MIN_BOOTSTRAP_SEEDS: usize = 10;
 
 /// How the runs were resampled.
@@ -66,7 +68,7 @@ pub(crate) fn resampled_estimates(
     let seeds = data.seeds.len();
     let lab_tests = lab.tests.len();
     let method_of = |local: &LocalFit| {
-        if seeds >= MIN_BOOTSTRAP_SEEDS {
+        if local.data.fewest_seeds_per_angle() >= MIN_BOOTSTRAP_SEEDS {
             IntervalMethod::Bootstrap
         } else if local.fits.alpha1.dof > 0 {
             IntervalMethod::Residual
@@ -94,10 +96,11 @@ pub(crate) fn resampled_estimates(
              every friction angle), the lab's {lab_tests} tests drawn whole"
         ),
         IntervalMethod::Residual => format!(
-            "{seeds} replicate(s), under the {MIN_BOOTSTRAP_SEEDS} a seed bootstrap needs: runs \
-             drawn about the local fit with its residual variance ({dof} degrees of freedom, \
-             the variance drawn from its chi-square law), the lab's {lab_tests} tests drawn \
-             whole"
+            "{} seed(s) at the local fit's sparsest angle, under the {MIN_BOOTSTRAP_SEEDS} a \
+             seed bootstrap needs: runs drawn about the local fit with its residual variance \
+             ({dof} degrees of freedom, the variance drawn from its chi-square law), the lab's \
+             {lab_tests} tests drawn whole",
+            local.data.fewest_seeds_per_angle()
         ),
         IntervalMethod::None => "one run per coefficient of the local fit leaves no residual \
              to measure the seed noise by: the interval is the whole searched range"

@@ -27,6 +27,7 @@ pub use interval::{IntervalMethod, IntervalReport, MIN_BOOTSTRAP_SEEDS};
 pub use objective::{LabTarget, MIN_SCALE_DEG, Objective};
 pub use plan::{
     DesignSettings, NextStep, StopReason, UNREACHABLE_SE, design_points, next_step, round_friction,
+    step_seeds,
 };
 pub use search::minimise;
 pub use summary::{FrictionSummary, RunAngles, summarise_by_friction};

@@ -2,10 +2,15 @@
 //! chosen where they shrink the interval most, until it is narrow enough, the budget is spent
 //! or the lab's angle is shown out of reach. Deterministic: given the same stored results a
 //! restarted job derives the same angles and finds its runs instead of recomputing them.
+//!
+//! Every step runs new seeds ([`step_seeds`]). Two tests with one seed share their grain
+//! population and start, and stay alike at nearby friction angles (BENCHMARKS.md section 7:
+//! with one seed, alpha1 at 30 and 30.1 deg correlate at 0.47 and alpha2 at 0.31), so a
+//! step with the first design's seeds next to its angles would add less than it costs.
 
 use serde::{Deserialize, Serialize};
 
-use super::analysis::Calibration;
+use super::analysis::{Calibration, LOCAL_MIN_HALF_WIDTH};
 use super::identify::AngleCheck;
 use super::objective::Objective;
 
@@ -23,9 +28,16 @@ pub fn design_points(range: [f64; 2], n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Spacing of the candidate angles of a step [deg]; a candidate closer than half of it to an
-/// angle already simulated is skipped (its runs, with the same seeds, would nearly repeat).
+/// Spacing of the candidate angles of a step [deg]. A step may revisit an angle: its seeds
+/// are new.
 pub const CANDIDATE_SPACING_DEG: f64 = 0.5;
+
+/// The seeds of step `step` (0 the first design): `replicates` new seeds per step, so that
+/// step k runs seeds k R + 1 ..= (k + 1) R.
+pub fn step_seeds(step: usize, replicates: usize) -> std::ops::RangeInclusive<u64> {
+    let (k, r) = (step as u64, replicates as u64);
+    k * r + 1..=(k + 1) * r
+}
 
 /// Friction angles across the current interval over which a step's criterion is averaged.
 const INTERVAL_SAMPLES: usize = 5;
@@ -41,7 +53,8 @@ pub struct DesignSettings {
     pub design_points: usize,
     /// Angles added by each later step.
     pub step_points: usize,
-    /// Seeds 1..=replicates at every angle.
+    /// Seeds per angle: 1..=replicates in the first design, new ones each step
+    /// ([`step_seeds`]).
     pub replicates: usize,
     /// Stop once the chosen estimate's interval is narrower [deg].
     pub target_interval_deg: f64,
@@ -66,17 +79,20 @@ impl StopReason {
     pub fn describe(self, design: &DesignSettings, width_deg: f64, runs: usize) -> String {
         match self {
             Self::TargetWidth => format!(
-                "the interval ({width_deg:.2} deg) is narrower than the target of {} deg,                  after {runs} runs",
+                "the interval ({width_deg:.2} deg) is narrower than the target of {} deg, \
+                 after {runs} runs",
                 design.target_interval_deg
             ),
             Self::Budget => format!(
-                "the run budget is spent: {runs} runs of {} used, and another step needs {};                  the interval is {width_deg:.2} deg against the target of {} deg",
+                "the run budget is spent: {runs} runs of {} used, and another step needs {}; \
+                 the interval is {width_deg:.2} deg against the target of {} deg",
                 design.max_runs,
                 design.step_points * design.replicates,
                 design.target_interval_deg
             ),
             Self::Unreachable => format!(
-                "the lab's angle lies beyond the simulated response by more than {UNREACHABLE_SE}                  standard errors, after {runs} runs: more runs in this range cannot reach it"
+                "the lab's angle lies beyond the simulated response by more than {UNREACHABLE_SE} \
+                 standard errors, after {runs} runs: more runs in this range cannot reach it"
             ),
         }
     }
@@ -100,14 +116,14 @@ fn clearly_unreachable(c: &AngleCheck) -> bool {
     c.extreme_se_deg.is_some_and(|se| gap > UNREACHABLE_SE * se)
 }
 
-/// The next step of a calibration that has simulated `existing` angles [deg] with `runs_used`
-/// runs: stop, or run the `step_points` angles that minimise the variance of the fitted
-/// response averaged across the current interval (a c-optimal criterion: the variance of the
-/// estimate is that of the fitted angle at it over the squared slope, and the slope does not
-/// depend on where the new runs go).
+/// The next step of a calibration that has used `runs_used` runs: stop, or run the
+/// `step_points` angles that minimise the variance of the fitted response averaged across the
+/// current interval (a c-optimal criterion: the variance of the estimate is that of the fitted
+/// angle at it over the squared slope, and the slope does not depend on where the new runs
+/// go). Candidates lie inside the window every local fit spans (the estimate +/-
+/// [`LOCAL_MIN_HALF_WIDTH`] of the range), where the fit that reads the estimate uses them.
 pub fn next_step(
     calibration: &Calibration,
-    existing: &[f64],
     runs_used: usize,
     design: &DesignSettings,
     range: [f64; 2],
@@ -134,15 +150,17 @@ pub fn next_step(
     let across: Vec<f64> = (0..INTERVAL_SAMPLES)
         .map(|i| lo + (hi - lo) * i as f64 / (INTERVAL_SAMPLES - 1) as f64)
         .collect();
-    let candidates = ((range[1] - range[0]) / CANDIDATE_SPACING_DEG).floor() as usize;
+    let half = LOCAL_MIN_HALF_WIDTH * (range[1] - range[0]);
+    let window = [
+        (estimate.friction_deg - half).max(range[0]),
+        (estimate.friction_deg + half).min(range[1]),
+    ];
+    let first = (window[0] / CANDIDATE_SPACING_DEG).ceil() as i64;
+    let last = (window[1] / CANDIDATE_SPACING_DEG).floor() as i64;
     let mut picked: Vec<f64> = Vec::new();
     for _ in 0..design.step_points {
-        let free = |phi: f64| {
-            existing
-                .iter()
-                .chain(&picked)
-                .all(|e| (e - phi).abs() >= 0.5 * CANDIDATE_SPACING_DEG)
-        };
+        // Within a step the seeds are the same: one angle once.
+        let free = |phi: f64| picked.iter().all(|&e| e != phi);
         let criterion = |phi: f64| {
             let added: Vec<(f64, usize)> = picked
                 .iter()
@@ -151,18 +169,14 @@ pub fn next_step(
                 .collect();
             calibration.fits.alpha1.value_factor_with(&across, &added)
         };
-        let best = (0..=candidates)
-            .map(|i| round_friction(range[0] + CANDIDATE_SPACING_DEG * i as f64))
-            .filter(|&phi| phi <= range[1] && free(phi))
+        // The estimate itself too: a candidate even where the window is narrower than the
+        // spacing.
+        let best = (first..=last)
+            .map(|i| round_friction(CANDIDATE_SPACING_DEG * i as f64))
+            .chain(std::iter::once(round_friction(estimate.friction_deg)))
+            .filter(|&phi| free(phi))
             .min_by(|&a, &b| criterion(a).total_cmp(&criterion(b)));
-        match best {
-            Some(phi) => picked.push(phi),
-            None => break,
-        }
+        picked.extend(best);
     }
-    if picked.is_empty() {
-        NextStep::Stop(StopReason::Budget)
-    } else {
-        NextStep::Run(picked)
-    }
+    NextStep::Run(picked)
 }

@@ -9,7 +9,9 @@ use serde::Serialize;
 
 use super::analysis::{Calibration, CalibrationSettings, calibrate};
 use super::objective::{LabTarget, Objective};
-use super::plan::{DesignSettings, NextStep, StopReason, design_points, next_step, round_friction};
+use super::plan::{
+    DesignSettings, NextStep, StopReason, design_points, next_step, round_friction, step_seeds,
+};
 use super::summary::RunAngles;
 use crate::material::DepositTest;
 
@@ -88,10 +90,15 @@ impl SyntheticResponse {
         }
     }
 
-    fn runs(&self, frictions: &[f64], replicates: usize, repetition: u64) -> Vec<RunAngles> {
+    fn runs(
+        &self,
+        frictions: &[f64],
+        seeds: std::ops::RangeInclusive<u64>,
+        repetition: u64,
+    ) -> Vec<RunAngles> {
         frictions
             .iter()
-            .flat_map(|&phi| (1..=replicates as u64).map(move |s| self.run(phi, s, repetition)))
+            .flat_map(|&phi| seeds.clone().map(move |s| self.run(phi, s, repetition)))
             .collect()
     }
 
@@ -163,11 +170,12 @@ pub fn run_coverage(
     let mut widths: [Vec<f64>; 3] = Default::default();
     let mut calibrated = 0;
     for rep in 0..repetitions as u64 {
-        let mut runs = response.runs(&first_angles, replicates, rep);
+        let seeds = 1..=replicates as u64;
+        let mut runs = response.runs(&first_angles, seeds.clone(), rep);
         let Ok(first) = calibrate(&runs, &lab, settings) else {
             continue;
         };
-        runs.extend(response.runs(&fixed_design_angles(&first, range), replicates, rep));
+        runs.extend(response.runs(&fixed_design_angles(&first, range), seeds, rep));
         let Ok(c) = calibrate(&runs, &lab, settings) else {
             continue;
         };
@@ -232,13 +240,15 @@ pub fn run_adaptive(
     };
     let mut widths = Vec::new();
     for rep in 0..repetitions as u64 {
-        let mut angles = design_points(range, design.design_points);
-        let mut runs = response.runs(&angles, design.replicates, rep);
+        let first = design_points(range, design.design_points);
+        let mut runs = response.runs(&first, step_seeds(0, design.replicates), rep);
+        let mut steps = 1;
         while let Ok(c) = calibrate(&runs, &lab, settings) {
-            match next_step(&c, &angles, runs.len(), design, range) {
+            match next_step(&c, runs.len(), design, range) {
                 NextStep::Run(more) => {
-                    runs.extend(response.runs(&more, design.replicates, rep));
-                    angles.extend(more);
+                    let seeds = step_seeds(steps, design.replicates);
+                    runs.extend(response.runs(&more, seeds, rep));
+                    steps += 1;
                 }
                 NextStep::Stop(reason) => {
                     match reason {

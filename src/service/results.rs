@@ -37,10 +37,26 @@ pub struct JobSummary {
 pub struct DesignReport {
     pub settings: DesignSettings,
     pub runs_used: usize,
-    /// Friction angles in the order they were run [deg].
-    pub angles: Vec<f64>,
+    /// The first design, then each step, in the order they ran.
+    pub steps: Vec<DesignStep>,
     pub stop: StopReason,
     pub stop_text: String,
+}
+
+/// One batch of a design: its friction angles [deg], each run with seeds `seeds[0]..=seeds[1]`.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignStep {
+    pub friction_deg: Vec<f64>,
+    pub seeds: [u64; 2],
+}
+
+impl DesignStep {
+    pub fn new(friction_deg: Vec<f64>, seeds: std::ops::RangeInclusive<u64>) -> Self {
+        Self {
+            friction_deg,
+            seeds: [*seeds.start(), *seeds.end()],
+        }
+    }
 }
 
 /// A calibration's answer and the design that led to it.

@@ -19,9 +19,9 @@ use tracing::{Instrument, info, info_span, warn};
 
 use super::db::{JobRow, RunRow, Store, StoreError};
 use super::request::{JobSpec, Plan, design};
-use super::results::{CalibrationOutcome, DesignReport, JobSummary, angles};
+use super::results::{CalibrationOutcome, DesignReport, DesignStep, JobSummary, angles};
 use crate::calibration::{
-    Calibration, CalibrationSettings, LabTarget, NextStep, calibrate, next_step,
+    Calibration, CalibrationSettings, LabTarget, NextStep, calibrate, next_step, step_seeds,
 };
 use crate::dem::EngineError;
 use crate::deposit::{ProgressUpdate, TestInputs, TestResult, engine_fingerprint, run_test};
@@ -258,8 +258,10 @@ impl Worker {
                 "stored runs of another engine are recomputed (kept in superseded_runs)"
             );
         }
-        let mut angles = design(&spec.plan);
-        let mut runs = self.run_batch(job, &material, &spec, &angles, live).await?;
+        let angles = design(&spec.plan);
+        let mut runs = self
+            .run_batch(job, &material, &spec, &angles, spec.seeds(), live)
+            .await?;
         let calibration = match (&spec.plan, spec.design()) {
             (
                 Plan::Calibration {
@@ -273,29 +275,34 @@ impl Worker {
                     JobError::Failed("the material has no deposit measurements".to_string())
                 })?;
                 let settings = CalibrationSettings::new(*objective, *range);
+                let mut steps = vec![DesignStep::new(angles.clone(), spec.seeds())];
                 loop {
                     let c = calibrate_blocking(&runs, &lab, settings).await?;
-                    match next_step(&c, &angles, runs.len(), &design, *range) {
+                    let width = c.chosen().interval_width_deg();
+                    match next_step(&c, runs.len(), &design, *range) {
                         NextStep::Run(more) => {
+                            let seeds = step_seeds(steps.len(), design.replicates);
                             let total = runs.len() + more.len() * design.replicates;
                             self.store.set_runs_total(&job.id, total).await?;
                             info!(
-                                width_deg = c.chosen().interval_width_deg(),
+                                width_deg = width,
                                 next = ?more,
                                 "adaptive step"
                             );
-                            runs.extend(self.run_batch(job, &material, &spec, &more, live).await?);
-                            angles.extend(more);
+                            runs.extend(
+                                self.run_batch(job, &material, &spec, &more, seeds.clone(), live)
+                                    .await?,
+                            );
+                            steps.push(DesignStep::new(more, seeds));
                         }
                         NextStep::Stop(reason) => {
                             self.store.set_runs_total(&job.id, runs.len()).await?;
-                            let width = c.chosen().interval_width_deg();
                             info!(?reason, width_deg = width, runs = runs.len(), "design done");
                             break Some(CalibrationOutcome {
                                 design: DesignReport {
                                     settings: design,
                                     runs_used: runs.len(),
-                                    angles: angles.clone(),
+                                    steps: steps.clone(),
                                     stop: reason,
                                     stop_text: reason.describe(&design, width, runs.len()),
                                 },
@@ -313,19 +320,20 @@ impl Worker {
         Ok(summary)
     }
 
-    /// Runs every (friction, seed) of `frictions` x the job's seeds that is not stored yet,
-    /// `workers` at a time, storing each as it finishes; returns the batch's runs.
+    /// Runs every (friction, seed) of `frictions` x `seeds` that is not stored yet, `workers`
+    /// at a time, storing each as it finishes; returns the batch's runs.
     async fn run_batch(
         &self,
         job: &JobRow,
         material: &Arc<Material>,
         spec: &JobSpec,
         frictions: &[f64],
+        seeds: std::ops::RangeInclusive<u64>,
         live: &LiveJob,
     ) -> Result<Vec<RunRow>, JobError> {
         let wanted: Vec<(f64, u64)> = frictions
             .iter()
-            .flat_map(|&phi| spec.seeds().map(move |s| (phi, s)))
+            .flat_map(|&phi| seeds.clone().map(move |s| (phi, s)))
             .collect();
         let is_wanted = |r: &RunRow| wanted.contains(&(r.friction_deg, r.seed));
         let stored = self.store.runs(&job.id).await?;
