@@ -8,6 +8,7 @@ use repose::calibration::{
     next_step, step_seeds, summarise_by_friction,
 };
 use repose::material::DepositTest;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// A run whose eight directions all read the given angles.
 fn run(friction_deg: f64, seed: u64, a1: Option<f64>, a2: Option<f64>) -> RunAngles {
@@ -71,6 +72,49 @@ fn least_squares_recovers_a_quadratic() {
     );
 }
 
+/// Cross-check: with few seeds the alpha1 interval is Fieller's inverse of the calibration
+/// line, |fit(phi) - lab| = t(dof) SE(fit(phi)), solved here by bisection on the same
+/// least-squares fit; the calibration finds it on a grid of 2000 points.
+#[test]
+fn inversion_interval_solves_fieller_s_equation() {
+    let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 3);
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    let c = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
+    assert_eq!(c.interval.method, IntervalMethod::Inversion);
+    // The local fit spans every angle here (four, fewer than five), as a quadratic.
+    assert_eq!(
+        (c.fit.local_span_deg, c.fit.local_degree),
+        ([10.0, 45.0], 2)
+    );
+    let points: Vec<(f64, f64)> = runs
+        .iter()
+        .map(|r| (r.friction_deg, r.alpha1_mean_deg.unwrap()))
+        .collect();
+    let fit = ResponseFit::fit(&points, 2).unwrap();
+    let t = StudentsT::new(0.0, 1.0, fit.dof as f64)
+        .unwrap()
+        .inverse_cdf(0.975);
+    let excess = |x: f64| (fit.eval(x) - 23.5).abs() - t * fit.value_se(x).unwrap();
+    let root = |mut inside: f64, mut outside: f64| {
+        for _ in 0..100 {
+            let mid = 0.5 * (inside + outside);
+            if excess(mid) <= 0.0 {
+                inside = mid
+            } else {
+                outside = mid
+            }
+        }
+        inside
+    };
+    let want = [root(27.0, 10.0), root(27.0, 45.0)];
+    let got = c.estimates.alpha1.interval_deg;
+    let grid = 35.0 / 2000.0;
+    for k in 0..2 {
+        assert!((got[k] - want[k]).abs() <= grid, "{got:?} against {want:?}");
+    }
+    assert!(want[1] - want[0] > 0.5, "{want:?}");
+}
+
 #[test]
 fn argmin_finds_the_minimum_of_a_known_quadratic() {
     let x = minimise(|x| (x - 27.3).powi(2) + 4.0, 10.0, 45.0).unwrap();
@@ -108,8 +152,7 @@ fn calibration_recovers_the_friction_of_linear_trends() {
     }
     assert_eq!(c.friction_deg, c.estimates.combined.friction_deg);
     assert_eq!(c.points.len(), 4);
-    assert_eq!(c.interval.method, IntervalMethod::Residual);
-    assert_eq!(c.interval.used, settings.resamples);
+    assert_eq!(c.interval.method, IntervalMethod::Inversion);
     assert!(c.identified, "{:?}", c.reasons);
     // Disagreeing angles: alpha1 says 27, alpha2 says 17 (18.8 - 4 = 14.8 = 8 + 0.4 * 17);
     // the combined estimate lies between.
@@ -202,9 +245,11 @@ fn slope_standard_error_of_a_line() {
 
 #[test]
 fn bootstrap_is_deterministic_and_seeded() {
-    let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 5);
+    // Ten seeds at every angle: the seed bootstrap.
+    let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 10);
     let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     let a = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
+    assert_eq!(a.interval.method, IntervalMethod::Bootstrap);
     let b = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
     assert_eq!(a, b);
     let other = CalibrationSettings {

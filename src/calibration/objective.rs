@@ -73,6 +73,25 @@ impl LabTarget {
         (mean(&a1), mean(&a2))
     }
 
+    /// Variances of the lab's mean alpha1 and alpha2 and their covariance [deg^2], from the
+    /// spread of the tests' means (a deposit is one test): zero with one test, whose
+    /// directions say nothing about how a second deposit would differ.
+    pub fn mean_covariance(&self) -> (f64, f64, f64) {
+        let n = self.tests.len();
+        if n < 2 {
+            return (0.0, 0.0, 0.0);
+        }
+        let per_test: Vec<(f64, f64)> = (0..n).map(|k| self.means_over(&[k])).collect();
+        let (m1, m2) = self.means_over(&(0..n).collect::<Vec<_>>());
+        let scale = 1.0 / ((n - 1) * n) as f64;
+        let sum = |f: &dyn Fn(&(f64, f64)) -> f64| per_test.iter().map(f).sum::<f64>() * scale;
+        (
+            sum(&|t| (t.0 - m1).powi(2)),
+            sum(&|t| (t.1 - m2).powi(2)),
+            sum(&|t| (t.0 - m1) * (t.1 - m2)),
+        )
+    }
+
     /// Statistics of the observations of alpha1 and of alpha2.
     pub fn summaries(&self) -> (Summary, Summary) {
         let (a1, a2) = self.pooled();
