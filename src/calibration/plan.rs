@@ -39,9 +39,6 @@ pub fn step_seeds(step: usize, replicates: usize) -> std::ops::RangeInclusive<u6
     k * r + 1..=(k + 1) * r
 }
 
-/// Friction angles across the current interval over which a step's criterion is averaged.
-const INTERVAL_SAMPLES: usize = 5;
-
 /// The lab's angle is out of reach when it lies beyond the fitted response's extreme by more
 /// than this many standard errors of the fitted extreme [-].
 pub const UNREACHABLE_SE: f64 = 2.0;
@@ -117,10 +114,11 @@ fn clearly_unreachable(c: &AngleCheck) -> bool {
 }
 
 /// The next step of a calibration that has used `runs_used` runs: stop, or run the
-/// `step_points` angles that minimise the variance of the fitted response averaged across the
-/// current interval (a c-optimal criterion: the variance of the estimate is that of the fitted
-/// angle at it over the squared slope, and the slope does not depend on where the new runs
-/// go). Candidates lie inside the window every local fit spans (the estimate +/-
+/// `step_points` angles that minimise the variance of the fitted response at the estimate (a
+/// c-optimal criterion: the variance of the estimate is that of the fitted angle at it over
+/// the squared slope, and the slope does not depend on where the new runs go; averaged across
+/// the current interval instead, it took 93 runs to a 2 deg interval where this takes 87,
+/// BENCHMARKS.md section 7). Candidates lie inside the window every local fit spans (the estimate +/-
 /// [`LOCAL_MIN_HALF_WIDTH`] of the range), where the fit that reads the estimate uses them.
 pub fn next_step(
     calibration: &Calibration,
@@ -146,10 +144,6 @@ pub fn next_step(
     if design.step_points == 0 || runs_used + step_runs > design.max_runs {
         return NextStep::Stop(StopReason::Budget);
     }
-    let [lo, hi] = estimate.interval_deg;
-    let across: Vec<f64> = (0..INTERVAL_SAMPLES)
-        .map(|i| lo + (hi - lo) * i as f64 / (INTERVAL_SAMPLES - 1) as f64)
-        .collect();
     let half = LOCAL_MIN_HALF_WIDTH * (range[1] - range[0]);
     let window = [
         (estimate.friction_deg - half).max(range[0]),
@@ -167,7 +161,10 @@ pub fn next_step(
                 .chain(std::iter::once(&phi))
                 .map(|&p| (p, design.replicates))
                 .collect();
-            calibration.fits.alpha1.value_factor_with(&across, &added)
+            calibration
+                .fits
+                .alpha1
+                .value_factor_with(&[estimate.friction_deg], &added)
         };
         // The estimate itself too: a candidate even where the window is narrower than the
         // spacing.
