@@ -278,6 +278,11 @@ components:
           type: number
           nullable: true
           description: "freeze grains calm below this speed until a force imbalance wakes them [m/s], at most rest_speed_m_s; null: no freezing"
+        fill_candidates:
+          type: integer
+          minimum: 1
+          maximum: 4096
+          description: "candidate places tried per grain by the fill, the lowest kept [-]"
     JobRequest:
       type: object
       additionalProperties: false

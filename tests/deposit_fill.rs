@@ -1,23 +1,35 @@
-//! The fill of the cylinder-lift test (geometric tier): every clump of a full M3 population
+//! The fill of the cylinder-lift test (geometric tier): every clump of a 15% M3 population
 //! (spiky, 17-sphere grains) and of M2 is placed inside the cylinder, above the floor, touching
-//! no other clump, and the deposited column stays compact against the height the fill mass
-//! would have at a bulk solid fraction of 0.55: measured 2.16x for M2 and 3.68x for M3 (each
-//! grain sticks where it first touches); depositing bounding spheres instead gave M3 9x, and
-//! the bounds (2.5x, 4x) catch a return to that.
+//! no other clump, and the deposited column is dense: at the default 64 candidates per grain
+//! its packing fraction (`column_shape`) measured 0.42 for M2 and 0.23 for M3 on seed 1, where
+//! 8 candidates (the fill before) gave 0.34 and 0.18 and depositing bounding spheres instead of
+//! clumps left M3 a column 9x its settled height; the bounds (0.40, 0.22) catch a return to
+//! either.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use repose::deposit::fill_column;
+use repose::deposit::{FILL_CANDIDATES, FillRule, column_shape, fill_column};
 use repose::material::{BundledMaterial, bundled_json, check};
 
-fn check_fill(which: BundledMaterial, fill_fraction: f64, max_ratio: f64) {
+fn check_fill(which: BundledMaterial, fill_fraction: f64, min_packing: f64) {
     let (_, material) = check(&bundled_json(which));
     let material = material.unwrap();
     let test = &material.definition.test;
     let cyl_r = 0.5e-3 * test.cylinder_diameter_mm;
     let population = material.population(test.fill_mass_kg * fill_fraction, 7);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let placed = fill_column(&population.grains, &material.templates, cyl_r, &mut rng).unwrap();
+    let rule = FillRule {
+        candidates: FILL_CANDIDATES as usize,
+        orientation_per_candidate: false,
+    };
+    let placed = fill_column(
+        &population.grains,
+        &material.templates,
+        cyl_r,
+        &mut rng,
+        rule,
+    )
+    .unwrap();
     assert_eq!(placed.len(), population.grains.len());
     let mut spheres = Vec::new();
     for (k, (g, (p, q))) in population.grains.iter().zip(&placed).enumerate() {
@@ -25,14 +37,12 @@ fn check_fill(which: BundledMaterial, fill_fraction: f64, max_ratio: f64) {
             spheres.push((k, p + q * (s.centre * g.scale_m), s.radius * g.scale_m));
         }
     }
-    let mut top: f64 = 0.0;
     for &(_, c, r) in &spheres {
         assert!(c.z - r >= 0.0, "below the floor");
         assert!(
             c.xy().norm() + r <= cyl_r * (1.0 + 1e-12),
             "outside the cylinder"
         );
-        top = top.max(c.z + r);
     }
     for (i, &(a, ca, ra)) in spheres.iter().enumerate() {
         for &(b, cb, rb) in &spheres[i + 1..] {
@@ -42,19 +52,27 @@ fn check_fill(which: BundledMaterial, fill_fraction: f64, max_ratio: f64) {
         }
     }
     let solid_volume = population.total_mass_kg / material.definition.density_kg_m3;
-    let settled = solid_volume / 0.55 / (std::f64::consts::PI * cyl_r * cyl_r);
+    let d50 = material.report().grading.unwrap().d50_mm * 1e-3;
+    let shape = column_shape(
+        &spheres.iter().map(|&(_, c, r)| (c, r)).collect::<Vec<_>>(),
+        solid_volume,
+        cyl_r,
+        d50,
+    );
     assert!(
-        top < max_ratio * settled,
-        "column {top:.3} m for a settled height of {settled:.3} m"
+        shape.packing_fraction > min_packing,
+        "packing fraction {:.3} (column {:.3} m)",
+        shape.packing_fraction,
+        shape.height_m
     );
 }
 
 #[test]
 fn m3_fill_is_inside_disjoint_and_compact() {
-    check_fill(BundledMaterial::M3, 0.15, 4.0);
+    check_fill(BundledMaterial::M3, 0.15, 0.22);
 }
 
 #[test]
 fn m2_fill_is_inside_disjoint_and_compact() {
-    check_fill(BundledMaterial::M2, 0.15, 2.5);
+    check_fill(BundledMaterial::M2, 0.15, 0.40);
 }

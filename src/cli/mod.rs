@@ -104,6 +104,9 @@ pub struct FidelityArgs {
     /// the rest speed); default no freezing.
     #[arg(long)]
     pub sleep_speed_m_s: Option<f64>,
+    /// Candidate places tried per grain by the fill, the lowest kept [-].
+    #[arg(long, default_value_t = Fidelity::default().fill_candidates)]
+    pub fill_candidates: u32,
 }
 
 impl FidelityArgs {
@@ -116,6 +119,7 @@ impl FidelityArgs {
             rest_speed_m_s: self.rest_speed_m_s,
             spheres_per_clump: self.spheres_per_clump,
             sleep_speed_m_s: self.sleep_speed_m_s,
+            fill_candidates: self.fill_candidates,
         }
     }
 }

@@ -21,6 +21,8 @@ pub(super) struct DriftInputs<'a> {
     pub radius: &'a [f64],
     /// Sphere positions at the last neighbour-list build (empty before the first).
     pub reference: &'a [Vector3<f64>],
+    /// 1 / allowance^2 of each sphere at that build [1/m^2].
+    pub inverse_allowance2: &'a [f64],
     /// Sleeping bodies, skipped (their state and records stay as they are); None: move all.
     pub asleep: Option<&'a [bool]>,
 }
@@ -40,12 +42,13 @@ pub(super) struct DriftChunk<'a> {
     pub sphere_hot: &'a mut [SphereHot],
 }
 
-/// What the drift found: the largest squared sphere displacement since the last list build
-/// [m^2], the first body whose state is not finite, and the first sphere that moved more than
-/// its radius in this step (body, distance [m], radius [m]).
+/// What the drift found: the largest (displacement since the last list build / allowance)^2 of
+/// any sphere [-] (over 1: the lists are stale), the first body whose state is not finite, and
+/// the first sphere that moved more than its radius in this step (body, distance [m], radius
+/// [m]).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct DriftReport {
-    pub max_displacement2: f64,
+    pub max_used2: f64,
     pub not_finite: Option<usize>,
     pub too_fast: Option<(usize, f64, f64)>,
 }
@@ -53,7 +56,7 @@ pub(super) struct DriftReport {
 impl DriftReport {
     fn merge(self, other: Self) -> Self {
         Self {
-            max_displacement2: self.max_displacement2.max(other.max_displacement2),
+            max_used2: self.max_used2.max(other.max_used2),
             not_finite: self.not_finite.or(other.not_finite),
             too_fast: self.too_fast.or(other.too_fast),
         }
@@ -125,7 +128,7 @@ pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
     let dt = inputs.dt;
     let half = 0.5 * dt;
     let mut report = DriftReport {
-        max_displacement2: 0.0,
+        max_used2: 0.0,
         not_finite: None,
         too_fast: None,
     };
@@ -184,7 +187,8 @@ pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
                 radius: inputs.radius[s],
             };
             if let Some(r0) = inputs.reference.get(s) {
-                report.max_displacement2 = report.max_displacement2.max((p - r0).norm_squared());
+                let used2 = (p - r0).norm_squared() * inputs.inverse_allowance2[s];
+                report.max_used2 = report.max_used2.max(used2);
             }
         }
     }

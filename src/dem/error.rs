@@ -16,6 +16,10 @@ pub enum EngineError {
         body: usize,
         cause: String,
     },
+    /// A phase of a run reached its simulated-time limit without meeting its end criterion; the
+    /// message says which and why.
+    #[error("time limit: {0}")]
+    TimeLimit(String),
     /// The run was cancelled from outside (through the cancel flag).
     #[error("cancelled at step {step}")]
     Cancelled { step: u64 },

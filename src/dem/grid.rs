@@ -1,12 +1,16 @@
-//! Broad phase: Verlet neighbour lists with a skin, built from a uniform cell grid.
+//! Broad phase: Verlet neighbour lists with per-sphere skins, built from a uniform cell grid.
 //!
-//! The lists hold every sphere pair (of different bodies) and every sphere-wall pair closer than
-//! the skin, with each contact's state: its tangential history and whether it touched at the
-//! last force evaluation. They are rebuilt only when some sphere (or wall) has moved far enough
-//! that a pair outside the lists could touch; the state moves with its pair, so when and how
-//! often the lists are rebuilt (the skin) does not change any result. Lists are sorted by key,
-//! so their order, and with it the order of force accumulation, does not depend on the number
-//! of threads.
+//! Each sphere gets an allowance at the build: how far it may move before the lists are stale.
+//! It is half the skin for most spheres, and more for the fast ones, in proportion to their
+//! speed ([`allowance`]), so that one grain falling past the rim at 1 m/s does not make every
+//! few steps a global rebuild. A pair is listed when its gap is under the two allowances
+//! (two slow spheres: the skin); a sphere-wall pair when its gap is under the sphere's
+//! allowance plus half the skin, the wall's. The lists are rebuilt when some sphere has moved
+//! beyond its allowance, or a wall beyond half the skin: before that, no pair outside them can
+//! touch. Each contact's state (its tangential history, whether it touched at the last force
+//! evaluation) moves with its pair, so when and how often the lists are rebuilt does not change
+//! any result. Lists are sorted by key, so their order, and with it the order of force
+//! accumulation, does not depend on the number of threads.
 
 use nalgebra::Vector3;
 use rayon::prelude::*;
@@ -45,7 +49,7 @@ pub struct NeighborList {
     pub wall_history: Vec<Vector3<f64>>,
     /// Whether each wall pair touched at the last force evaluation.
     pub wall_touching: Vec<bool>,
-    /// Skin distance [m]: pairs closer than r_a + r_b + skin are listed.
+    /// Skin distance [m]: pairs of two slow spheres closer than r_a + r_b + skin are listed.
     pub skin: f64,
     /// Number of builds so far.
     pub builds: u64,
@@ -57,7 +61,20 @@ pub struct NeighborList {
     /// Offsets of each body's wall pairs (sorted by sphere, so contiguous per body).
     pub wall_starts: Vec<u32>,
     reference: Vec<Vector3<f64>>,
+    /// 1 / allowance^2 of each sphere at the last build [1/m^2].
+    inverse_allowance2: Vec<f64>,
     wall_reference: Vec<Vector3<f64>>,
+}
+
+/// A sphere's allowance lasts this many steps at its speed at the build [-]: the rebuild
+/// interval a fast sphere allows, unless a collision speeds it up.
+pub const ALLOWANCE_STEPS: f64 = 50.0;
+
+/// How far a sphere moving at `speed` [m/s] may move before the lists are stale [m]: half the
+/// skin, or the distance it covers in [`ALLOWANCE_STEPS`] steps of `dt` [s] when that is more,
+/// at most `cap` (the largest radius: a wider allowance lists too many far pairs).
+pub fn allowance(speed: f64, dt: f64, skin: f64, cap: f64) -> f64 {
+    (speed * dt * ALLOWANCE_STEPS).min(cap).max(0.5 * skin)
 }
 
 /// Offsets of the runs of entries owned by each body, from the owner of each entry (when owners
@@ -114,10 +131,15 @@ impl NeighborList {
         &self.reference
     }
 
-    /// True when a sphere moved more than skin/2, or a sphere and a wall together more than the
-    /// skin, since the last build (or nothing was built yet, or the scene changed size).
-    /// `max_displacement` is the largest sphere displacement since the build [m].
-    pub fn needs_rebuild(&self, max_displacement: f64, spheres: usize, walls: &[Wall]) -> bool {
+    /// 1 / allowance^2 of each sphere at the last build (empty before the first) [1/m^2].
+    pub fn inverse_allowance2(&self) -> &[f64] {
+        &self.inverse_allowance2
+    }
+
+    /// True when a sphere moved beyond its allowance, or a wall beyond half the skin, since the
+    /// last build (or nothing was built yet, or the scene changed size). `max_used2` is the
+    /// largest (displacement / allowance)^2 of any sphere since the build [-].
+    pub fn needs_rebuild(&self, max_used2: f64, spheres: usize, walls: &[Wall]) -> bool {
         if self.reference.len() != spheres || self.wall_reference.len() != walls.len() {
             return true;
         }
@@ -126,12 +148,20 @@ impl NeighborList {
             .zip(&self.wall_reference)
             .map(|(w, r)| (w.offset - r).norm())
             .fold(0.0, f64::max);
-        2.0 * max_displacement > self.skin || max_displacement + max_wall > self.skin
+        max_used2 > 1.0 || 2.0 * max_wall > self.skin
     }
 
     /// Drops the entries of removed spheres and renumbers the rest (the maps are monotone, so
-    /// the lists stay sorted); a rebuild must follow.
-    pub fn remap(&mut self, sphere_map: &[Option<u32>], body_map: &[Option<u32>]) {
+    /// the lists stay sorted). The lists stay valid for the remaining spheres, whose reference
+    /// positions and allowances are kept: removing bodies needs no rebuild. `sphere_body` is the
+    /// body of each remaining sphere, renumbered, and `bodies` their count.
+    pub fn remap(
+        &mut self,
+        sphere_map: &[Option<u32>],
+        body_map: &[Option<u32>],
+        sphere_body: &[u32],
+        bodies: usize,
+    ) {
         (self.pairs, self.pair_history, self.pair_touching) =
             keep_renumbered(&self.pairs, &self.pair_history, &self.pair_touching, |p| {
                 Some(SpherePair {
@@ -152,12 +182,38 @@ impl NeighborList {
                 })
             },
         );
-        self.reference.clear();
+        let kept = |s: &usize| sphere_map.get(*s).is_some_and(Option::is_some);
+        if self.reference.len() == sphere_map.len() {
+            self.reference = (0..sphere_map.len())
+                .filter(kept)
+                .map(|s| self.reference[s])
+                .collect();
+            self.inverse_allowance2 = (0..sphere_map.len())
+                .filter(kept)
+                .map(|s| self.inverse_allowance2[s])
+                .collect();
+        } else {
+            self.reference.clear();
+        }
+        self.index_bodies(sphere_body, bodies);
     }
 
-    /// Rebuilds both lists, carrying the contact state of pairs that stay listed.
-    pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize) {
-        let pairs = candidate_pairs(spheres, self.skin);
+    /// The per-body offsets into the lists.
+    fn index_bodies(&mut self, sphere_body: &[u32], bodies: usize) {
+        self.first_starts = range_starts(bodies, self.pairs.iter().map(|p| p.body_a as usize));
+        self.second = Incidence::build(bodies, self.pairs.iter().map(|p| p.body_b as usize));
+        self.wall_starts = range_starts(
+            bodies,
+            self.wall_pairs
+                .iter()
+                .map(|p| sphere_body[p.sphere as usize] as usize),
+        );
+    }
+
+    /// Rebuilds both lists with each sphere's `allowance` [m] (at least half the skin),
+    /// carrying the contact state of pairs that stay listed.
+    pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize, allowance: &[f64]) {
+        let pairs = candidate_pairs(spheres, self.skin, allowance);
         (self.pair_history, self.pair_touching) = carry_state(
             &self.pairs,
             &self.pair_history,
@@ -167,13 +223,13 @@ impl NeighborList {
         );
         self.pairs = pairs;
 
-        let skin = self.skin;
+        let wall_allowance = 0.5 * self.skin;
         let wall_pairs: Vec<WallPair> = (0..spheres.len())
             .into_par_iter()
             .with_min_len(1024)
             .flat_map_iter(|s| {
                 let p = spheres.position[s];
-                let reach = spheres.radius[s] + skin;
+                let reach = spheres.radius[s] + allowance[s] + wall_allowance;
                 walls.iter().enumerate().filter_map(move |(w, wall)| {
                     (wall.probe(&p).distance < reach).then_some(WallPair {
                         sphere: s as u32,
@@ -191,15 +247,9 @@ impl NeighborList {
         );
         self.wall_pairs = wall_pairs;
 
-        self.first_starts = range_starts(bodies, self.pairs.iter().map(|p| p.body_a as usize));
-        self.second = Incidence::build(bodies, self.pairs.iter().map(|p| p.body_b as usize));
-        self.wall_starts = range_starts(
-            bodies,
-            self.wall_pairs
-                .iter()
-                .map(|p| spheres.body[p.sphere as usize] as usize),
-        );
+        self.index_bodies(&spheres.body, bodies);
         self.reference.clone_from(&spheres.position);
+        self.inverse_allowance2 = allowance.iter().map(|a| 1.0 / (a * a)).collect();
         self.wall_reference = walls.iter().map(|w| w.offset).collect();
         self.builds += 1;
     }
@@ -255,20 +305,29 @@ fn carry_state<T>(
         .unzip()
 }
 
-/// All pairs of spheres of different bodies closer than r_a + r_b + skin, sorted by (a, b).
-fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
+/// All pairs of spheres of different bodies closer than r_a + r_b + allowance_a + allowance_b,
+/// sorted by (a, b). Spheres whose allowance is half the skin (the slow ones) find their slow
+/// partners in the 27 cells around them; each fast sphere searches as far as its allowance
+/// reaches, apart.
+fn candidate_pairs(spheres: &Spheres, skin: f64, allowance: &[f64]) -> Vec<SpherePair> {
     let n = spheres.len();
     if n < 2 {
         return Vec::new();
     }
     let r_max = spheres.radius.iter().copied().fold(0.0, f64::max);
+    let a_max = allowance.iter().copied().fold(0.5 * skin, f64::max);
+    let fast: &[bool] = &allowance
+        .iter()
+        .map(|&a| a > 0.5 * skin)
+        .collect::<Vec<_>>();
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
     for p in &spheres.position {
         lo = lo.inf(p);
         hi = hi.sup(p);
     }
-    // Cells at least as wide as the longest reach; grown if the box is sparse and huge.
+    // Cells at least as wide as the longest reach of two slow spheres; grown if the box is
+    // sparse and huge.
     let mut cell = 2.0 * r_max + skin;
     let max_cells = (64 * n).max(1 << 16) as f64;
     loop {
@@ -302,9 +361,6 @@ fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
         sorted[fill[c]] = s as u32;
         fill[c] += 1;
     }
-
-    // Sphere-major: each sphere lists its partners of higher index from the 27 cells around it,
-    // sorted, so the concatenation (in sphere order) is sorted by (a, b) without a global sort.
     let cell_coords = |c: usize| {
         [
             c % dims[0],
@@ -312,50 +368,128 @@ fn candidate_pairs(spheres: &Spheres, skin: f64) -> Vec<SpherePair> {
             c / (dims[0] * dims[1]),
         ]
     };
+    // The spheres of the cells within `range` cells of sphere i's (clipped to the grid).
+    let (sorted, start) = (&sorted, &start);
+    let around = |i: usize, range: usize| {
+        let home = cell_coords(cell_index[i]);
+        let span =
+            move |k: usize| home[k].saturating_sub(range)..=(home[k] + range).min(dims[k] - 1);
+        span(2).flat_map(move |z| {
+            span(1).flat_map(move |y| {
+                span(0).flat_map(move |x| {
+                    let c = flat([x, y, z]);
+                    sorted[start[c]..start[c + 1]].iter().map(|&j| j as usize)
+                })
+            })
+        })
+    };
+    let pair = |i: usize, j: usize| SpherePair {
+        a: i as u32,
+        b: j as u32,
+        body_a: spheres.body[i],
+        body_b: spheres.body[j],
+    };
+    let touches = |i: usize, j: usize, reach: f64| {
+        (spheres.position[j] - spheres.position[i]).norm_squared() < reach * reach
+    };
+
+    // The pairs with a fast sphere, each once, sorted by (a, b).
+    let fast_range = ((2.0 * r_max + 2.0 * a_max) / cell).ceil() as usize;
+    let mut fast_pairs: Vec<SpherePair> = (0..n)
+        .into_par_iter()
+        .filter(|&f| fast[f])
+        .flat_map_iter(|f| {
+            let (rf, af, bf) = (spheres.radius[f], allowance[f], spheres.body[f]);
+            around(f, fast_range).filter_map(move |j| {
+                let listed_from_j = fast[j] && j < f;
+                let reach = rf + spheres.radius[j] + af + allowance[j];
+                (j != f && spheres.body[j] != bf && !listed_from_j && touches(f, j, reach))
+                    .then(|| pair(f.min(j), f.max(j)))
+            })
+        })
+        .collect();
+    fast_pairs.sort_unstable_by_key(|p| (p.a, p.b));
+
+    // Sphere-major: each slow sphere lists its slow partners of higher index from the 27 cells
+    // around it, then its pairs with fast spheres, sorted, so the concatenation (in sphere
+    // order) is sorted by (a, b) without a global sort.
     (0..n)
         .into_par_iter()
         .with_min_len(512)
         .fold_with(Vec::new(), |mut found: Vec<SpherePair>, i| {
-            let home = cell_coords(cell_index[i]);
             let first = found.len();
-            let (pi, ri, bi) = (spheres.position[i], spheres.radius[i], spheres.body[i]);
-            for dz in 0..3 {
-                let z = home[2] + dz;
-                if z == 0 || z > dims[2] {
-                    continue;
-                }
-                for dy in 0..3 {
-                    let y = home[1] + dy;
-                    if y == 0 || y > dims[1] {
+            if !fast[i] {
+                let (ri, bi) = (spheres.radius[i], spheres.body[i]);
+                for j in around(i, 1) {
+                    if j <= i || fast[j] || spheres.body[j] == bi {
                         continue;
                     }
-                    for dx in 0..3 {
-                        let x = home[0] + dx;
-                        if x == 0 || x > dims[0] {
-                            continue;
-                        }
-                        let c = flat([x - 1, y - 1, z - 1]);
-                        for &j in &sorted[start[c]..start[c + 1]] {
-                            let j = j as usize;
-                            if j <= i || spheres.body[j] == bi {
-                                continue;
-                            }
-                            let reach = ri + spheres.radius[j] + skin;
-                            if (spheres.position[j] - pi).norm_squared() < reach * reach {
-                                found.push(SpherePair {
-                                    a: i as u32,
-                                    b: j as u32,
-                                    body_a: bi,
-                                    body_b: spheres.body[j],
-                                });
-                            }
-                        }
+                    if touches(i, j, ri + spheres.radius[j] + skin) {
+                        found.push(pair(i, j));
                     }
                 }
             }
+            let from = fast_pairs.partition_point(|p| (p.a as usize) < i);
+            let to = fast_pairs.partition_point(|p| (p.a as usize) <= i);
+            found.extend_from_slice(&fast_pairs[from..to]);
             found[first..].sort_unstable_by_key(|p| p.b);
             found
         })
         .collect::<Vec<Vec<SpherePair>>>()
         .concat()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Cross-check tier: the cell search with per-sphere allowances lists exactly the pairs a
+    /// brute-force scan of all pairs finds, in (a, b) order, with a tenth of the spheres fast
+    /// (allowances up to the largest radius, reaching beyond the 27 cells around them).
+    #[test]
+    fn allowance_search_equals_brute_force() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let n = 600;
+        let mut spheres = Spheres::default();
+        for s in 0..n {
+            spheres.position.push(Vector3::new(
+                rng.random_range(0.0..0.1),
+                rng.random_range(0.0..0.1),
+                rng.random_range(0.0..0.05),
+            ));
+            spheres.local.push(Vector3::zeros());
+            spheres.radius.push(rng.random_range(0.001..0.004));
+            // Pairs of spheres share a body, which must not be listed.
+            spheres.body.push((s / 2) as u32);
+        }
+        let skin = 0.0005;
+        let allowance: Vec<f64> = (0..n)
+            .map(|_| {
+                if rng.random::<f64>() < 0.1 {
+                    rng.random_range(0.5 * skin..0.004)
+                } else {
+                    0.5 * skin
+                }
+            })
+            .collect();
+        let mut brute = Vec::new();
+        for a in 0..n {
+            for b in a + 1..n {
+                let reach = spheres.radius[a] + spheres.radius[b] + allowance[a] + allowance[b];
+                if spheres.body[a] != spheres.body[b]
+                    && (spheres.position[b] - spheres.position[a]).norm() < reach
+                {
+                    brute.push((a as u32, b as u32));
+                }
+            }
+        }
+        let found: Vec<(u32, u32)> = candidate_pairs(&spheres, skin, &allowance)
+            .iter()
+            .map(|p| (p.a, p.b))
+            .collect();
+        assert!(brute.len() > 100, "{} pairs", brute.len());
+        assert_eq!(found, brute);
+    }
 }

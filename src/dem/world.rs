@@ -13,7 +13,7 @@ use super::contact::stored_energy;
 use super::drift::{DriftChunk, DriftInputs, drift};
 use super::error::EngineError;
 use super::forces::{self, BodyHot, ContactBuffers, ForceInputs, SphereHot};
-use super::grid::NeighborList;
+use super::grid::{NeighborList, allowance};
 use super::material::{ContactPair, Material, rayleigh_time};
 use super::wall::Wall;
 
@@ -127,10 +127,10 @@ pub struct World {
     body_hot: Vec<BodyHot>,
     wall_force: Vec<Vector3<f64>>,
     touching: (usize, usize),
-    max_displacement: f64,
-    /// Largest displacement since the last list build of the spheres of sleeping bodies (their
-    /// spheres are not visited by the drift) [m].
-    asleep_displacement: f64,
+    /// Largest (displacement since the last list build / allowance)^2 of any sphere [-].
+    max_used2: f64,
+    /// The same bound for the spheres of sleeping bodies (the drift does not visit them) [-].
+    asleep_used2: f64,
     /// The contact outputs of the last step still belong to the current lists, so frozen
     /// contacts may reuse them.
     outputs_reusable: bool,
@@ -170,8 +170,8 @@ impl World {
             body_hot: Vec::new(),
             wall_force: Vec::new(),
             touching: (0, 0),
-            max_displacement: 0.0,
-            asleep_displacement: 0.0,
+            max_used2: 0.0,
+            asleep_used2: 0.0,
             outputs_reusable: false,
             wall_work: 0.0,
             energy_reference: None,
@@ -195,7 +195,7 @@ impl World {
         self.walls.push(wall);
         self.wall_pairs.push(pair);
         self.wall_force.push(Vector3::zeros());
-        self.invalidate();
+        self.scene_changed();
         Ok(self.walls.len() - 1)
     }
 
@@ -252,15 +252,31 @@ impl World {
             self.spheres.radius.push(s.radius * scale);
             self.spheres.body.push(index as u32);
         }
-        self.invalidate();
+        self.scene_changed();
         index
     }
 
-    /// Marks forces, lists and the energy reference stale after the scene changed.
-    fn invalidate(&mut self) {
+    /// Marks the forces and the energy reference stale after bodies or walls were added (the
+    /// lists see the new size and are rebuilt).
+    fn scene_changed(&mut self) {
+        self.state_changed();
+        self.energy_reference = None;
+    }
+
+    /// Marks the forces stale after velocities were set or bodies removed, with the positions
+    /// unchanged: the next step re-evaluates them over no time (nothing is integrated, no
+    /// contact history advances) before it moves anything.
+    fn state_changed(&mut self) {
         self.forces_ready = false;
         self.outputs_reusable = false;
-        self.energy_reference = None;
+    }
+
+    /// Moves the energy guard's reference by `change` [J], energy taken out of (or put into) the
+    /// scene by a caller rather than by the dynamics, so that the guard goes on watching.
+    fn shift_energy_reference(&mut self, change: f64) {
+        if let Some(reference) = &mut self.energy_reference {
+            *reference += change;
+        }
     }
 
     /// Removes the bodies for which `remove` is true (for example material that fell off the
@@ -283,10 +299,19 @@ impl World {
             .map(|&b| keep[b as usize])
             .collect();
         let sphere_map = renumbering(&sphere_keep);
-        self.neighbors.remap(&sphere_map, &body_map);
+        let before = self.energy_reference.map(|_| self.mechanical_energy());
         self.bodies.retain(&keep);
         self.spheres.retain(&sphere_keep, &body_map);
-        self.invalidate();
+        self.neighbors.remap(
+            &sphere_map,
+            &body_map,
+            &self.spheres.body,
+            self.bodies.len(),
+        );
+        if let Some(before) = before {
+            self.shift_energy_reference(self.mechanical_energy() - before);
+        }
+        self.state_changed();
         removed_mass
     }
 
@@ -398,8 +423,9 @@ impl World {
             if skin > self.neighbors.skin {
                 self.neighbors = NeighborList::new(skin);
             }
-            self.refresh_neighbors(true);
-            self.compute_forces()?;
+            self.refresh_neighbors();
+            // At the positions of the last step: over no time.
+            self.compute_forces(0.0)?;
             self.forces_ready = true;
         }
         if self.energy_reference.is_none() {
@@ -418,8 +444,8 @@ impl World {
         let t1 = Instant::now();
         self.times.integration += t1 - t0;
 
-        self.refresh_neighbors(false);
-        self.compute_forces()?;
+        self.refresh_neighbors();
+        self.compute_forces(self.dt)?;
 
         let t2 = Instant::now();
         self.kick();
@@ -433,17 +459,30 @@ impl World {
         Ok(())
     }
 
-    fn refresh_neighbors(&mut self, force: bool) {
+    fn refresh_neighbors(&mut self) {
         let t = Instant::now();
-        if force
-            || self
-                .neighbors
-                .needs_rebuild(self.max_displacement, self.spheres.len(), &self.walls)
+        if self
+            .neighbors
+            .needs_rebuild(self.max_used2, self.spheres.len(), &self.walls)
         {
+            let (skin, dt) = (self.neighbors.skin, self.dt);
+            let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
+            let b = &self.bodies;
+            let allowances: Vec<f64> = self
+                .spheres
+                .body
+                .iter()
+                .map(|&body| {
+                    let body = body as usize;
+                    let speed =
+                        b.velocity[body].norm() + b.angular_velocity[body].norm() * b.reach[body];
+                    allowance(speed, dt, skin, r_max)
+                })
+                .collect();
             self.neighbors
-                .rebuild(&self.spheres, &self.walls, self.bodies.len());
-            self.max_displacement = 0.0;
-            self.asleep_displacement = 0.0;
+                .rebuild(&self.spheres, &self.walls, self.bodies.len(), &allowances);
+            self.max_used2 = 0.0;
+            self.asleep_used2 = 0.0;
             self.outputs_reusable = false;
         }
         self.times.broad_phase += t.elapsed();
@@ -468,6 +507,7 @@ impl World {
             local: &self.spheres.local,
             radius: &self.spheres.radius,
             reference: self.neighbors.reference(),
+            inverse_allowance2: self.neighbors.inverse_allowance2(),
             asleep: (skip_asleep && self.config.sleep.is_some()).then_some(b.asleep.as_slice()),
         };
         let chunk = DriftChunk {
@@ -497,10 +537,7 @@ impl World {
                 ),
             ));
         }
-        self.max_displacement = report
-            .max_displacement2
-            .sqrt()
-            .max(self.asleep_displacement);
+        self.max_used2 = report.max_used2.max(self.asleep_used2);
         Ok(())
     }
 
@@ -548,8 +585,9 @@ impl World {
         }
     }
 
-    /// Gravity and all contact forces and torques of the current configuration.
-    fn compute_forces(&mut self) -> Result<(), EngineError> {
+    /// Gravity and all contact forces and torques of the current configuration, the contacts'
+    /// histories advanced over `dt` [s] (0: a re-evaluation at the positions of the last one).
+    fn compute_forces(&mut self, dt: f64) -> Result<(), EngineError> {
         let t0 = Instant::now();
         let b = &mut self.bodies;
         let inputs = ForceInputs {
@@ -560,7 +598,7 @@ impl World {
             walls: &self.walls,
             wall_pairs: &self.wall_pairs,
             gravity: self.config.gravity,
-            dt: self.dt,
+            dt,
             overlap_limit: self.config.max_overlap_fraction,
             asleep: (self.config.sleep.is_some() && self.outputs_reusable)
                 .then_some(b.asleep.as_slice()),
@@ -603,7 +641,7 @@ impl World {
                 wall_touching += 1;
             }
         }
-        self.wall_work += wall_power * self.dt;
+        self.wall_work += wall_power * dt;
         self.touching = (
             self.neighbors.pair_touching.iter().filter(|&&t| t).count(),
             wall_touching,
@@ -675,7 +713,7 @@ impl World {
             .reduce(|| false, |a, b| a || b);
         if fell_asleep {
             // Their spheres moved at most as far as any sphere this step.
-            self.asleep_displacement = self.asleep_displacement.max(self.max_displacement);
+            self.asleep_used2 = self.asleep_used2.max(self.max_used2);
         }
     }
 
@@ -913,6 +951,7 @@ impl World {
         velocity: Vector3<f64>,
         angular_velocity: Vector3<f64>,
     ) {
+        let before = self.bodies.kinetic_energy(b);
         let bodies = &mut self.bodies;
         bodies.velocity[b] = velocity;
         let q = bodies.orientation[b];
@@ -922,6 +961,7 @@ impl World {
         bodies.angular_velocity[b] = angular_velocity;
         bodies.asleep[b] = false;
         bodies.calm_time[b] = 0.0;
-        self.invalidate();
+        self.shift_energy_reference(self.bodies.kinetic_energy(b) - before);
+        self.state_changed();
     }
 }

@@ -1,11 +1,13 @@
 //! The virtual cylinder-lift deposit test (paper section 3.1): measurement of the deposit
 //! angles alpha1 and alpha2.
 
+mod fill;
 mod fingerprint;
 mod measure;
 mod output;
 mod scene;
 
+pub use fill::{ColumnShape, FillRule, Placement, column_shape, fill_column};
 pub use fingerprint::engine_fingerprint;
 pub(crate) use fingerprint::short_hash;
 pub use measure::{
@@ -14,6 +16,7 @@ pub use measure::{
 };
 pub use output::{read_spheres, write_state};
 pub use scene::{
-    ClumpState, FILL_SPEED_CAP_M_S, Fidelity, FinalState, ParticleModel, PhaseTime, Progress,
-    ProgressUpdate, REST_DURATION_S, SKIN_FRACTION, TestInputs, TestResult, fill_column, run_test,
+    ClumpState, FILL_CANDIDATES, FILL_SPEED_CAP_M_S, Fidelity, FinalState, MAX_FILL_CANDIDATES,
+    ParticleModel, PhaseTime, Progress, ProgressUpdate, REST_DURATION_S, SKIN_FRACTION, TestInputs,
+    TestResult, run_test,
 };

@@ -3,10 +3,10 @@
 //!
 //! Scene: a disc (the plate) at z = 0 and a cylindrical shell of the test's inner diameter
 //! standing on it; nothing else. The grains are deposited down the cylinder ([`fill_column`]) and
-//! settle no faster than `FILL_SPEED_CAP_M_S`. Grains below the plate (z < -plate radius / 4)
-//! have fallen past its rim and are removed and counted as spilled. "At rest" means the fastest
-//! grain over the plate moves slower than `rest_speed_m_s` at every check over
-//! `REST_DURATION_S`.
+//! settle no faster than `FILL_SPEED_CAP_M_S`. Grains that can no longer touch the plate (wholly
+//! below it, or below its top and beyond its rim by more than their reach) are removed and
+//! counted as spilled. "At rest" means the fastest point of any grain over the plate moves
+//! slower than `rest_speed_m_s` at every check over `REST_DURATION_S`.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -18,11 +18,12 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use super::fill::{ColumnShape, FillRule, column_shape, fill_column};
 use super::measure::{DirectionAngles, MeasureConfig, Profile, mean_angles, measure};
 use crate::dem::{
     ClumpTemplate, EngineError, Material as Solid, SleepConfig, Wall, WallShape, World, WorldConfig,
 };
-use crate::material::{Grain, Material, reduce_template};
+use crate::material::{Material, reduce_template};
 
 /// Fidelity knobs of the scene, recorded with every result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -46,7 +47,22 @@ pub struct Fidelity {
     /// wakes them (`dem::SleepConfig`; at most `rest_speed_m_s`) [m/s]; `None`: no freezing.
     #[serde(default)]
     pub sleep_speed_m_s: Option<f64>,
+    /// Candidate places tried per grain by the fill, the lowest kept ([`FillRule`]): more give
+    /// a denser column that settles sooner (BENCHMARKS.md 8) [-].
+    #[serde(default = "default_fill_candidates")]
+    pub fill_candidates: u32,
 }
+
+fn default_fill_candidates() -> u32 {
+    FILL_CANDIDATES
+}
+
+/// The fill's candidates per grain by default: 64 place M2's full fill at a packing fraction of
+/// 0.42 (8, the fill before: 0.33; 256: 0.46 at 4x the cost), BENCHMARKS.md 8.
+pub const FILL_CANDIDATES: u32 = 64;
+
+/// Most candidates per grain a fill may try (the fill's cost grows in proportion) [-].
+pub const MAX_FILL_CANDIDATES: u32 = 4096;
 
 impl Default for Fidelity {
     /// Defaults (BENCHMARKS.md section 4): E scaled to 1e-2 (5e8 Pa for gravel): at 1e-3 the
@@ -65,6 +81,7 @@ impl Default for Fidelity {
             rest_speed_m_s: 0.01,
             spheres_per_clump: None,
             sleep_speed_m_s: None,
+            fill_candidates: FILL_CANDIDATES,
         }
     }
 }
@@ -111,6 +128,11 @@ impl Fidelity {
                 "sleep_speed_m_s",
                 "must be positive and at most rest_speed_m_s (or null for no freezing)",
             ),
+            (
+                (1..=MAX_FILL_CANDIDATES).contains(&self.fill_candidates),
+                "fill_candidates",
+                "must lie in 1..=4096",
+            ),
         ]
         .into_iter()
         .filter(|(ok, _, _)| !ok)
@@ -154,6 +176,31 @@ pub struct PhaseTime {
     pub ended_by_limit: bool,
     /// Grains frozen at the phase's end (`fidelity.sleep_speed_m_s`).
     pub sleeping: usize,
+    /// Neighbour-list rebuilds in the phase, and per 1,000 of its steps.
+    pub rebuilds: u64,
+    pub rebuilds_per_1000_steps: f64,
+}
+
+impl PhaseTime {
+    /// The phase from `start` [s of wall time] and the world's time, steps and rebuilds at its
+    /// start to now.
+    fn since(world: &World, start: Instant, t0: f64, s0: u64, b0: u64) -> Self {
+        let steps = world.steps() - s0;
+        let rebuilds = world.neighbor_builds() - b0;
+        Self {
+            wall_s: start.elapsed().as_secs_f64(),
+            simulated_s: world.time() - t0,
+            steps,
+            rebuilds,
+            rebuilds_per_1000_steps: if steps > 0 {
+                1000.0 * rebuilds as f64 / steps as f64
+            } else {
+                0.0
+            },
+            sleeping: world.sleeping_count(),
+            ..Self::default()
+        }
+    }
 }
 
 /// The result of one test.
@@ -172,6 +219,9 @@ pub struct TestResult {
     /// Set when the material left almost no deposit (angles then mean nothing).
     pub no_deposit: bool,
     pub fill_mass_kg: f64,
+    /// The column as the fill placed it, and after it settled (before the lift).
+    pub column_placed: ColumnShape,
+    pub column_settled: ColumnShape,
     pub mass_on_plate_kg: f64,
     pub spilled_mass_kg: f64,
     pub clumps: usize,
@@ -366,7 +416,11 @@ pub fn run_test(
             .map(|t| ClumpTemplate::sphere(t.equivalent_radius()))
             .collect::<Result<_, _>>()?,
     };
-    let placed = fill_column(&grains, &templates, cyl_r, &mut rng)?;
+    let rule = FillRule {
+        candidates: f.fill_candidates as usize,
+        orientation_per_candidate: false,
+    };
+    let placed = fill_column(&grains, &templates, cyl_r, &mut rng, rule)?;
     let (mut column_top, mut largest): (f64, f64) = (0.0, 0.0);
     for (g, &(position, q)) in grains.iter().zip(&placed) {
         let r = templates[g.template].bounding_radius() * g.scale_m;
@@ -382,6 +436,19 @@ pub fn run_test(
             Vector3::zeros(),
         );
     }
+    let solid_volume = population.total_mass_kg / def.density_kg_m3;
+    let grain = inputs.measure.grain_diameter_m;
+    let column = |world: &World| {
+        let s = world.spheres();
+        let spheres: Vec<(Vector3<f64>, f64)> = s
+            .position
+            .iter()
+            .copied()
+            .zip(s.radius.iter().copied())
+            .collect();
+        column_shape(&spheres, solid_volume, cyl_r, grain)
+    };
+    let column_placed = column(&world);
     let shell = world.add_wall(Wall::fixed(
         WallShape::CylinderShell {
             base: Vector3::zeros(),
@@ -407,14 +474,13 @@ pub fn run_test(
         "fill",
         progress,
     )?;
+    let column_settled = column(&world);
 
-    // Lift until the cylinder's bottom rim clears the highest grain, or (grains wedged against
-    // the shell riding up with it) until the shell has risen its own height.
+    // Lift until the cylinder's bottom rim clears the highest grain. Grains wedged against the
+    // shell that ride up with it past its own height fail the run.
     let lift_limit = column_top + largest;
-    let mut lift_by_limit = false;
     let start = Instant::now();
-    let t0 = world.time();
-    let s0 = world.steps();
+    let (t0, s0, b0) = (world.time(), world.steps(), world.neighbor_builds());
     world.set_wall_velocity(shell, Vector3::new(0.0, 0.0, f.lift_speed_m_s));
     let mut lift_overlap: f64 = 0.0;
     loop {
@@ -439,17 +505,17 @@ pub fn run_test(
             break;
         }
         if rim > lift_limit {
-            lift_by_limit = true;
-            break;
+            return Err(EngineError::TimeLimit(format!(
+                "lift: after {elapsed:.2} s simulated the cylinder's rim is {rim:.3} m up, past \
+                 the column's height plus a grain ({lift_limit:.3} m), and grains still reach \
+                 {top:.3} m: they ride up with the shell (wedged against it); a larger cylinder \
+                 or a lower wall friction lets them go"
+            )));
         }
     }
     let lift = PhaseTime {
-        wall_s: start.elapsed().as_secs_f64(),
-        simulated_s: world.time() - t0,
-        steps: world.steps() - s0,
         max_overlap_fraction: lift_overlap,
-        ended_by_limit: lift_by_limit,
-        sleeping: world.sleeping_count(),
+        ..PhaseTime::since(&world, start, t0, s0, b0)
     };
     let rest_phase = settle(
         &mut world,
@@ -488,7 +554,6 @@ pub fn run_test(
     let heights: Vec<f64> = directions.iter().flatten().map(|a| a.height_m).collect();
     let mass_on_plate: f64 = world.bodies().mass.iter().sum();
     // No deposit: under 2 grain diameters high, or a direction without a flank.
-    let grain = inputs.measure.grain_diameter_m;
     let no_deposit =
         heights.len() < 8 || heights.iter().fold(f64::MAX, |a, &b| a.min(b)) < 2.0 * grain;
     let (sphere_contacts, wall_contacts) = world.contact_count();
@@ -501,6 +566,8 @@ pub fn run_test(
         directions,
         no_deposit,
         fill_mass_kg: population.total_mass_kg,
+        column_placed,
+        column_settled,
         mass_on_plate_kg: mass_on_plate,
         spilled_mass_kg: spilled,
         clumps: world.bodies().len(),
@@ -530,107 +597,6 @@ pub fn run_test(
     })
 }
 
-/// Sphere gaps of the fill are this much larger than contact, so no two grains touch at the
-/// start [-].
-const FILL_CLEARANCE: f64 = 1.02;
-
-/// Where the fill puts a grain: centre of mass [m] and orientation of its principal frame.
-pub type Placement = (Vector3<f64>, UnitQuaternion<f64>);
-
-/// Random points of the cross-section tried per grain by the fill [-].
-const FILL_CANDIDATES: usize = 8;
-
-/// Places the grains, in their order and with uniformly random orientations (Shoemake's
-/// method), by deposition: each clump, as it is, drops straight down until one of its spheres
-/// rests on the floor or on a sphere placed before it, at the lowest of `FILL_CANDIDATES`
-/// random points of the cylinder's cross-section. The column is loose but without gaps to fall
-/// through, so grains settle by a fraction of their size instead of free-falling from a
-/// lattice (a lattice of the largest grain's pitch drops M3's grains ~15 cm, and their small
-/// tip spheres then overlap beyond the guard at softened stiffness; depositing bounding spheres
-/// instead of the clumps leaves spiky M3 grains a column 9x its settled height). Returns
-/// (centre of mass, orientation) per grain.
-pub fn fill_column(
-    grains: &[Grain],
-    templates: &[ClumpTemplate],
-    cyl_r: f64,
-    rng: &mut ChaCha8Rng,
-) -> Result<Vec<Placement>, EngineError> {
-    let r_max = grains
-        .iter()
-        .flat_map(|g| {
-            templates[g.template]
-                .spheres
-                .iter()
-                .map(|s| s.radius * g.scale_m)
-        })
-        .fold(0.0, f64::max);
-    // Columns of a 2D grid over the cross-section, each listing the spheres whose centre lies
-    // in it (at any height); a cell of 2 r_max makes the 3x3 block around a sphere hold every
-    // sphere it can touch.
-    let cell = 2.0 * r_max * FILL_CLEARANCE;
-    let side = (2.0 * cyl_r / cell).ceil() as usize + 1;
-    let index = |v: f64| (((v + cyl_r) / cell).floor().max(0.0) as usize).min(side - 1);
-    let mut columns: Vec<Vec<(Vector3<f64>, f64)>> = vec![Vec::new(); side * side];
-    let mut out = Vec::with_capacity(grains.len());
-    let tau = std::f64::consts::TAU;
-    for g in grains {
-        let template = &templates[g.template];
-        let reach = cyl_r - template.bounding_radius() * g.scale_m;
-        if reach <= 0.0 {
-            return Err(EngineError::InvalidInput(
-                "test.cylinder_diameter_mm: the cylinder is narrower than the largest grain"
-                    .to_string(),
-            ));
-        }
-        let (u1, u2, u3): (f64, f64, f64) = (rng.random(), rng.random(), rng.random());
-        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            u1.sqrt() * (tau * u3).cos(),
-            (1.0 - u1).sqrt() * (tau * u2).sin(),
-            (1.0 - u1).sqrt() * (tau * u2).cos(),
-            u1.sqrt() * (tau * u3).sin(),
-        ));
-        let offsets: Vec<(Vector3<f64>, f64)> = template
-            .spheres
-            .iter()
-            .map(|s| (q * (s.centre * g.scale_m), s.radius * g.scale_m))
-            .collect();
-        let mut best = Vector3::new(0.0, 0.0, f64::MAX);
-        for _ in 0..FILL_CANDIDATES {
-            let radial = reach * rng.random::<f64>().sqrt();
-            let angle = rng.random_range(0.0..tau);
-            let (x, y) = (radial * angle.cos(), radial * angle.sin());
-            // Lowest centre-of-mass height at which no sphere reaches below the floor or into
-            // a placed sphere.
-            let mut z: f64 = 0.0;
-            for (o, r) in &offsets {
-                let (sx, sy) = (x + o.x, y + o.y);
-                z = z.max(r * FILL_CLEARANCE - o.z);
-                let (ci, cj) = (index(sx), index(sy));
-                for i in ci.saturating_sub(1)..=(ci + 1).min(side - 1) {
-                    for j in cj.saturating_sub(1)..=(cj + 1).min(side - 1) {
-                        for (p, rp) in &columns[i * side + j] {
-                            let reach2 = ((r + rp) * FILL_CLEARANCE).powi(2);
-                            let d2 = (sx - p.x).powi(2) + (sy - p.y).powi(2);
-                            if d2 < reach2 {
-                                z = z.max(p.z + (reach2 - d2).sqrt() - o.z);
-                            }
-                        }
-                    }
-                }
-            }
-            if z < best.z {
-                best = Vector3::new(x, y, z);
-            }
-        }
-        for (o, r) in &offsets {
-            let centre = best + o;
-            columns[index(centre.x) * side + index(centre.y)].push((centre, *r));
-        }
-        out.push((best, q));
-    }
-    Ok(out)
-}
-
 /// Grains of the fill fall no faster than this [m/s], as if poured gently: free-falling into
 /// the loose column's voids (up to 1.3 m/s for M3), the angular grains' small tip spheres
 /// overlapped beyond the guard at softened stiffness. The cap is applied every settle check
@@ -649,7 +615,9 @@ struct Settle {
 
 /// Runs until every grain still over the plate (within its radius, above its level) is slower
 /// than the rest speed for `REST_DURATION_S` (after at least that long), or the phase's
-/// maximum time; grains that fell past the rim are removed on the way and added to `spilled`.
+/// maximum time; a grain's speed is that of its fastest point, |v| + |omega| times its reach,
+/// so a grain spinning in place is not at rest. Grains that can no longer touch the plate are
+/// removed on the way and added to `spilled`.
 fn settle(
     world: &mut World,
     limits: Settle,
@@ -659,7 +627,7 @@ fn settle(
     progress: Progress,
 ) -> Result<PhaseTime, EngineError> {
     let start = Instant::now();
-    let (t0, s0) = (world.time(), world.steps());
+    let (t0, s0, b0) = (world.time(), world.steps(), world.neighbor_builds());
     let check = ((0.005 / world.time_step()).ceil() as u64).max(1);
     let mut calm_since: Option<f64> = None;
     let mut max_overlap: f64 = 0.0;
@@ -685,7 +653,7 @@ fn settle(
                 let p = b.position[i];
                 p.z > 0.0 && p.x * p.x + p.y * p.y < plate_r * plate_r
             })
-            .map(|i| b.velocity[i].norm())
+            .map(|i| b.velocity[i].norm() + b.angular_velocity[i].norm() * b.reach[i])
             .fold(0.0, f64::max);
         let t = world.time();
         if fastest < limits.rest_speed {
@@ -708,17 +676,20 @@ fn settle(
         });
     }
     Ok(PhaseTime {
-        wall_s: start.elapsed().as_secs_f64(),
-        simulated_s: world.time() - t0,
-        steps: world.steps() - s0,
         max_overlap_fraction: max_overlap,
         ended_by_limit,
-        sleeping: world.sleeping_count(),
+        ..PhaseTime::since(world, start, t0, s0, b0)
     })
 }
 
+/// Removes the grains that can no longer touch the plate (a disc of radius `plate_r` [m] at
+/// z = 0): wholly below it, or with their centre below its top face and farther from its axis
+/// than its radius plus their reach (fallen past the rim). Returns the mass removed [kg].
 fn remove_spilled(world: &mut World, plate_r: f64) -> f64 {
-    world.remove_bodies(|b, bodies| bodies.position[b].z < -0.25 * plate_r)
+    world.remove_bodies(|b, bodies| {
+        let (p, reach) = (bodies.position[b], bodies.reach[b]);
+        p.z < -reach || (p.z < 0.0 && p.xy().norm() > plate_r + reach)
+    })
 }
 
 fn top_of_material(world: &World) -> f64 {

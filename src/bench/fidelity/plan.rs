@@ -47,6 +47,7 @@ pub const QUICK_BASE: Fidelity = Fidelity {
     rest_speed_m_s: 0.01,
     spheres_per_clump: None,
     sleep_speed_m_s: None,
+    fill_candidates: crate::deposit::FILL_CANDIDATES,
 };
 
 /// The default time step fraction before BENCHMARKS.md 5.10, half today's: the full plan's
