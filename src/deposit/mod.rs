@@ -5,6 +5,7 @@ mod fill;
 mod fingerprint;
 mod measure;
 mod output;
+mod phases;
 mod scene;
 
 pub use fill::{ColumnShape, FillRule, Placement, column_shape, fill_column};
@@ -15,8 +16,8 @@ pub use measure::{
     RIM_TOLERANCE_GRAINS, RadiusSource, dense_mean_angles, mean_angle, mean_angles, measure,
 };
 pub use output::{read_spheres, write_state};
+pub use phases::{FILL_SPEED_CAP_M_S, PhaseTime, REST_DURATION_S};
 pub use scene::{
-    ClumpState, FILL_CANDIDATES, FILL_SPEED_CAP_M_S, Fidelity, FinalState, MAX_FILL_CANDIDATES,
-    ParticleModel, PhaseTime, Progress, ProgressUpdate, REST_DURATION_S, SKIN_FRACTION, TestInputs,
-    TestResult, run_test,
+    ClumpState, FILL_CANDIDATES, Fidelity, FinalState, MAX_FILL_CANDIDATES, ParticleModel,
+    Progress, ProgressUpdate, SKIN_FRACTION, TestInputs, TestResult, run_test,
 };

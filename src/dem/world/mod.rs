@@ -9,13 +9,19 @@ use rayon::prelude::*;
 
 use super::body::{Bodies, Spheres};
 use super::clump::ClumpTemplate;
-use super::contact::stored_energy;
 use super::drift::{DriftChunk, DriftInputs, drift};
 use super::error::EngineError;
 use super::forces::{self, BodyHot, ContactBuffers, ForceInputs, SphereHot};
 use super::grid::{NeighborList, allowance};
-use super::material::{ContactPair, Material, rayleigh_time};
+use super::material::{ContactPair, Material};
 use super::wall::Wall;
+
+mod guard;
+mod sleep;
+mod time_step;
+
+pub use sleep::SleepConfig;
+pub use time_step::TimeStepEstimate;
 
 /// New indices of the kept entries (None for the removed ones), in order.
 fn renumbering(keep: &[bool]) -> Vec<Option<u32>> {
@@ -49,24 +55,6 @@ pub struct WorldConfig {
     pub sleep: Option<SleepConfig>,
 }
 
-/// When bodies at rest are frozen, and when they thaw. A body whose every point moves slower
-/// than `speed_m_s` while its net force and torque stay under half the wake threshold, for
-/// `time_s`, falls asleep: its velocity is zeroed, it is not integrated, and its contacts with
-/// other sleeping bodies (and with walls at rest) keep their last force instead of being
-/// re-evaluated. It wakes when its net force exceeds `wake_force_fraction` of its weight (or
-/// its net torque that fraction of its weight times its reach), as when a moving neighbour
-/// pushes it or its support goes. This is an approximation (speeds under `speed_m_s` are
-/// dropped); the fidelity report measures what it moves.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SleepConfig {
-    /// Speed of a body's fastest point below which it is calm [m/s].
-    pub speed_m_s: f64,
-    /// Calm time after which it falls asleep [s].
-    pub time_s: f64,
-    /// Net force, as a fraction of the body's weight, that wakes it [-].
-    pub wake_force_fraction: f64,
-}
-
 impl Default for WorldConfig {
     fn default() -> Self {
         Self {
@@ -78,22 +66,6 @@ impl Default for WorldConfig {
             sleep: None,
         }
     }
-}
-
-/// How the time step was chosen: dt = fraction * min(Rayleigh time, Hertz contact time).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct TimeStepEstimate {
-    /// Rayleigh time of the smallest sphere [s].
-    pub rayleigh_s: f64,
-    /// Shortest undamped Hertz contact time at `impact_speed_m_s`, over sphere-sphere (with
-    /// clump masses) and sphere-wall contacts [s].
-    pub hertz_s: f64,
-    /// Impact speed the Hertz time was computed for [m/s].
-    pub impact_speed_m_s: f64,
-    /// Safety fraction [-].
-    pub fraction: f64,
-    /// The time step [s].
-    pub dt_s: f64,
 }
 
 /// Wall-clock time spent per phase of the step.
@@ -271,14 +243,6 @@ impl World {
         self.outputs_reusable = false;
     }
 
-    /// Moves the energy guard's reference by `change` [J], energy taken out of (or put into) the
-    /// scene by a caller rather than by the dynamics, so that the guard goes on watching.
-    fn shift_energy_reference(&mut self, change: f64) {
-        if let Some(reference) = &mut self.energy_reference {
-            *reference += change;
-        }
-    }
-
     /// Removes the bodies for which `remove` is true (for example material that fell off the
     /// plate), keeping the contact history of the others. Returns the mass removed [kg].
     pub fn remove_bodies(&mut self, remove: impl Fn(usize, &Bodies) -> bool) -> f64 {
@@ -313,76 +277,6 @@ impl World {
         }
         self.state_changed();
         removed_mass
-    }
-
-    /// Sets the time step [s].
-    pub fn set_time_step(&mut self, dt: f64) -> Result<(), EngineError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(EngineError::InvalidInput(format!(
-                "time step: must be a positive number of seconds, got {dt}"
-            )));
-        }
-        self.dt = dt;
-        Ok(())
-    }
-
-    /// Chooses and sets the time step: `fraction` times the smaller of the Rayleigh time of the
-    /// smallest sphere and the shortest Hertz contact time at `impact_speed` [m/s] (identical
-    /// bodies colliding, and bodies hitting each wall, with the bodies' clump masses).
-    pub fn auto_time_step(
-        &mut self,
-        impact_speed: f64,
-        fraction: f64,
-    ) -> Result<TimeStepEstimate, EngineError> {
-        if self.bodies.is_empty() {
-            return Err(EngineError::InvalidInput(
-                "time step: the world has no body yet".to_string(),
-            ));
-        }
-        if !(impact_speed.is_finite() && impact_speed > 0.0) {
-            return Err(EngineError::InvalidInput(format!(
-                "impact speed: must be positive, got {impact_speed}"
-            )));
-        }
-        if !(fraction.is_finite() && fraction > 0.0 && fraction <= 1.0) {
-            return Err(EngineError::InvalidInput(format!(
-                "time step fraction: must lie in (0, 1], got {fraction}"
-            )));
-        }
-        let r_min = self
-            .spheres
-            .radius
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min);
-        let rayleigh = rayleigh_time(&self.material, r_min);
-        let mut hertz = f64::INFINITY;
-        for b in 0..self.bodies.len() {
-            let first = self.bodies.first_sphere[b] as usize;
-            let count = self.bodies.sphere_count[b] as usize;
-            let r = self.spheres.radius[first..first + count]
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
-            let m = self.bodies.mass[b];
-            hertz = hertz.min(self.particle_pair.hertz_contact_time(
-                r / 2.0,
-                m / 2.0,
-                impact_speed,
-            ));
-            for pair in &self.wall_pairs {
-                hertz = hertz.min(pair.hertz_contact_time(r, m, impact_speed));
-            }
-        }
-        let dt = fraction * rayleigh.min(hertz);
-        self.set_time_step(dt)?;
-        Ok(TimeStepEstimate {
-            rayleigh_s: rayleigh,
-            hertz_s: hertz,
-            impact_speed_m_s: impact_speed,
-            fraction,
-            dt_s: dt,
-        })
     }
 
     /// A flag that, once set, makes the next step return [`EngineError::Cancelled`].
@@ -657,187 +551,6 @@ impl World {
         Ok(())
     }
 
-    /// Puts calm bodies to sleep and wakes sleeping ones whose forces no longer balance
-    /// ([`SleepConfig`]).
-    fn update_sleep(&mut self) {
-        let Some(sleep) = self.config.sleep else {
-            return;
-        };
-        let g = self.config.gravity.norm();
-        let dt = self.dt;
-        let b = &mut self.bodies;
-        let fell_asleep = b
-            .asleep
-            .par_iter_mut()
-            .zip(b.calm_time.par_iter_mut())
-            .zip(b.velocity.par_iter_mut())
-            .zip(b.angular_momentum.par_iter_mut())
-            .zip(b.angular_velocity.par_iter_mut())
-            .zip(self.body_hot.par_iter_mut())
-            .zip(
-                b.force
-                    .par_iter()
-                    .zip(b.torque.par_iter())
-                    .zip(b.mass.par_iter())
-                    .zip(b.reach.par_iter()),
-            )
-            .with_min_len(512)
-            .map(
-                |((((((asleep, calm), v), l), w), hot), (((f, t), &m), &reach))| {
-                    let wake_force = sleep.wake_force_fraction * m * g;
-                    let (force, torque) = (f.norm(), t.norm());
-                    if *asleep {
-                        if force > wake_force || torque > wake_force * reach {
-                            *asleep = false;
-                            *calm = 0.0;
-                        }
-                        return false;
-                    }
-                    let calm_now = v.norm() + w.norm() * reach < sleep.speed_m_s
-                        && force < 0.5 * wake_force
-                        && torque < 0.5 * wake_force * reach;
-                    *calm = if calm_now { *calm + dt } else { 0.0 };
-                    if *calm >= sleep.time_s {
-                        *asleep = true;
-                        *v = Vector3::zeros();
-                        *l = Vector3::zeros();
-                        *w = Vector3::zeros();
-                        // The kernels read the velocities of the packed records.
-                        hot.velocity = Vector3::zeros();
-                        hot.angular_velocity = Vector3::zeros();
-                        return true;
-                    }
-                    false
-                },
-            )
-            .reduce(|| false, |a, b| a || b);
-        if fell_asleep {
-            // Their spheres moved at most as far as any sphere this step.
-            self.asleep_used2 = self.asleep_used2.max(self.max_used2);
-        }
-    }
-
-    /// Switches freezing of bodies at rest on (or off, waking every body).
-    pub fn set_sleep(&mut self, sleep: Option<SleepConfig>) {
-        if sleep.is_none() {
-            self.bodies.asleep.fill(false);
-            self.bodies.calm_time.fill(0.0);
-        }
-        self.config.sleep = sleep;
-    }
-
-    /// Bodies asleep now.
-    pub fn sleeping_count(&self) -> usize {
-        self.bodies.asleep.iter().filter(|&&a| a).count()
-    }
-
-    /// The deepest overlap of any listed contact, as a fraction of the smaller radius (of the
-    /// sphere's radius for walls) [-]: how far softened contacts are from the small-strain
-    /// regime Hertz assumes.
-    pub fn max_overlap_fraction(&self) -> f64 {
-        let s = &self.spheres;
-        let spheres = self.neighbors.pairs.iter().map(|p| {
-            let (a, b) = (p.a as usize, p.b as usize);
-            let overlap = s.radius[a] + s.radius[b] - (s.position[b] - s.position[a]).norm();
-            overlap / s.radius[a].min(s.radius[b])
-        });
-        let walls = self.neighbors.wall_pairs.iter().map(|p| {
-            let sp = p.sphere as usize;
-            let r = s.radius[sp];
-            (r - self.walls[p.wall as usize].probe(&s.position[sp]).distance) / r
-        });
-        spheres.chain(walls).fold(0.0, f64::max)
-    }
-
-    /// The first (in list order) contact whose overlap exceeds the limit, as an error.
-    fn deepest_overlap_error(&self) -> EngineError {
-        let limit = self.config.max_overlap_fraction;
-        let s = &self.spheres;
-        for p in &self.neighbors.pairs {
-            let (a, b) = (p.a as usize, p.b as usize);
-            let overlap = s.radius[a] + s.radius[b] - (s.position[b] - s.position[a]).norm();
-            let r = s.radius[a].min(s.radius[b]);
-            if overlap > limit * r {
-                return self.unstable(
-                    s.body[a] as usize,
-                    format!(
-                        "overlap {:.3e} m with body {} is {:.1}% of the radius (limit {:.1}%)",
-                        overlap,
-                        s.body[b],
-                        100.0 * overlap / r,
-                        100.0 * limit
-                    ),
-                );
-            }
-        }
-        for p in &self.neighbors.wall_pairs {
-            let sp = p.sphere as usize;
-            let r = s.radius[sp];
-            let overlap = r - self.walls[p.wall as usize].probe(&s.position[sp]).distance;
-            if overlap > limit * r {
-                return self.unstable(
-                    s.body[sp] as usize,
-                    format!(
-                        "overlap {:.3e} m with wall {} is {:.1}% of the radius (limit {:.1}%)",
-                        overlap,
-                        p.wall,
-                        100.0 * overlap / r,
-                        100.0 * limit
-                    ),
-                );
-            }
-        }
-        self.unstable(0, "overlap beyond the limit".to_string())
-    }
-
-    fn check_energy(&mut self) -> Result<(), EngineError> {
-        let Some(reference) = self.energy_reference else {
-            return Ok(());
-        };
-        let kinetic = self.kinetic_energy();
-        let g = self.config.gravity.norm();
-        let r_max = self.spheres.radius.iter().copied().fold(0.0, f64::max);
-        let total_mass: f64 = self.bodies.mass.iter().sum();
-        self.energy_scale_peak = self
-            .energy_scale_peak
-            .max(kinetic + self.contact_energy() + total_mass * g * r_max);
-        let excess = self.mechanical_energy() - reference - self.wall_work;
-        if excess > self.config.energy_tolerance * self.energy_scale_peak {
-            let fastest = (0..self.bodies.len())
-                .max_by(|&a, &b| {
-                    self.bodies
-                        .kinetic_energy(a)
-                        .total_cmp(&self.bodies.kinetic_energy(b))
-                })
-                .unwrap_or(0);
-            return Err(self.unstable(
-                fastest,
-                format!(
-                    "energy grew by {excess:.3e} J without work done (scale {:.3e} J); \
-                     the time step is probably too large",
-                    self.energy_scale_peak
-                ),
-            ));
-        }
-        Ok(())
-    }
-
-    /// Kinetic energy of all bodies [J].
-    pub fn kinetic_energy(&self) -> f64 {
-        (0..self.bodies.len())
-            .map(|b| self.bodies.kinetic_energy(b))
-            .sum()
-    }
-
-    /// Kinetic plus gravitational plus elastic contact energy [J] (gravity zero at the origin).
-    pub fn mechanical_energy(&self) -> f64 {
-        let g = self.config.gravity;
-        let potential: f64 = (0..self.bodies.len())
-            .map(|b| -self.bodies.mass[b] * g.dot(&self.bodies.position[b]))
-            .sum();
-        self.kinetic_energy() + potential + self.contact_energy()
-    }
-
     /// Bodies (read-only).
     pub fn bodies(&self) -> &Bodies {
         &self.bodies
@@ -876,42 +589,6 @@ impl World {
     /// Number of touching sphere-sphere and sphere-wall contacts in the last step.
     pub fn contact_count(&self) -> (usize, usize) {
         self.touching
-    }
-
-    /// Elastic energy stored in all contacts [J].
-    pub fn contact_energy(&self) -> f64 {
-        let s = &self.spheres;
-        let spheres: f64 = self
-            .neighbors
-            .pairs
-            .iter()
-            .zip(&self.neighbors.pair_history)
-            .zip(&self.neighbors.pair_touching)
-            .filter(|&(_, &t)| t)
-            .map(|((p, xi), _)| {
-                let (a, b) = (p.a as usize, p.b as usize);
-                let reach = s.radius[a] + s.radius[b];
-                let overlap = reach - (s.position[b] - s.position[a]).norm();
-                let r_star = s.radius[a] * s.radius[b] / reach;
-                stored_energy(&self.particle_pair, r_star, overlap.max(0.0), xi)
-            })
-            .sum();
-        let walls: f64 = self
-            .neighbors
-            .wall_pairs
-            .iter()
-            .zip(&self.neighbors.wall_history)
-            .zip(&self.neighbors.wall_touching)
-            .filter(|&(_, &t)| t)
-            .map(|((p, xi), _)| {
-                let sp = p.sphere as usize;
-                let w = p.wall as usize;
-                let r = s.radius[sp];
-                let overlap = r - self.walls[w].probe(&s.position[sp]).distance;
-                stored_energy(&self.wall_pairs[w], r, overlap.max(0.0), xi)
-            })
-            .sum();
-        spheres + walls
     }
 
     /// Simulated time [s].
