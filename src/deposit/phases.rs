@@ -3,6 +3,7 @@
 
 use std::time::Instant;
 
+use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use super::scene::{Progress, ProgressUpdate};
@@ -70,10 +71,9 @@ pub(super) struct Settle {
 
 /// Runs until every grain still over the plate (within its radius, above its level) is slower
 /// than the rest speed for `REST_DURATION_S` (after at least that long), or the phase's
-/// maximum time. A grain's speed is its centre's: counting rotation (the fastest point's
-/// speed) made the settling phases 1.8-2.8x longer with no change of the angles seen
-/// (BENCHMARKS.md 8.5), so it waits for the rest threshold's re-measurement. Grains that can no
-/// longer touch the plate are removed on the way and added to `spilled`.
+/// maximum time; a grain's speed is the mean speed of its fastest point over each check
+/// ([`fastest_point_speed`]), so a grain spinning or rolling in place is not at rest. Grains
+/// that can no longer touch the plate are removed on the way and added to `spilled`.
 pub(super) fn settle(
     world: &mut World,
     limits: Settle,
@@ -89,7 +89,17 @@ pub(super) fn settle(
     let mut max_overlap: f64 = 0.0;
     let mut ended_by_limit = true;
     while world.time() - t0 < limits.max_time {
+        let before: Vec<(Vector3<f64>, UnitQuaternion<f64>)> = {
+            let b = world.bodies();
+            b.position
+                .iter()
+                .copied()
+                .zip(b.orientation.iter().copied())
+                .collect()
+        };
+        let interval = check as f64 * world.time_step();
         world.run(check)?;
+        let fastest = fastest_point_speed(world, &before, interval, plate_r);
         max_overlap = max_overlap.max(world.max_overlap_fraction());
         *spilled += remove_spilled(world, plate_r);
         if let Some(cap) = limits.speed_cap {
@@ -103,14 +113,6 @@ pub(super) fn settle(
                 }
             }
         }
-        let b = world.bodies();
-        let fastest = (0..b.len())
-            .filter(|&i| {
-                let p = b.position[i];
-                p.z > 0.0 && p.x * p.x + p.y * p.y < plate_r * plate_r
-            })
-            .map(|i| b.velocity[i].norm())
-            .fold(0.0, f64::max);
         let t = world.time();
         if fastest < limits.rest_speed {
             let since = *calm_since.get_or_insert(t);
@@ -136,6 +138,33 @@ pub(super) fn settle(
         ended_by_limit,
         ..PhaseTime::since(world, start, t0, s0, b0)
     })
+}
+
+/// The mean speed over the last `interval` [s] of the fastest point of any grain over the plate
+/// (inside its radius, above its level) [m/s]: its centre's displacement plus its rotation
+/// angle times its reach, from the bodies' centres and orientations `before` it. A mean over
+/// the interval, not the speed at its end: grains held in the heap vibrate in place on their
+/// contacts (on a 15% M2 fill at 0.01 m/s: a bottom grain at 0.003-0.005 m/s and 0.5 rad/s,
+/// whose centre moved 1e-5 m in 75 ms), which an instantaneous criterion counting rotation
+/// took for motion until the phase's time limit.
+fn fastest_point_speed(
+    world: &World,
+    before: &[(Vector3<f64>, UnitQuaternion<f64>)],
+    interval: f64,
+    plate_r: f64,
+) -> f64 {
+    let b = world.bodies();
+    (0..b.len())
+        .filter(|&i| {
+            let p = b.position[i];
+            p.z > 0.0 && p.x * p.x + p.y * p.y < plate_r * plate_r
+        })
+        .map(|i| {
+            let (x0, q0) = before[i];
+            let turn = (b.orientation[i] * q0.inverse()).angle();
+            ((b.position[i] - x0).norm() + turn * b.reach[i]) / interval
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Removes the grains that can no longer touch the plate (a disc of radius `plate_r` [m] at
