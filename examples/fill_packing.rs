@@ -6,7 +6,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use repose::deposit::{FillRule, column_shape, fill_column};
+use repose::deposit::{column_shape, fill_column, placed_spheres};
 use repose::material::{BundledMaterial, bundled_json, check};
 
 fn main() {
@@ -29,30 +29,16 @@ fn main() {
             for candidates in [8, 32, 64, 128, 256] {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 let start = std::time::Instant::now();
-                let rule = FillRule {
-                    candidates,
-                    orientation_per_candidate: false,
-                };
                 let placed = fill_column(
                     &population.grains,
                     &material.templates,
                     cyl_r,
                     &mut rng,
-                    rule,
+                    candidates,
                 )
                 .expect("the grains fit the cylinder");
                 let seconds = start.elapsed().as_secs_f64();
-                let spheres: Vec<_> = population
-                    .grains
-                    .iter()
-                    .zip(&placed)
-                    .flat_map(|(g, (p, q))| {
-                        material.templates[g.template]
-                            .spheres
-                            .iter()
-                            .map(move |s| (p + q * (s.centre * g.scale_m), s.radius * g.scale_m))
-                    })
-                    .collect();
+                let spheres = placed_spheres(&population.grains, &material.templates, &placed);
                 let shape = column_shape(&spheres, solid, cyl_r, d50);
                 println!(
                     "| {which:?} | {fill} | {candidates} | {:.4} | {:.3} | {seconds:.2} |",

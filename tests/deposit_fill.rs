@@ -8,7 +8,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use repose::deposit::{FILL_CANDIDATES, FillRule, column_shape, fill_column};
+use repose::deposit::{FILL_CANDIDATES, column_shape, fill_column};
 use repose::material::{BundledMaterial, bundled_json, check};
 
 fn check_fill(which: BundledMaterial, fill_fraction: f64, min_packing: f64) {
@@ -18,16 +18,12 @@ fn check_fill(which: BundledMaterial, fill_fraction: f64, min_packing: f64) {
     let cyl_r = 0.5e-3 * test.cylinder_diameter_mm;
     let population = material.population(test.fill_mass_kg * fill_fraction, 7);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let rule = FillRule {
-        candidates: FILL_CANDIDATES as usize,
-        orientation_per_candidate: false,
-    };
     let placed = fill_column(
         &population.grains,
         &material.templates,
         cyl_r,
         &mut rng,
-        rule,
+        FILL_CANDIDATES as usize,
     )
     .unwrap();
     assert_eq!(placed.len(), population.grains.len());

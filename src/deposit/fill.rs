@@ -16,15 +16,6 @@ const FILL_CLEARANCE: f64 = 1.02;
 /// Where the fill puts a grain: centre of mass [m] and orientation of its principal frame.
 pub type Placement = (Vector3<f64>, UnitQuaternion<f64>);
 
-/// How the fill chooses where a grain goes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct FillRule {
-    /// Random (point of the cross-section, orientation) candidates tried per grain [-].
-    pub candidates: usize,
-    /// Each candidate draws its own orientation (else one per grain, shared by its points).
-    pub orientation_per_candidate: bool,
-}
-
 /// A uniformly random orientation (Shoemake's method).
 fn random_orientation(rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
     let tau = std::f64::consts::TAU;
@@ -37,10 +28,10 @@ fn random_orientation(rng: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
     ))
 }
 
-/// Places the grains, in their order, by deposition by `rule`: each clump, as it is,
-/// drops straight down until one of its spheres rests on the floor or on a sphere placed
-/// before it, at the lowest (centre of mass) of the rule's random candidates, each a point of
-/// the cylinder's cross-section and a uniformly random orientation. The column is loose but
+/// Places the grains, in their order, by deposition: each clump, with a uniformly random
+/// orientation, drops straight down until one of its spheres rests on the floor or on a sphere
+/// placed before it, at the lowest (centre of mass) of `candidates` random points of the
+/// cylinder's cross-section. The column is loose but
 /// without gaps to fall through, so grains settle by a fraction of their size instead of
 /// free-falling from a lattice (a lattice of the largest grain's pitch drops M3's grains
 /// ~15 cm, and their small tip spheres then overlap beyond the guard at softened stiffness;
@@ -51,7 +42,7 @@ pub fn fill_column(
     templates: &[ClumpTemplate],
     cyl_r: f64,
     rng: &mut ChaCha8Rng,
-    rule: FillRule,
+    candidates: usize,
 ) -> Result<Vec<Placement>, EngineError> {
     let r_max = grains
         .iter()
@@ -80,19 +71,14 @@ pub fn fill_column(
                     .to_string(),
             ));
         }
-        let shared = random_orientation(rng);
-        let mut best = (Vector3::new(0.0, 0.0, f64::MAX), shared);
-        for k in 0..rule.candidates.max(1) {
-            let q = if rule.orientation_per_candidate && k > 0 {
-                random_orientation(rng)
-            } else {
-                shared
-            };
-            let offsets: Vec<(Vector3<f64>, f64)> = template
-                .spheres
-                .iter()
-                .map(|s| (q * (s.centre * g.scale_m), s.radius * g.scale_m))
-                .collect();
+        let q = random_orientation(rng);
+        let offsets: Vec<(Vector3<f64>, f64)> = template
+            .spheres
+            .iter()
+            .map(|s| (q * (s.centre * g.scale_m), s.radius * g.scale_m))
+            .collect();
+        let mut best = Vector3::new(0.0, 0.0, f64::MAX);
+        for _ in 0..candidates.max(1) {
             let radial = reach * rng.random::<f64>().sqrt();
             let angle = rng.random_range(0.0..tau);
             let (x, y) = (radial * angle.cos(), radial * angle.sin());
@@ -119,16 +105,11 @@ pub fn fill_column(
                     }
                 }
             }
-            if z < best.0.z {
-                best = (Vector3::new(x, y, z), q);
+            if z < best.z {
+                best = Vector3::new(x, y, z);
             }
         }
-        let (best, q) = best;
-        let offsets = template
-            .spheres
-            .iter()
-            .map(|s| (q * (s.centre * g.scale_m), s.radius * g.scale_m));
-        for (o, r) in offsets {
+        for &(o, r) in &offsets {
             let centre = best + o;
             let column = &mut columns[index(centre.x) * side + index(centre.y)];
             column.insert(
@@ -176,4 +157,22 @@ pub fn column_shape(
         height_m,
         packing_fraction: solid_volume / (std::f64::consts::PI * cyl_r * cyl_r * height_m),
     }
+}
+
+/// The spheres (centre, radius [m]) of `grains` placed at `placed`.
+pub fn placed_spheres(
+    grains: &[Grain],
+    templates: &[ClumpTemplate],
+    placed: &[Placement],
+) -> Vec<(Vector3<f64>, f64)> {
+    grains
+        .iter()
+        .zip(placed)
+        .flat_map(|(g, (p, q))| {
+            templates[g.template]
+                .spheres
+                .iter()
+                .map(move |s| (p + q * (s.centre * g.scale_m), s.radius * g.scale_m))
+        })
+        .collect()
 }

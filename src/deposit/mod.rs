@@ -8,7 +8,7 @@ mod output;
 mod phases;
 mod scene;
 
-pub use fill::{ColumnShape, FillRule, Placement, column_shape, fill_column};
+pub use fill::{ColumnShape, Placement, column_shape, fill_column, placed_spheres};
 pub use fingerprint::engine_fingerprint;
 pub(crate) use fingerprint::short_hash;
 pub use measure::{

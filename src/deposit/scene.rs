@@ -18,7 +18,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::fill::{ColumnShape, FillRule, column_shape, fill_column};
+use super::fill::{ColumnShape, column_shape, fill_column};
 use super::measure::{DirectionAngles, MeasureConfig, Profile, mean_angles, measure};
 use super::phases::{
     FILL_SPEED_CAP_M_S, PhaseTime, REST_DURATION_S, Settle, remove_spilled, settle, top_of_material,
@@ -50,7 +50,7 @@ pub struct Fidelity {
     /// wakes them (`dem::SleepConfig`; at most `rest_speed_m_s`) [m/s]; `None`: no freezing.
     #[serde(default)]
     pub sleep_speed_m_s: Option<f64>,
-    /// Candidate places tried per grain by the fill, the lowest kept ([`FillRule`]): more give
+    /// Candidate places tried per grain by the fill, the lowest kept ([`fill_column`]): more give
     /// a denser column that settles sooner (BENCHMARKS.md 8) [-].
     #[serde(default = "default_fill_candidates")]
     pub fill_candidates: u32,
@@ -375,11 +375,13 @@ pub fn run_test(
             .map(|t| ClumpTemplate::sphere(t.equivalent_radius()))
             .collect::<Result<_, _>>()?,
     };
-    let rule = FillRule {
-        candidates: f.fill_candidates as usize,
-        orientation_per_candidate: false,
-    };
-    let placed = fill_column(&grains, &templates, cyl_r, &mut rng, rule)?;
+    let placed = fill_column(
+        &grains,
+        &templates,
+        cyl_r,
+        &mut rng,
+        f.fill_candidates as usize,
+    )?;
     let (mut column_top, mut largest): (f64, f64) = (0.0, 0.0);
     for (g, &(position, q)) in grains.iter().zip(&placed) {
         let r = templates[g.template].bounding_radius() * g.scale_m;
