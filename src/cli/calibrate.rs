@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use super::{FidelityArgs, LogFormat, default_workers, init_logging, read, runtime};
 use crate::calibration::Objective;
 use crate::material::{self, BundledMaterial};
-use crate::service::{self, Database, Limits, request::JobRequest};
+use crate::service::{self, Database, Limits, RunThreads, request::JobRequest};
 
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
@@ -42,6 +42,10 @@ pub struct CalibrateArgs {
     /// Simulations run at once (default: the machine's cores).
     #[arg(long)]
     pub workers: Option<usize>,
+    /// How the simulations share the threads: one each while runs wait (auto), or one pool
+    /// for all (shared).
+    #[arg(long, value_enum, default_value_t = RunThreads::Auto)]
+    pub run_threads: RunThreads,
     /// Folder for runs.csv, summary.csv and job.json.
     #[arg(long, default_value = "out/calibration")]
     pub out: PathBuf,
@@ -134,8 +138,12 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
     let store = service::Store::open(&Database::Memory)
         .await
         .map_err(|e| fail(e.to_string()))?;
-    let worker = service::Worker::new(store.clone(), args.workers.unwrap_or_else(default_workers))
-        .map_err(|e| fail(e.to_string()))?;
+    let worker = service::Worker::new(
+        store.clone(),
+        args.workers.unwrap_or_else(default_workers),
+        args.run_threads,
+    )
+    .map_err(|e| fail(e.to_string()))?;
     // Local runs protect no shared host: only the queue of one job is bounded.
     let state = service::AppState {
         store: store.clone(),

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::{LogFormat, default_workers, init_logging, runtime};
-use crate::service::{self, Config, Database, Limits};
+use crate::service::{self, Config, Database, Limits, RunThreads};
 
 #[derive(Debug, clap::Args)]
 pub struct ServeArgs {
@@ -18,6 +18,10 @@ pub struct ServeArgs {
     /// Simulations run at once (default: the machine's cores).
     #[arg(long, env = "REPOSE_WORKERS")]
     pub workers: Option<usize>,
+    /// How the simulations share the threads: one each while runs wait (auto), or one pool
+    /// for all (shared).
+    #[arg(long, env = "REPOSE_RUN_THREADS", value_enum, default_value_t = RunThreads::Auto)]
+    pub run_threads: RunThreads,
     #[arg(long, env = "REPOSE_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
     /// Largest request body [bytes].
@@ -40,6 +44,7 @@ pub fn run_serve(args: ServeArgs) -> ExitCode {
         database: Database::File(args.db),
         bind: args.bind,
         workers: args.workers.unwrap_or_else(default_workers),
+        run_threads: args.run_threads,
         limits: Limits {
             max_body_bytes: args.max_body_bytes,
             max_runs_per_job: args.max_runs_per_job,

@@ -1,4 +1,5 @@
-//! Broad phase: Verlet neighbour lists with per-sphere skins, built from a uniform cell grid.
+//! Broad phase: Verlet neighbour lists with per-sphere skins, built from a uniform cell grid of
+//! the bodies' bounding spheres.
 //!
 //! Each sphere gets an allowance at the build: how far it may move before the lists are stale.
 //! It is half the skin for most spheres, and more for the fast ones, in proportion to their
@@ -213,7 +214,7 @@ impl NeighborList {
     /// Rebuilds both lists with each sphere's `allowance` [m] (at least half the skin),
     /// carrying the contact state of pairs that stay listed.
     pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize, allowance: &[f64]) {
-        let pairs = candidate_pairs(spheres, self.skin, allowance);
+        let pairs = candidate_pairs(spheres, bodies, self.skin, allowance);
         (self.pair_history, self.pair_touching) = carry_state(
             &self.pairs,
             &self.pair_history,
@@ -306,30 +307,68 @@ fn carry_state<T>(
 }
 
 /// All pairs of spheres of different bodies closer than r_a + r_b + allowance_a + allowance_b,
-/// sorted by (a, b). Spheres whose allowance is half the skin (the slow ones) find their slow
-/// partners in the 27 cells around them; each fast sphere searches as far as its allowance
-/// reaches, apart.
-fn candidate_pairs(spheres: &Spheres, skin: f64, allowance: &[f64]) -> Vec<SpherePair> {
-    let n = spheres.len();
-    if n < 2 {
+/// sorted by (a, b). The search runs over bodies, not spheres: each body's spheres are bounded
+/// by a sphere about their box's centre, bodies whose bounds come within their allowances are
+/// found on a cell grid, and only their spheres are compared. On a column of 3,408 M2 clumps of 9
+/// spheres (radii 2.1-8.4 mm), a sphere grid sized by the largest sphere visited about 680
+/// spheres around each sphere, some 2e7 visits per build, against about 5e5 body visits and 3e5
+/// sphere comparisons here (BENCHMARKS.md 8.3). Bodies whose allowance is half the skin (the
+/// slow ones) find their slow partners in the 27 cells around them; each fast body searches as
+/// far as its allowance reaches, apart. A body's spheres are contiguous and bodies are numbered
+/// in sphere order, so listing each body's pairs with higher bodies, sphere by sphere, gives the
+/// (a, b) order without a global sort.
+fn candidate_pairs(
+    spheres: &Spheres,
+    bodies: usize,
+    skin: f64,
+    allowance: &[f64],
+) -> Vec<SpherePair> {
+    if spheres.len() < 2 || bodies < 2 {
         return Vec::new();
     }
-    let r_max = spheres.radius.iter().copied().fold(0.0, f64::max);
-    let a_max = allowance.iter().copied().fold(0.5 * skin, f64::max);
-    let fast: &[bool] = &allowance
+    let starts = range_starts(bodies, spheres.body.iter().map(|&b| b as usize));
+    let own = |b: usize| starts[b] as usize..starts[b + 1] as usize;
+    // Each body's bounding sphere (centre, reach) and largest allowance; a body without spheres
+    // (none today) gets a negative reach and is left out.
+    let bound: Vec<(Vector3<f64>, f64, f64)> = (0..bodies)
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|b| {
+            let range = own(b);
+            if range.is_empty() {
+                return (Vector3::zeros(), -1.0, 0.0);
+            }
+            let (mut lo, mut hi) = (spheres.position[range.start], spheres.position[range.start]);
+            for p in &spheres.position[range.clone()] {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
+            let centre = 0.5 * (lo + hi);
+            let reach = range
+                .clone()
+                .map(|s| (spheres.position[s] - centre).norm() + spheres.radius[s])
+                .fold(0.0, f64::max);
+            let a = range.map(|s| allowance[s]).fold(0.5 * skin, f64::max);
+            (centre, reach, a)
+        })
+        .collect();
+    let listed: Vec<usize> = (0..bodies).filter(|&b| bound[b].1 >= 0.0).collect();
+    let reach_max = listed.iter().map(|&b| bound[b].1).fold(0.0, f64::max);
+    let a_max = listed
         .iter()
-        .map(|&a| a > 0.5 * skin)
-        .collect::<Vec<_>>();
+        .map(|&b| bound[b].2)
+        .fold(0.5 * skin, f64::max);
+    let fast: &[bool] = &bound.iter().map(|b| b.2 > 0.5 * skin).collect::<Vec<_>>();
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for p in &spheres.position {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
+    for &b in &listed {
+        lo = lo.inf(&bound[b].0);
+        hi = hi.sup(&bound[b].0);
     }
-    // Cells at least as wide as the longest reach of two slow spheres; grown if the box is
+    // Cells at least as wide as the longest reach of two slow bodies; grown if the box is
     // sparse and huge.
-    let mut cell = 2.0 * r_max + skin;
-    let max_cells = (64 * n).max(1 << 16) as f64;
+    let mut cell = 2.0 * reach_max + skin;
+    let max_cells = (64 * listed.len()).max(1 << 16) as f64;
     loop {
         let cells: f64 = (0..3)
             .map(|k| ((hi[k] - lo[k]) / cell).floor() + 1.0)
@@ -346,19 +385,20 @@ fn candidate_pairs(spheres: &Spheres, skin: f64, allowance: &[f64]) -> Vec<Spher
     let flat = |c: [usize; 3]| c[0] + dims[0] * (c[1] + dims[1] * c[2]);
     let n_cells = dims[0] * dims[1] * dims[2];
 
-    // Counting sort of spheres by cell.
-    let cell_index: Vec<usize> = spheres.position.iter().map(|p| flat(cell_of(p))).collect();
+    // Counting sort of the bodies by cell.
+    let cell_index: Vec<usize> = bound.iter().map(|b| flat(cell_of(&b.0))).collect();
     let mut start = vec![0usize; n_cells + 1];
-    for &c in &cell_index {
-        start[c + 1] += 1;
+    for &b in &listed {
+        start[cell_index[b] + 1] += 1;
     }
     for c in 0..n_cells {
         start[c + 1] += start[c];
     }
     let mut fill = start.clone();
-    let mut sorted = vec![0u32; n];
-    for (s, &c) in cell_index.iter().enumerate() {
-        sorted[fill[c]] = s as u32;
+    let mut sorted = vec![0u32; listed.len()];
+    for &b in &listed {
+        let c = cell_index[b];
+        sorted[fill[c]] = b as u32;
         fill[c] += 1;
     }
     let cell_coords = |c: usize| {
@@ -368,7 +408,7 @@ fn candidate_pairs(spheres: &Spheres, skin: f64, allowance: &[f64]) -> Vec<Spher
             c / (dims[0] * dims[1]),
         ]
     };
-    // The spheres of the cells within `range` cells of sphere i's (clipped to the grid).
+    // The bodies of the cells within `range` cells of body i's (clipped to the grid).
     let (sorted, start) = (&sorted, &start);
     let around = |i: usize, range: usize| {
         let home = cell_coords(cell_index[i]);
@@ -383,56 +423,69 @@ fn candidate_pairs(spheres: &Spheres, skin: f64, allowance: &[f64]) -> Vec<Spher
             })
         })
     };
-    let pair = |i: usize, j: usize| SpherePair {
-        a: i as u32,
-        b: j as u32,
-        body_a: spheres.body[i],
-        body_b: spheres.body[j],
-    };
-    let touches = |i: usize, j: usize, reach: f64| {
-        (spheres.position[j] - spheres.position[i]).norm_squared() < reach * reach
+    let near = |i: usize, j: usize| {
+        let (ci, ri, ai) = bound[i];
+        let (cj, rj, aj) = bound[j];
+        let reach = ri + rj + ai + aj;
+        (cj - ci).norm_squared() < reach * reach
     };
 
-    // The pairs with a fast sphere, each once, sorted by (a, b).
-    let fast_range = ((2.0 * r_max + 2.0 * a_max) / cell).ceil() as usize;
-    let mut fast_pairs: Vec<SpherePair> = (0..n)
-        .into_par_iter()
+    // The body pairs with a fast body, each once, sorted by (first, second).
+    let fast_range = ((2.0 * reach_max + 2.0 * a_max) / cell).ceil() as usize;
+    let mut fast_pairs: Vec<(u32, u32)> = listed
+        .par_iter()
+        .copied()
         .filter(|&f| fast[f])
         .flat_map_iter(|f| {
-            let (rf, af, bf) = (spheres.radius[f], allowance[f], spheres.body[f]);
             around(f, fast_range).filter_map(move |j| {
                 let listed_from_j = fast[j] && j < f;
-                let reach = rf + spheres.radius[j] + af + allowance[j];
-                (j != f && spheres.body[j] != bf && !listed_from_j && touches(f, j, reach))
-                    .then(|| pair(f.min(j), f.max(j)))
+                (j != f && !listed_from_j && near(f, j)).then(|| (f.min(j) as u32, f.max(j) as u32))
             })
         })
         .collect();
-    fast_pairs.sort_unstable_by_key(|p| (p.a, p.b));
+    fast_pairs.sort_unstable();
 
-    // Sphere-major: each slow sphere lists its slow partners of higher index from the 27 cells
-    // around it, then its pairs with fast spheres, sorted, so the concatenation (in sphere
-    // order) is sorted by (a, b) without a global sort.
-    (0..n)
+    // Each body's partners of higher index (its slow ones from the 27 cells around it, and
+    // those with a fast body), then its spheres against theirs.
+    (0..bodies)
         .into_par_iter()
-        .with_min_len(512)
-        .fold_with(Vec::new(), |mut found: Vec<SpherePair>, i| {
-            let first = found.len();
-            if !fast[i] {
-                let (ri, bi) = (spheres.radius[i], spheres.body[i]);
-                for j in around(i, 1) {
-                    if j <= i || fast[j] || spheres.body[j] == bi {
+        .with_min_len(64)
+        .fold_with(Vec::new(), |mut found: Vec<SpherePair>, a_body| {
+            if bound[a_body].1 < 0.0 {
+                return found;
+            }
+            let mut partners: Vec<usize> = if fast[a_body] {
+                Vec::new()
+            } else {
+                around(a_body, 1)
+                    .filter(|&j| j > a_body && !fast[j] && near(a_body, j))
+                    .collect()
+            };
+            let from = fast_pairs.partition_point(|p| (p.0 as usize) < a_body);
+            let to = fast_pairs.partition_point(|p| (p.0 as usize) <= a_body);
+            partners.extend(fast_pairs[from..to].iter().map(|p| p.1 as usize));
+            partners.sort_unstable();
+            for a in own(a_body) {
+                let (pa, ra, aa) = (spheres.position[a], spheres.radius[a], allowance[a]);
+                for &b_body in &partners {
+                    let (cb, rb, ab) = bound[b_body];
+                    let reach = ra + rb + aa + ab;
+                    if (cb - pa).norm_squared() >= reach * reach {
                         continue;
                     }
-                    if touches(i, j, ri + spheres.radius[j] + skin) {
-                        found.push(pair(i, j));
+                    for b in own(b_body) {
+                        let reach = ra + spheres.radius[b] + aa + allowance[b];
+                        if (spheres.position[b] - pa).norm_squared() < reach * reach {
+                            found.push(SpherePair {
+                                a: a as u32,
+                                b: b as u32,
+                                body_a: a_body as u32,
+                                body_b: b_body as u32,
+                            });
+                        }
                     }
                 }
             }
-            let from = fast_pairs.partition_point(|p| (p.a as usize) < i);
-            let to = fast_pairs.partition_point(|p| (p.a as usize) <= i);
-            found.extend_from_slice(&fast_pairs[from..to]);
-            found[first..].sort_unstable_by_key(|p| p.b);
             found
         })
         .collect::<Vec<Vec<SpherePair>>>()
@@ -447,11 +500,18 @@ mod tests {
 
     /// Cross-check tier: the cell search with per-sphere allowances lists exactly the pairs a
     /// brute-force scan of all pairs finds, in (a, b) order, with a tenth of the spheres fast
-    /// (allowances up to the largest radius, reaching beyond the 27 cells around them).
+    /// (allowances up to the largest radius, reaching beyond the 27 cells around them), for
+    /// bodies of 1, 2 and 7 spheres.
     #[test]
     fn allowance_search_equals_brute_force() {
+        for per_body in [1, 2, 7] {
+            search_equals_brute_force(per_body);
+        }
+    }
+
+    fn search_equals_brute_force(per_body: usize) {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let n = 600;
+        let n = 602;
         let mut spheres = Spheres::default();
         for s in 0..n {
             spheres.position.push(Vector3::new(
@@ -461,9 +521,10 @@ mod tests {
             ));
             spheres.local.push(Vector3::zeros());
             spheres.radius.push(rng.random_range(0.001..0.004));
-            // Pairs of spheres share a body, which must not be listed.
-            spheres.body.push((s / 2) as u32);
+            // Spheres of one body must not be listed together.
+            spheres.body.push((s / per_body) as u32);
         }
+        let bodies = n.div_ceil(per_body);
         let skin = 0.0005;
         let allowance: Vec<f64> = (0..n)
             .map(|_| {
@@ -485,11 +546,15 @@ mod tests {
                 }
             }
         }
-        let found: Vec<(u32, u32)> = candidate_pairs(&spheres, skin, &allowance)
+        let found: Vec<(u32, u32)> = candidate_pairs(&spheres, bodies, skin, &allowance)
             .iter()
             .map(|p| (p.a, p.b))
             .collect();
-        assert!(brute.len() > 100, "{} pairs", brute.len());
-        assert_eq!(found, brute);
+        assert!(
+            brute.len() > 100,
+            "{per_body} per body: {} pairs",
+            brute.len()
+        );
+        assert_eq!(found, brute, "{per_body} per body");
     }
 }

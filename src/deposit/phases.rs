@@ -9,7 +9,8 @@ use serde::Serialize;
 use super::scene::{Progress, ProgressUpdate};
 use crate::dem::{EngineError, World};
 
-/// How long grains must stay below the rest speed [s] (and below the sleep speed to freeze).
+/// The window over which a settling grain must move less than the rest speed times the
+/// window (and stay below the sleep speed to freeze) [s].
 pub const REST_DURATION_S: f64 = 0.05;
 
 /// Wall-clock and simulated time of one phase.
@@ -69,11 +70,13 @@ pub(super) struct Settle {
     pub speed_cap: Option<f64>,
 }
 
-/// Runs until every grain still over the plate (within its radius, above its level) is slower
-/// than the rest speed for `REST_DURATION_S` (after at least that long), or the phase's
-/// maximum time; a grain's speed is the mean speed of its fastest point over each check
-/// ([`fastest_point_speed`]), so a grain spinning or rolling in place is not at rest. Grains
-/// that can no longer touch the plate are removed on the way and added to `spilled`.
+/// Runs until every grain still over the plate (within its radius, above its level) has moved
+/// less than the rest speed times `REST_DURATION_S` over the last window of that length: the
+/// displacement of its centre plus its rotation angle times its reach, from the window's start
+/// to its end ([`fastest_point_travel`]), so a grain rolling or spinning counts and one
+/// vibrating in place does not. Ends anyway at the phase's maximum time. Grains that can no
+/// longer touch the plate are removed every check (5 ms) and added to `spilled`; the speed cap,
+/// if any, is applied at every check too.
 pub(super) fn settle(
     world: &mut World,
     limits: Settle,
@@ -85,23 +88,18 @@ pub(super) fn settle(
     let start = Instant::now();
     let (t0, s0, b0) = (world.time(), world.steps(), world.neighbor_builds());
     let check = ((0.005 / world.time_step()).ceil() as u64).max(1);
-    let mut calm_since: Option<f64> = None;
     let mut max_overlap: f64 = 0.0;
     let mut ended_by_limit = true;
+    let mut window = (world.time(), poses(world));
     while world.time() - t0 < limits.max_time {
-        let before: Vec<(Vector3<f64>, UnitQuaternion<f64>)> = {
-            let b = world.bodies();
-            b.position
-                .iter()
-                .copied()
-                .zip(b.orientation.iter().copied())
-                .collect()
-        };
-        let interval = check as f64 * world.time_step();
         world.run(check)?;
-        let fastest = fastest_point_speed(world, &before, interval, plate_r);
         max_overlap = max_overlap.max(world.max_overlap_fraction());
-        *spilled += remove_spilled(world, plate_r);
+        let gone = spilled_grains(world, plate_r);
+        if gone.iter().any(|&g| g) {
+            *spilled += world.remove_bodies(|b, _| gone[b]);
+            let mut g = gone.iter();
+            window.1.retain(|_| !g.next().copied().unwrap_or(false));
+        }
         if let Some(cap) = limits.speed_cap {
             for b in 0..world.bodies().len() {
                 let (v, w) = (
@@ -114,14 +112,14 @@ pub(super) fn settle(
             }
         }
         let t = world.time();
-        if fastest < limits.rest_speed {
-            let since = *calm_since.get_or_insert(t);
-            if t - since >= REST_DURATION_S && t - t0 >= REST_DURATION_S {
+        // Rounding of the time: a window of 10 checks of 5 ms is one of 50 ms.
+        if t - window.0 >= REST_DURATION_S - 0.5 * world.time_step() {
+            let travel = fastest_point_travel(world, &window.1, plate_r);
+            if travel < limits.rest_speed * (t - window.0) {
                 ended_by_limit = false;
                 break;
             }
-        } else {
-            calm_since = None;
+            window = (t, poses(world));
         }
         let elapsed = t - t0;
         progress(&ProgressUpdate {
@@ -140,20 +138,33 @@ pub(super) fn settle(
     })
 }
 
-/// The mean speed over the last `interval` [s] of the fastest point of any grain over the plate
-/// (inside its radius, above its level) [m/s]: its centre's displacement plus its rotation
-/// angle times its reach, from the bodies' centres and orientations `before` it. A mean over
-/// the interval, not the speed at its end: grains held in the heap vibrate in place on their
-/// contacts (on a 15% M2 fill at 0.01 m/s: a bottom grain at 0.003-0.005 m/s and 0.5 rad/s,
-/// whose centre moved 1e-5 m in 75 ms), which an instantaneous criterion counting rotation
+/// Every body's centre and orientation.
+fn poses(world: &World) -> Vec<(Vector3<f64>, UnitQuaternion<f64>)> {
+    let b = world.bodies();
+    b.position
+        .iter()
+        .copied()
+        .zip(b.orientation.iter().copied())
+        .collect()
+}
+
+/// How far the fastest point of any grain over the plate (inside its radius, above its level)
+/// has moved since `before` [m]: its centre's displacement plus its rotation angle times its
+/// reach, for a grain touching another; the centre's displacement alone for a grain touching
+/// only the plate, whose turning in place (a clump spinning or rolling round on one or two
+/// contacts, which the Hertz-Mindlin law, with no rolling or twisting resistance, barely damps)
+/// moves no other grain. Net over a window, not the speed at an instant: grains held in the heap
+/// vibrate in place on their contacts (on a 15% M2 fill: a grain in the plate's corner against
+/// the shell whose centre moved 2.5e-5 m and turned 5e-3 rad back and forth in every 5 ms for a
+/// second, its place unchanged), which a criterion on the speed at an instant, or over 5 ms,
 /// took for motion until the phase's time limit.
-fn fastest_point_speed(
+fn fastest_point_travel(
     world: &World,
     before: &[(Vector3<f64>, UnitQuaternion<f64>)],
-    interval: f64,
     plate_r: f64,
 ) -> f64 {
     let b = world.bodies();
+    let in_heap = world.in_contact_with_bodies();
     (0..b.len())
         .filter(|&i| {
             let p = b.position[i];
@@ -161,20 +172,34 @@ fn fastest_point_speed(
         })
         .map(|i| {
             let (x0, q0) = before[i];
-            let turn = (b.orientation[i] * q0.inverse()).angle();
-            ((b.position[i] - x0).norm() + turn * b.reach[i]) / interval
+            let moved = (b.position[i] - x0).norm();
+            if in_heap[i] {
+                moved + (b.orientation[i] * q0.inverse()).angle() * b.reach[i]
+            } else {
+                moved
+            }
         })
         .fold(0.0, f64::max)
 }
 
-/// Removes the grains that can no longer touch the plate (a disc of radius `plate_r` [m] at
-/// z = 0): wholly below it, or with their centre below its top face and farther from its axis
-/// than its radius plus their reach (fallen past the rim). Returns the mass removed [kg].
+/// The grains that can no longer touch the plate (a disc of radius `plate_r` [m] at z = 0):
+/// wholly below it, or with their centre below its top face and farther from its axis than its
+/// radius plus their reach (fallen past the rim).
+fn spilled_grains(world: &World, plate_r: f64) -> Vec<bool> {
+    let b = world.bodies();
+    (0..b.len())
+        .map(|i| {
+            let (p, reach) = (b.position[i], b.reach[i]);
+            p.z < -reach || (p.z < 0.0 && p.xy().norm() > plate_r + reach)
+        })
+        .collect()
+}
+
+/// Removes the grains that can no longer touch the plate ([`spilled_grains`]). Returns the mass
+/// removed [kg].
 pub(super) fn remove_spilled(world: &mut World, plate_r: f64) -> f64 {
-    world.remove_bodies(|b, bodies| {
-        let (p, reach) = (bodies.position[b], bodies.reach[b]);
-        p.z < -reach || (p.z < 0.0 && p.xy().norm() > plate_r + reach)
-    })
+    let gone = spilled_grains(world, plate_r);
+    world.remove_bodies(|b, _| gone[b])
 }
 
 pub(super) fn top_of_material(world: &World) -> f64 {

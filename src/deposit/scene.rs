@@ -5,8 +5,9 @@
 //! standing on it; nothing else. The grains are deposited down the cylinder ([`fill_column`]) and
 //! settle no faster than `FILL_SPEED_CAP_M_S`. Grains that can no longer touch the plate (wholly
 //! below it, or below its top and beyond its rim by more than their reach) are removed and
-//! counted as spilled. "At rest" means the fastest point of any grain over the plate moves
-//! slower than `rest_speed_m_s` at every check over `REST_DURATION_S`.
+//! counted as spilled. "At rest" means the fastest point of any grain over the plate (its centre
+//! plus its rotation times its reach) moved less than `rest_speed_m_s` times `REST_DURATION_S`
+//! over a window of that length.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
@@ -40,7 +41,8 @@ pub struct Fidelity {
     pub fill_mass_fraction: f64,
     /// Lift speed of the cylinder [m/s].
     pub lift_speed_m_s: f64,
-    /// Speed below which a grain counts as at rest [m/s].
+    /// Speed below which a grain counts as at rest: the net travel of its fastest point over a
+    /// window of `REST_DURATION_S`, divided by it [m/s].
     pub rest_speed_m_s: f64,
     /// At most this many spheres per clump (templates with more are reduced, keeping their
     /// volume; `None`: the material's templates as they are).

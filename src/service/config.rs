@@ -40,13 +40,27 @@ impl Default for Limits {
     }
 }
 
+/// How the worker's threads are shared among the simulations it runs at once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum RunThreads {
+    /// Each simulation runs on one thread while more of the job's runs wait (one simulation
+    /// per core, no thread hand-offs inside a step); a run started with none waiting gets the
+    /// cores that are free (BENCHMARKS.md 8.8).
+    #[default]
+    Auto,
+    /// Every simulation parallelises its steps over one pool of `workers` threads shared by all
+    /// the runs in flight (the worker before issue 18).
+    Shared,
+}
+
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Config {
     pub database: Database,
     /// Address to listen on; port 0 picks a free one (tests).
     pub bind: SocketAddr,
-    /// Simulations run at once: the size of the rayon pool they run on (each simulation also
-    /// parallelises its own steps over the same pool).
+    /// Simulations run at once, and the threads they run on in all.
     pub workers: usize,
+    /// How those threads are shared among the simulations.
+    pub run_threads: RunThreads,
     pub limits: Limits,
 }

@@ -24,7 +24,7 @@ use tokio::task::JoinHandle;
 use tracing::info;
 
 pub use app::AppState;
-pub use config::{Config, Database, Limits};
+pub use config::{Config, Database, Limits, RunThreads};
 pub use db::{Store, StoreError};
 pub use worker::Worker;
 
@@ -59,7 +59,7 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
             "jobs left running by a previous process are queued again"
         );
     }
-    let worker = Worker::new(store.clone(), config.workers)?;
+    let worker = Worker::new(store.clone(), config.workers, config.run_threads)?;
     let state = AppState {
         store,
         limits: config.limits,

@@ -1,6 +1,7 @@
 //! The worker: one dispatcher task serves queued jobs in submission order; a job's simulations
-//! run on a rayon pool (never on a tokio thread) and come back through a channel, each stored
-//! the moment it finishes.
+//! run on rayon pools (never on a tokio thread) and come back through a channel, each stored
+//! the moment it finishes. With [`RunThreads::Auto`] each simulation has a pool of its own: one
+//! thread while more runs wait, the free cores otherwise.
 //!
 //! Failure policy: a simulation that fails (the engine's guard, a panic) is stored as a failed
 //! run with its message, and fails its job at once: the engine is deterministic, so the same
@@ -17,6 +18,7 @@ use serde::Serialize;
 use tokio::sync::{Notify, OnceCell, mpsc};
 use tracing::{Instrument, info, info_span, warn};
 
+use super::config::RunThreads;
 use super::db::{JobRow, RunRow, Store, StoreError};
 use super::request::{JobSpec, Plan, design};
 use super::results::{CalibrationOutcome, DesignReport, DesignStep, JobSummary, angles};
@@ -112,7 +114,8 @@ struct Outcome {
 #[derive(Clone)]
 pub struct Worker {
     store: Store,
-    pool: Arc<rayon::ThreadPool>,
+    /// The pool every run shares ([`RunThreads::Shared`]); `None`: a pool per run.
+    shared: Option<Arc<rayon::ThreadPool>>,
     workers: usize,
     pub live: Live,
     pub wake: Arc<Notify>,
@@ -129,16 +132,26 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 impl Worker {
-    /// A worker running `workers` simulations at once on a rayon pool of that size.
-    pub fn new(store: Store, workers: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
+    /// A worker running `workers` simulations at once on `workers` threads in all, shared
+    /// among them as `run_threads` says.
+    pub fn new(
+        store: Store,
+        workers: usize,
+        run_threads: RunThreads,
+    ) -> Result<Self, rayon::ThreadPoolBuildError> {
         let workers = workers.max(1);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(workers)
-            .thread_name(|i| format!("repose-sim-{i}"))
-            .build()?;
+        let shared = match run_threads {
+            RunThreads::Auto => None,
+            RunThreads::Shared => Some(Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(workers)
+                    .thread_name(|i| format!("repose-sim-{i}"))
+                    .build()?,
+            )),
+        };
         Ok(Self {
             store,
-            pool: Arc::new(pool),
+            shared,
             workers,
             live: Live::default(),
             wake: Arc::new(Notify::new()),
@@ -360,7 +373,13 @@ impl Worker {
                 let Some((phi, seed)) = pending.pop_front() else {
                     break;
                 };
-                self.spawn_run(material, spec, phi, seed, live, tx.clone());
+                // One thread per run while others wait; the last ones share the free cores.
+                let threads = if pending.is_empty() {
+                    self.workers - in_flight
+                } else {
+                    1
+                };
+                self.spawn_run(material, spec, (phi, seed), threads, live, tx.clone());
                 in_flight += 1;
             }
             if in_flight == 0 {
@@ -431,12 +450,14 @@ impl Worker {
             .collect())
     }
 
+    /// Starts the simulation of (friction [deg], seed) on `threads` threads of its own, or on
+    /// the shared pool.
     fn spawn_run(
         &self,
         material: &Arc<Material>,
         spec: &JobSpec,
-        friction_deg: f64,
-        seed: u64,
+        (friction_deg, seed): (f64, u64),
+        threads: usize,
         live: &LiveJob,
         tx: mpsc::UnboundedSender<Outcome>,
     ) {
@@ -453,7 +474,8 @@ impl Worker {
             r.push(progress.clone());
         }
         let span = info_span!("run", friction_deg, seed);
-        self.pool.spawn(move || {
+        let tx_failed = tx.clone();
+        let execute = move || {
             let _enter = span.enter();
             let start = Instant::now();
             let mut report = |u: &ProgressUpdate| {
@@ -494,7 +516,35 @@ impl Worker {
                 end,
                 wall_s,
             });
-        });
+        };
+        match &self.shared {
+            Some(pool) => pool.spawn(execute),
+            None => {
+                let failed = tx_failed;
+                // The run's pool lives on a thread of its own and goes with it; without a pool
+                // (the OS refused threads) the run uses rayon's global one.
+                let started = std::thread::Builder::new()
+                    .name(format!("repose-run-{seed}"))
+                    .spawn(move || {
+                        match rayon::ThreadPoolBuilder::new()
+                            .num_threads(threads)
+                            .thread_name(move |i| format!("repose-sim-{seed}-{i}"))
+                            .build()
+                        {
+                            Ok(pool) => pool.install(execute),
+                            Err(_) => execute(),
+                        }
+                    });
+                if let Err(e) = started {
+                    let _ = failed.send(Outcome {
+                        friction_deg,
+                        seed,
+                        end: RunEnd::Failed(format!("no thread to run on: {e}")),
+                        wall_s: 0.0,
+                    });
+                }
+            }
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use repose::service::client::{Response, request};
-use repose::service::{self, Config, Database, Limits, Server};
+use repose::service::{self, Config, Database, Limits, RunThreads, Server};
 use serde_json::{Value, json};
 
 /// A fresh folder under the system's temporary directory.
@@ -26,6 +26,7 @@ pub async fn start(db: PathBuf, workers: usize, limits: Limits) -> Server {
         database: Database::File(db),
         bind: "127.0.0.1:0".parse().expect("address"),
         workers,
+        run_threads: RunThreads::default(),
         limits,
     })
     .await

@@ -591,6 +591,18 @@ impl World {
         self.touching
     }
 
+    /// For each body, whether one of its spheres touched a sphere of another body at the last
+    /// force evaluation (walls aside).
+    pub fn in_contact_with_bodies(&self) -> Vec<bool> {
+        let mut touching = vec![false; self.bodies.len()];
+        let n = &self.neighbors;
+        for (p, _) in n.pairs.iter().zip(&n.pair_touching).filter(|(_, t)| **t) {
+            touching[p.body_a as usize] = true;
+            touching[p.body_b as usize] = true;
+        }
+        touching
+    }
+
     /// Simulated time [s].
     pub fn time(&self) -> f64 {
         self.time
