@@ -36,9 +36,10 @@ fn trimer() -> ClumpTemplate {
 }
 
 /// `side` x `side` x `layers` trimers lying nearly flat (yaw and tilt from fixed
-/// low-discrepancy sequences) on a lattice 0.05 mm wider than they are, in a box that fits it.
-fn column(side: usize, layers: usize, fraction: f64) -> World {
-    let mut w = World::new(SOFT, 0.5, 0.3, WorldConfig::default()).unwrap();
+/// low-discrepancy sequences) on a lattice 0.05 mm wider than they are, in a box that fits it,
+/// with restitution `e` and a time step of `fraction` of the Rayleigh time.
+fn column(side: usize, layers: usize, e: f64, fraction: f64) -> World {
+    let mut w = World::new(SOFT, 0.5, e, WorldConfig::default()).unwrap();
     let pitch = 3.2 * R + 5e-5;
     let half = 0.5 * pitch * side as f64;
     for wall in open_box((-half, half), (-half, half), SOFT, 0.5, 0.5) {
@@ -77,8 +78,14 @@ struct RestWindow {
     rebuilds: u64,
 }
 
-fn rest_window(side: usize, layers: usize, fraction: f64, settle: u64, steps: u64) -> RestWindow {
-    let mut w = column(side, layers, fraction);
+fn rest_window(
+    (side, layers): (usize, usize),
+    e: f64,
+    fraction: f64,
+    settle: u64,
+    steps: u64,
+) -> RestWindow {
+    let mut w = column(side, layers, e, fraction);
     let mut peak: f64 = 0.0;
     for _ in 0..settle / 500 {
         w.run(500).unwrap();
@@ -128,12 +135,23 @@ fn assert_at_rest(r: &RestWindow) {
 }
 
 /// Empirical tier. 784 trimers (7 x 7 x 16) of 2 mm spheres, E = 10 MPa, e = 0.3, at 0.25
-/// of the Rayleigh time (0.3 settles as well; at 0.4 an overlap passes the guard's 25% at
-/// step 13,732 while the column compacts): 15,000 steps to settle from the lattice, then 1e5
-/// at rest. About 27 s on one core.
+/// of the Rayleigh time (0.3 settles as well; at 0.4 an overlap with the floor passes the
+/// guard's 25% while the column compacts, at step 17,755 today): 15,000 steps to settle from
+/// the lattice, then 1e5 at rest. About 27 s on one core.
 #[test]
 fn dense_column_stays_at_rest_for_1e5_steps() {
-    assert_at_rest(&rest_window(7, 16, 0.25, 15_000, 100_000));
+    assert_at_rest(&rest_window((7, 16), 0.3, 0.25, 15_000, 100_000));
+}
+
+/// Empirical tier: the same column with the deposit test's restitution (e = 0.9, the paper's)
+/// holds at the deposit's default time step, 0.4 of the Rayleigh time. What fails at 0.4 with
+/// e = 0.3 is the damping: a viscous damper of ratio zeta lowers velocity Verlet's stable step
+/// (omega dt < 2 (sqrt(1 + zeta^2) - zeta): 0.70 of the undamped limit at e = 0.3, 0.97 at
+/// e = 0.9). Measured on this column (BENCHMARKS.md 6): e = 0.5 holds at 0.4, e = 0.9 at 0.4, 0.5
+/// and 0.6. About 27 s on one core.
+#[test]
+fn dense_column_at_the_deposit_restitution_holds_at_its_time_step() {
+    assert_at_rest(&rest_window((7, 16), 0.9, 0.4, 15_000, 100_000));
 }
 
 /// Empirical tier, the full size of the issue: 3,456 trimers (12 x 12 x 24), 40,000 steps to
@@ -144,7 +162,7 @@ fn dense_column_stays_at_rest_for_1e5_steps() {
 #[test]
 #[ignore]
 fn several_thousand_clumps_stay_at_rest_for_1e5_steps() {
-    assert_at_rest(&rest_window(12, 24, 0.25, 40_000, 100_000));
+    assert_at_rest(&rest_window((12, 24), 0.3, 0.25, 40_000, 100_000));
 }
 
 /// Analytic tier (symmetry). A dimer of two 2 mm spheres 2 mm apart, lying on the floor at

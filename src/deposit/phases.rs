@@ -154,9 +154,9 @@ fn poses(world: &World) -> Vec<(Vector3<f64>, UnitQuaternion<f64>)> {
 /// only the plate, whose turning in place (a clump spinning or rolling round on one or two
 /// contacts, which the Hertz-Mindlin law, with no rolling or twisting resistance, barely damps)
 /// moves no other grain. Net over a window, not the speed at an instant: grains held in the heap
-/// vibrate in place on their contacts (on a 15% M2 fill: a grain in the plate's corner against
-/// the shell whose centre moved 2.5e-5 m and turned 5e-3 rad back and forth in every 5 ms for a
-/// second, its place unchanged), which a criterion on the speed at an instant, or over 5 ms,
+/// vibrate in place on their contacts (on a 15% M2 fill: a grain of the bottom layer whose centre
+/// moved 2.5e-5 m and turned 5e-3 rad back and forth in every 5 ms for a second, its place
+/// unchanged), which a criterion on the speed at an instant, or over 5 ms,
 /// took for motion until the phase's time limit.
 fn fastest_point_travel(
     world: &World,
