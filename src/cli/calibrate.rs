@@ -39,7 +39,7 @@ pub struct CalibrateArgs {
     pub max_runs: Option<u32>,
     #[command(flatten)]
     pub fidelity: FidelityArgs,
-    /// Simulations run at once (default: the machine's cores).
+    /// Simulations run at once, and threads in all (default: the machine's cores).
     #[arg(long)]
     pub workers: Option<usize>,
     /// How the simulations share the threads: one each while runs wait (auto), or one pool

@@ -15,7 +15,7 @@ pub struct ServeArgs {
     /// Address to listen on.
     #[arg(long, env = "REPOSE_BIND", default_value = "127.0.0.1:8080")]
     pub bind: SocketAddr,
-    /// Simulations run at once (default: the machine's cores).
+    /// Simulations run at once, and threads in all (default: the machine's cores).
     #[arg(long, env = "REPOSE_WORKERS")]
     pub workers: Option<usize>,
     /// How the simulations share the threads: one each while runs wait (auto), or one pool
