@@ -3,6 +3,7 @@
 
 mod calibrate;
 mod engine;
+mod export;
 mod fidelity;
 mod material;
 mod service;
@@ -37,8 +38,14 @@ pub enum Command {
     Impact(engine::ImpactArgs),
     /// Run one virtual cylinder-lift test and print its result as JSON.
     Simulate(simulate::SimulateArgs),
-    /// Measure alpha1 and alpha2 of a saved deposit (`spheres.csv` of `simulate --out`).
+    /// Measure alpha1 and alpha2 of a saved deposit (`spheres.csv` of `simulate --out`, or of
+    /// the deck of `export lammps`).
     Measure(simulate::MeasureArgs),
+    /// Export a test's filled column for another code (LAMMPS) to run its lift and rest.
+    Export {
+        #[command(subcommand)]
+        which: export::ExportCommand,
+    },
     /// Material definitions: validation, derived quantities, populations.
     Material {
         #[command(subcommand)]
@@ -132,6 +139,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Material { which } => material::run_material(which),
         Command::Simulate(args) => simulate::run_simulate(&args),
         Command::Measure(args) => simulate::run_measure(&args),
+        Command::Export { which } => export::run_export(&which),
         Command::Serve(args) => service::run_serve(args),
         Command::Calibrate(args) => calibrate::run_calibrate(&args),
         Command::Health { addr } => service::run_health(addr),

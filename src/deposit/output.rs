@@ -77,9 +77,12 @@ pub fn write_state(result: &TestResult, dir: &Path) -> Result<(), Box<dyn std::e
     Ok(())
 }
 
-/// The spheres (centre, radius) [m] of a `spheres.csv` (header `x,y,z,r`, metres).
+/// The spheres (centre, radius) [m] of a `spheres.csv` (header `x,y,z,r`, metres; blanks
+/// around the fields allowed, as the LAMMPS export's dump writes them).
 pub fn read_spheres(path: &Path) -> Result<Vec<(Vector3<f64>, f64)>, csv::Error> {
-    csv::Reader::from_path(path)?
+    csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)?
         .deserialize::<(f64, f64, f64, f64)>()
         .map(|row| row.map(|(x, y, z, r)| (Vector3::new(x, y, z), r)))
         .collect()

@@ -13,6 +13,14 @@ use crate::dem::{EngineError, World};
 /// window (and stay below the sleep speed to freeze) [s].
 pub const REST_DURATION_S: f64 = 0.05;
 
+/// Simulated time between the checks of a settle phase (removal of spilled grains, the speed
+/// cap, the rest windows' ends) [s].
+pub const SETTLE_CHECK_S: f64 = 0.005;
+
+/// Steps between the checks of the lift (removal of spilled grains, the rim against the
+/// highest sphere).
+pub const LIFT_CHECK_STEPS: u64 = 200;
+
 /// Wall-clock and simulated time of one phase.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct PhaseTime {
@@ -87,7 +95,7 @@ pub(super) fn settle(
 ) -> Result<PhaseTime, EngineError> {
     let start = Instant::now();
     let (t0, s0, b0) = (world.time(), world.steps(), world.neighbor_builds());
-    let check = ((0.005 / world.time_step()).ceil() as u64).max(1);
+    let check = ((SETTLE_CHECK_S / world.time_step()).ceil() as u64).max(1);
     let mut max_overlap: f64 = 0.0;
     let mut ended_by_limit = true;
     let mut window = (world.time(), poses(world));

@@ -22,10 +22,12 @@ use serde::{Deserialize, Serialize};
 use super::fill::{ColumnShape, column_shape, fill_column};
 use super::measure::{DirectionAngles, MeasureConfig, Profile, mean_angles, measure};
 use super::phases::{
-    FILL_SPEED_CAP_M_S, PhaseTime, REST_DURATION_S, Settle, remove_spilled, settle, top_of_material,
+    FILL_SPEED_CAP_M_S, LIFT_CHECK_STEPS, PhaseTime, REST_DURATION_S, Settle, remove_spilled,
+    settle, top_of_material,
 };
 use crate::dem::{
-    ClumpTemplate, EngineError, Material as Solid, SleepConfig, Wall, WallShape, World, WorldConfig,
+    ClumpTemplate, EngineError, Material as Solid, SleepConfig, TimeStepEstimate, Wall, WallShape,
+    World, WorldConfig,
 };
 use crate::material::{Material, reduce_template};
 
@@ -233,6 +235,10 @@ pub const WAKE_FORCE_FRACTION: f64 = 0.1;
 /// 5.6). Without freezing the skin changes no result (tests/neighbor_skin_independence.rs).
 pub const SKIN_FRACTION: f64 = 0.05;
 
+/// The rest phase after the lift ends after this much simulated time even if grains still move
+/// [s].
+pub const REST_MAX_TIME_S: f64 = 10.0;
+
 /// Where a running test stands.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProgressUpdate<'a> {
@@ -307,15 +313,46 @@ impl TestInputs {
     }
 }
 
-/// Runs one cylinder-lift test. Setting `cancel` stops it within one engine step
-/// (`EngineError::Cancelled`). The deposit is measured against the plate: `inputs.measure`'s
-/// plate radius is set to the plate's.
-pub fn run_test(
+/// The column at the end of the fill phase, just before the lift: the world (grains at rest in
+/// the cylinder, the plate and the shell as its walls), the scene's geometry and what the fill
+/// reports. [`run_test`] continues from it; `deposit::lammps_files` exports it.
+pub struct FilledColumn {
+    /// The world: bodies at rest in the cylinder; its walls are the plate and the shell.
+    pub world: World,
+    /// Index of the plate (a disc of radius `plate_radius_m` at z = 0) among the world's walls.
+    pub plate: usize,
+    /// Index of the cylindrical shell among the world's walls.
+    pub shell: usize,
+    /// Radius of the plate [m].
+    pub plate_radius_m: f64,
+    /// Inner radius of the shell [m].
+    pub cylinder_radius_m: f64,
+    /// Height of the shell, standing on the plate: the column as placed plus its largest grain
+    /// [m]. The lift fails when the shell's bottom rim passes this height with grains still
+    /// above it.
+    pub shell_height_m: f64,
+    /// How the time step was chosen (and the step, `dt_s`).
+    pub time_step: TimeStepEstimate,
+    /// Mass of the population filled in [kg].
+    pub fill_mass_kg: f64,
+    /// Mass removed so far because it could no longer touch the plate [kg].
+    pub spilled_mass_kg: f64,
+    /// The column as the fill placed it, and after it settled.
+    pub column_placed: ColumnShape,
+    pub column_settled: ColumnShape,
+    /// The fill phase (placement excluded): its times, steps and deepest overlap.
+    pub fill: PhaseTime,
+}
+
+/// Builds the scene of one cylinder-lift test and runs its fill: the grains deposited down the
+/// cylinder settle until at rest (or the phase's 5 s). Setting `cancel` stops it within one
+/// engine step (`EngineError::Cancelled`).
+pub fn fill_test(
     material: &Material,
     inputs: &TestInputs,
     progress: Progress,
     cancel: Option<Arc<AtomicBool>>,
-) -> Result<TestResult, EngineError> {
+) -> Result<FilledColumn, EngineError> {
     let def = &material.definition;
     let f = &inputs.fidelity;
     let solid = Solid {
@@ -345,7 +382,7 @@ pub fn run_test(
     let wall_mu = def.wall.friction_deg.to_radians().tan();
     let plate_r = 0.5e-3 * def.test.plate_diameter_mm;
     let cyl_r = 0.5e-3 * def.test.cylinder_diameter_mm;
-    world.add_wall(Wall::fixed(
+    let plate = world.add_wall(Wall::fixed(
         WallShape::Disc {
             centre: Vector3::zeros(),
             radius: plate_r,
@@ -412,11 +449,12 @@ pub fn run_test(
         column_shape(&spheres, solid_volume, cyl_r, grain)
     };
     let column_placed = column(&world);
+    let shell_height = column_top + largest;
     let shell = world.add_wall(Wall::fixed(
         WallShape::CylinderShell {
             base: Vector3::zeros(),
             radius: cyl_r,
-            height: column_top + largest,
+            height: shell_height,
         },
         wall_solid,
         wall_mu,
@@ -438,16 +476,56 @@ pub fn run_test(
         progress,
     )?;
     let column_settled = column(&world);
+    Ok(FilledColumn {
+        world,
+        plate,
+        shell,
+        plate_radius_m: plate_r,
+        cylinder_radius_m: cyl_r,
+        shell_height_m: shell_height,
+        time_step: estimate,
+        fill_mass_kg: population.total_mass_kg,
+        spilled_mass_kg: spilled,
+        column_placed,
+        column_settled,
+        fill,
+    })
+}
+
+/// Runs one cylinder-lift test: the fill ([`fill_test`]), the lift, the rest, the measurement.
+/// Setting `cancel` stops it within one engine step (`EngineError::Cancelled`). The deposit is
+/// measured against the plate: `inputs.measure`'s plate radius is set to the plate's.
+pub fn run_test(
+    material: &Material,
+    inputs: &TestInputs,
+    progress: Progress,
+    cancel: Option<Arc<AtomicBool>>,
+) -> Result<TestResult, EngineError> {
+    let FilledColumn {
+        mut world,
+        shell,
+        plate_radius_m: plate_r,
+        shell_height_m,
+        time_step: estimate,
+        fill_mass_kg,
+        spilled_mass_kg: mut spilled,
+        column_placed,
+        column_settled,
+        fill,
+        ..
+    } = fill_test(material, inputs, &mut *progress, cancel)?;
+    let f = &inputs.fidelity;
+    let grain = inputs.measure.grain_diameter_m;
 
     // Lift until the cylinder's bottom rim clears the highest grain. Grains wedged against the
     // shell that ride up with it past its own height fail the run.
-    let lift_limit = column_top + largest;
+    let lift_limit = shell_height_m;
     let start = Instant::now();
     let (t0, s0, b0) = (world.time(), world.steps(), world.neighbor_builds());
     world.set_wall_velocity(shell, Vector3::new(0.0, 0.0, f.lift_speed_m_s));
     let mut lift_overlap: f64 = 0.0;
     loop {
-        world.run(200)?;
+        world.run(LIFT_CHECK_STEPS)?;
         lift_overlap = lift_overlap.max(world.max_overlap_fraction());
         spilled += remove_spilled(&mut world, plate_r);
         let top = top_of_material(&world);
@@ -484,7 +562,7 @@ pub fn run_test(
         &mut world,
         Settle {
             rest_speed: f.rest_speed_m_s,
-            max_time: 10.0,
+            max_time: REST_MAX_TIME_S,
             speed_cap: None,
         },
         plate_r,
@@ -528,7 +606,7 @@ pub fn run_test(
         alpha2_deg: directions.iter().map(|a| a.map(|a| a.alpha2_deg)).collect(),
         directions,
         no_deposit,
-        fill_mass_kg: population.total_mass_kg,
+        fill_mass_kg,
         column_placed,
         column_settled,
         mass_on_plate_kg: mass_on_plate,
