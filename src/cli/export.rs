@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::{FidelityArgs, load_material};
-use crate::deposit::{self, LammpsDeck, ParticleModel, ProgressUpdate, TestInputs};
+use super::simulate::{TestArgs, check_inputs, progress_line};
+use crate::deposit::{self, LammpsDeck};
 
 #[derive(Debug, clap::Subcommand)]
 pub enum ExportCommand {
@@ -15,22 +15,8 @@ pub enum ExportCommand {
 
 #[derive(Debug, clap::Args)]
 pub struct LammpsArgs {
-    /// Material file (JSON).
-    #[arg(long)]
-    pub material: PathBuf,
-    /// Contact friction angle phi_mu [deg].
-    #[arg(long)]
-    pub friction_deg: f64,
-    /// Restitution coefficient; default the material's mean.
-    #[arg(long)]
-    pub restitution: Option<f64>,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Clumps, or their volume-equivalent spheres.
-    #[arg(long, value_enum, default_value_t = ParticleModel::Clumps)]
-    pub particles: ParticleModel,
     #[command(flatten)]
-    pub fidelity: FidelityArgs,
+    pub test: TestArgs,
     /// Folder the deck is written to.
     #[arg(long, default_value = "out/lammps")]
     pub out: PathBuf,
@@ -46,38 +32,14 @@ pub fn run_export(which: &ExportCommand) -> ExitCode {
 }
 
 fn run_export_lammps(args: &LammpsArgs) -> ExitCode {
-    let (_, material) = match load_material(&args.material) {
-        Ok(m) => m,
+    let (material, inputs) = match args.test.load() {
+        Ok(loaded) => loaded,
         Err(code) => return code,
     };
-    let mut inputs = TestInputs::for_material(
-        &material,
-        args.friction_deg,
-        args.seed,
-        args.fidelity.fidelity(),
-    );
-    if let Some(e) = args.restitution {
-        inputs.restitution = e;
+    if let Err(code) = check_inputs(&inputs) {
+        return code;
     }
-    inputs.particles = args.particles;
-    if let Some((field, rule)) = inputs.problems().first() {
-        let problem = format!("--{}: {rule}", field.replace('_', "-"));
-        println!("{}", serde_json::json!({ "error": problem }));
-        return ExitCode::from(2);
-    }
-    let quiet = args.quiet;
-    let started = std::time::Instant::now();
-    let mut last = 0.0;
-    let mut progress = |u: &ProgressUpdate| {
-        let wall = started.elapsed().as_secs_f64();
-        if !quiet && wall - last > 2.0 {
-            last = wall;
-            eprintln!(
-                "{}: simulated {:.3} s, wall {wall:.0} s",
-                u.phase, u.simulated_s
-            );
-        }
-    };
+    let mut progress = progress_line(args.quiet);
     let exported = deposit::fill_test(&material, &inputs, &mut progress, None)
         .and_then(|column| Ok((LammpsDeck::new(&column, &inputs, &material)?, column)));
     match exported {

@@ -8,9 +8,12 @@ use crate::deposit::{
     self, DEFAULT_WINDOW_GRAINS, MeasureConfig, ParticleModel, ProfileMode, ProgressUpdate,
     TestInputs,
 };
+use crate::material::Material;
 
+/// What names one test: the material, the contact friction, restitution, seed, particle model
+/// and fidelity (shared by `simulate` and `export lammps`).
 #[derive(Debug, clap::Args)]
-pub struct SimulateArgs {
+pub struct TestArgs {
     /// Material file (JSON).
     #[arg(long)]
     pub material: PathBuf,
@@ -22,14 +25,74 @@ pub struct SimulateArgs {
     pub restitution: Option<f64>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Folder for the final state (clumps.csv, spheres.csv, spheres.vtk, profiles.csv).
-    #[arg(long)]
-    pub out: Option<PathBuf>,
     /// Clumps, or their volume-equivalent spheres.
     #[arg(long, value_enum, default_value_t = ParticleModel::Clumps)]
     pub particles: ParticleModel,
     #[command(flatten)]
     pub fidelity: FidelityArgs,
+}
+
+impl TestArgs {
+    /// The material and the test's inputs, not yet checked ([`check_inputs`]); an unreadable
+    /// or invalid material gives the exit code.
+    pub fn load(&self) -> Result<(Material, TestInputs), ExitCode> {
+        let (_, material) = load_material(&self.material)?;
+        let mut inputs = TestInputs::for_material(
+            &material,
+            self.friction_deg,
+            self.seed,
+            self.fidelity.fidelity(),
+        );
+        if let Some(e) = self.restitution {
+            inputs.restitution = e;
+        }
+        inputs.particles = self.particles;
+        Ok((material, inputs))
+    }
+}
+
+/// Refuses out-of-range inputs with exit code 2, printing the first one named as on the
+/// command line.
+pub fn check_inputs(inputs: &TestInputs) -> Result<(), ExitCode> {
+    match inputs.problems().first() {
+        Some((field, rule)) => {
+            let problem = format!("--{}: {rule}", field.replace('_', "-"));
+            println!("{}", serde_json::json!({ "error": problem }));
+            Err(ExitCode::from(2))
+        }
+        None => Ok(()),
+    }
+}
+
+/// A progress line on stderr at most every 2 s of wall time (none when `quiet`): the phase,
+/// its simulated time, the wall time and the ETA.
+pub fn progress_line(quiet: bool) -> impl FnMut(&ProgressUpdate) {
+    let started = std::time::Instant::now();
+    let mut last = 0.0;
+    move |u: &ProgressUpdate| {
+        let wall = started.elapsed().as_secs_f64();
+        if !quiet && wall - last > 2.0 {
+            last = wall;
+            let eta = match (u.eta_wall_s, u.eta_bound_wall_s) {
+                (Some(s), _) => format!("ETA {s:.0} s"),
+                (None, Some(b)) => format!("ETA: when at rest, at most {b:.0} s"),
+                (None, None) => "ETA: when at rest".to_string(),
+            };
+            eprintln!(
+                "{}: simulated {:.3} s in this phase, wall {wall:.0} s, {eta}",
+                u.phase, u.simulated_s
+            );
+        }
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub test: TestArgs,
+    /// Folder for the final state (clumps.csv, spheres.csv, spheres.vtk, profiles.csv).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// alpha1 fitting window, in grain diameters (d50).
     #[arg(long, default_value_t = DEFAULT_WINDOW_GRAINS)]
     pub window_grains: f64,
@@ -65,42 +128,16 @@ pub struct MeasureArgs {
 }
 
 pub fn run_simulate(args: &SimulateArgs) -> ExitCode {
-    let (_, material) = match load_material(&args.material) {
-        Ok(m) => m,
+    let (material, mut inputs) = match args.test.load() {
+        Ok(loaded) => loaded,
         Err(code) => return code,
     };
-    let fidelity = args.fidelity.fidelity();
-    let mut inputs = TestInputs::for_material(&material, args.friction_deg, args.seed, fidelity);
-    if let Some(e) = args.restitution {
-        inputs.restitution = e;
-    }
-    inputs.particles = args.particles;
     inputs.measure.window_grains = args.window_grains;
     inputs.measure.mode = args.profile;
-    // The first out-of-range input, named as on the command line.
-    if let Some((field, rule)) = inputs.problems().first() {
-        let problem = format!("--{}: {rule}", field.replace('_', "-"));
-        println!("{}", serde_json::json!({ "error": problem }));
-        return ExitCode::from(2);
+    if let Err(code) = check_inputs(&inputs) {
+        return code;
     }
-    let quiet = args.quiet;
-    let started = std::time::Instant::now();
-    let mut last = 0.0;
-    let mut progress = |u: &ProgressUpdate| {
-        let wall = started.elapsed().as_secs_f64();
-        if !quiet && wall - last > 2.0 {
-            last = wall;
-            let eta = match (u.eta_wall_s, u.eta_bound_wall_s) {
-                (Some(s), _) => format!("ETA {s:.0} s"),
-                (None, Some(b)) => format!("ETA: when at rest, at most {b:.0} s"),
-                (None, None) => "ETA: when at rest".to_string(),
-            };
-            eprintln!(
-                "{}: simulated {:.3} s in this phase, wall {wall:.0} s, {eta}",
-                u.phase, u.simulated_s
-            );
-        }
-    };
+    let mut progress = progress_line(args.quiet);
     match deposit::run_test(&material, &inputs, &mut progress, None) {
         Ok(result) => {
             if let Some(dir) = &args.out

@@ -1,5 +1,6 @@
 //! Export of a filled column to LAMMPS: a deck that reruns the lift and the rest of a
-//! cylinder-lift test, from the state repose reaches at the end of its fill ([`fill_test`]).
+//! cylinder-lift test, from the state repose reaches at the end of its fill
+//! ([`fill_test`](super::fill_test)).
 //!
 //! The files: `data.column` (`atom_style sphere`, one atom per sphere at its position, diameter
 //! and a density that makes each body's spheres weigh the body's mass, and a `Molecules` section
@@ -104,7 +105,8 @@ pub struct LammpsDeck {
 }
 
 impl LammpsDeck {
-    /// The deck of `column`, filled for `inputs` on `material`.
+    /// The deck of `column`, filled for `inputs` on `material`; an error for bodies of one
+    /// sphere (LAMMPS' rigid bodies need two) or a damping it cannot express.
     pub fn new(
         column: &FilledColumn,
         inputs: &TestInputs,
@@ -113,6 +115,13 @@ impl LammpsDeck {
         let world = &column.world;
         let bodies = world.bodies();
         let spheres = world.spheres();
+        if bodies.sphere_count.contains(&1) {
+            return Err(EngineError::InvalidInput(
+                "export: LAMMPS' fix rigid/small needs two or more spheres per body; a column \
+                 of single spheres (--particles spheres, --spheres-per-clump 1) is not exported"
+                    .to_string(),
+            ));
+        }
         let grain = LammpsContact::from_pair(world.particle_pair())?;
         let plate = LammpsContact::from_pair(world.wall_pair(column.plate))?;
         let shell = LammpsContact::from_pair(world.wall_pair(column.shell))?;
@@ -285,6 +294,9 @@ impl LammpsDeck {
             dt = dt,
             d50 = d50,
             plate_d_mm = 2e3 * plate_r,
+            lift_check = LIFT_CHECK_STEPS,
+            window_s = window_s,
+            rest_max_s = REST_MAX_TIME_S,
             input_file = LAMMPS_INPUT_FILE,
             data_file = LAMMPS_DATA_FILE,
             bodies_file = LAMMPS_BODIES_FILE,

@@ -315,7 +315,7 @@ impl TestInputs {
 
 /// The column at the end of the fill phase, just before the lift: the world (grains at rest in
 /// the cylinder, the plate and the shell as its walls), the scene's geometry and what the fill
-/// reports. [`run_test`] continues from it; `deposit::lammps_files` exports it.
+/// reports. [`run_test`] continues from it; [`LammpsDeck`](super::LammpsDeck) exports it.
 pub struct FilledColumn {
     /// The world: bodies at rest in the cylinder; its walls are the plate and the shell.
     pub world: World,
