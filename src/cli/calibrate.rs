@@ -42,9 +42,9 @@ pub struct CalibrateArgs {
     /// Simulations run at once, and threads in all (default: the machine's cores).
     #[arg(long)]
     pub workers: Option<usize>,
-    /// How the simulations share the threads: one each while runs wait (auto), or one pool
-    /// for all (shared).
-    #[arg(long, value_enum, default_value_t = RunThreads::Auto)]
+    /// How the simulations share the threads: one pool for all (shared), or one thread each
+    /// while runs wait (auto).
+    #[arg(long, value_enum, default_value_t = RunThreads::Shared)]
     pub run_threads: RunThreads,
     /// Folder for runs.csv, summary.csv and job.json.
     #[arg(long, default_value = "out/calibration")]

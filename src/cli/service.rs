@@ -18,9 +18,9 @@ pub struct ServeArgs {
     /// Simulations run at once, and threads in all (default: the machine's cores).
     #[arg(long, env = "REPOSE_WORKERS")]
     pub workers: Option<usize>,
-    /// How the simulations share the threads: one each while runs wait (auto), or one pool
-    /// for all (shared).
-    #[arg(long, env = "REPOSE_RUN_THREADS", value_enum, default_value_t = RunThreads::Auto)]
+    /// How the simulations share the threads: one pool for all (shared), or one thread each
+    /// while runs wait (auto).
+    #[arg(long, env = "REPOSE_RUN_THREADS", value_enum, default_value_t = RunThreads::Shared)]
     pub run_threads: RunThreads,
     #[arg(long, env = "REPOSE_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,

@@ -3,7 +3,8 @@
 
 use sha2::{Digest, Sha256};
 
-use super::scene::{Fidelity, TestInputs, run_test};
+use super::fidelity::Fidelity;
+use super::scene::{TestInputs, run_test};
 use crate::material::Material;
 
 /// The first 8 bytes of the SHA-256 of `bytes`, in hex.

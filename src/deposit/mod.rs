@@ -2,6 +2,7 @@
 //! angles alpha1 and alpha2.
 
 mod export_lammps;
+mod fidelity;
 mod fill;
 mod fingerprint;
 mod measure;
@@ -13,6 +14,7 @@ pub use export_lammps::{
     LAMMPS_BODIES_FILE, LAMMPS_BODIES_OUT, LAMMPS_DATA_FILE, LAMMPS_INPUT_FILE, LAMMPS_README_FILE,
     LAMMPS_SPHERES_OUT, LammpsContact, LammpsDeck,
 };
+pub use fidelity::{FILL_CANDIDATES, Fidelity, MAX_FILL_CANDIDATES};
 pub use fill::{ColumnShape, Placement, column_shape, fill_column, placed_spheres};
 pub use fingerprint::engine_fingerprint;
 pub(crate) use fingerprint::short_hash;
@@ -25,7 +27,6 @@ pub use phases::{
     FILL_SPEED_CAP_M_S, LIFT_CHECK_STEPS, PhaseTime, REST_DURATION_S, SETTLE_CHECK_S,
 };
 pub use scene::{
-    ClumpState, FILL_CANDIDATES, Fidelity, FilledColumn, FinalState, MAX_FILL_CANDIDATES,
-    ParticleModel, Progress, ProgressUpdate, REST_MAX_TIME_S, SKIN_FRACTION, TestInputs,
-    TestResult, fill_test, run_test,
+    ClumpState, FilledColumn, FinalState, ParticleModel, Progress, ProgressUpdate, REST_MAX_TIME_S,
+    SKIN_FRACTION, TestInputs, TestResult, fill_test, run_test,
 };

@@ -40,16 +40,18 @@ impl Default for Limits {
     }
 }
 
-/// How the worker's threads are shared among the simulations it runs at once.
+/// How the worker's threads are shared among the simulations it runs at once. On a sweep of
+/// six 8% M2 runs on two cores, `Shared` did 150 runs an hour and `Auto` 133 (BENCHMARKS.md
+/// 8.8): the default stays `Shared`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum RunThreads {
     /// Each simulation runs on one thread while more of the job's runs wait (one simulation
     /// per core, no thread hand-offs inside a step); a run started with none waiting gets the
-    /// cores that are free (BENCHMARKS.md 8.8).
-    #[default]
+    /// cores that are free.
     Auto,
     /// Every simulation parallelises its steps over one pool of `workers` threads shared by all
-    /// the runs in flight (the worker before issue 18).
+    /// the runs in flight, whose threads steal each other's work.
+    #[default]
     Shared,
 }
 
