@@ -328,16 +328,13 @@ fn candidate_pairs(
     }
     let starts = range_starts(bodies, spheres.body.iter().map(|&b| b as usize));
     let own = |b: usize| starts[b] as usize..starts[b + 1] as usize;
-    // Each body's bounding sphere (centre, reach) and largest allowance; a body without spheres
-    // (none today) gets a negative reach and is left out.
+    // Each body's bounding sphere (centre, reach) and largest allowance (a clump template has
+    // at least one sphere).
     let bound: Vec<(Vector3<f64>, f64, f64)> = (0..bodies)
         .into_par_iter()
         .with_min_len(256)
         .map(|b| {
             let range = own(b);
-            if range.is_empty() {
-                return (Vector3::zeros(), -1.0, 0.0);
-            }
             let (mut lo, mut hi) = (spheres.position[range.start], spheres.position[range.start]);
             for p in &spheres.position[range.clone()] {
                 lo = lo.inf(p);
@@ -352,23 +349,19 @@ fn candidate_pairs(
             (centre, reach, a)
         })
         .collect();
-    let listed: Vec<usize> = (0..bodies).filter(|&b| bound[b].1 >= 0.0).collect();
-    let reach_max = listed.iter().map(|&b| bound[b].1).fold(0.0, f64::max);
-    let a_max = listed
-        .iter()
-        .map(|&b| bound[b].2)
-        .fold(0.5 * skin, f64::max);
+    let reach_max = bound.iter().map(|b| b.1).fold(0.0, f64::max);
+    let a_max = bound.iter().map(|b| b.2).fold(0.5 * skin, f64::max);
     let fast: &[bool] = &bound.iter().map(|b| b.2 > 0.5 * skin).collect::<Vec<_>>();
     let mut lo = Vector3::repeat(f64::INFINITY);
     let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-    for &b in &listed {
-        lo = lo.inf(&bound[b].0);
-        hi = hi.sup(&bound[b].0);
+    for b in &bound {
+        lo = lo.inf(&b.0);
+        hi = hi.sup(&b.0);
     }
     // Cells at least as wide as the longest reach of two slow bodies; grown if the box is
     // sparse and huge.
     let mut cell = 2.0 * reach_max + skin;
-    let max_cells = (64 * listed.len()).max(1 << 16) as f64;
+    let max_cells = (64 * bodies).max(1 << 16) as f64;
     loop {
         let cells: f64 = (0..3)
             .map(|k| ((hi[k] - lo[k]) / cell).floor() + 1.0)
@@ -388,16 +381,15 @@ fn candidate_pairs(
     // Counting sort of the bodies by cell.
     let cell_index: Vec<usize> = bound.iter().map(|b| flat(cell_of(&b.0))).collect();
     let mut start = vec![0usize; n_cells + 1];
-    for &b in &listed {
-        start[cell_index[b] + 1] += 1;
+    for &c in &cell_index {
+        start[c + 1] += 1;
     }
     for c in 0..n_cells {
         start[c + 1] += start[c];
     }
     let mut fill = start.clone();
-    let mut sorted = vec![0u32; listed.len()];
-    for &b in &listed {
-        let c = cell_index[b];
+    let mut sorted = vec![0u32; bodies];
+    for (b, &c) in cell_index.iter().enumerate() {
         sorted[fill[c]] = b as u32;
         fill[c] += 1;
     }
@@ -432,9 +424,8 @@ fn candidate_pairs(
 
     // The body pairs with a fast body, each once, sorted by (first, second).
     let fast_range = ((2.0 * reach_max + 2.0 * a_max) / cell).ceil() as usize;
-    let mut fast_pairs: Vec<(u32, u32)> = listed
-        .par_iter()
-        .copied()
+    let mut fast_pairs: Vec<(u32, u32)> = (0..bodies)
+        .into_par_iter()
         .filter(|&f| fast[f])
         .flat_map_iter(|f| {
             around(f, fast_range).filter_map(move |j| {
@@ -451,9 +442,6 @@ fn candidate_pairs(
         .into_par_iter()
         .with_min_len(64)
         .fold_with(Vec::new(), |mut found: Vec<SpherePair>, a_body| {
-            if bound[a_body].1 < 0.0 {
-                return found;
-            }
             let mut partners: Vec<usize> = if fast[a_body] {
                 Vec::new()
             } else {

@@ -520,7 +520,6 @@ impl Worker {
         match &self.shared {
             Some(pool) => pool.spawn(execute),
             None => {
-                let failed = tx_failed;
                 // The run's pool lives on a thread of its own and goes with it; without a pool
                 // (the OS refused threads) the run uses rayon's global one.
                 let started = std::thread::Builder::new()
@@ -536,7 +535,7 @@ impl Worker {
                         }
                     });
                 if let Err(e) = started {
-                    let _ = failed.send(Outcome {
+                    let _ = tx_failed.send(Outcome {
                         friction_deg,
                         seed,
                         end: RunEnd::Failed(format!("no thread to run on: {e}")),
