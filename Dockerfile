@@ -1,5 +1,8 @@
 # The calibration service: `docker build -t repose .` then
-# `docker run -p 8080:8080 -v repose-data:/data repose`.
+# `docker run -p 8080:8080 -v repose-data:/data -e REPOSE_API_TOKEN=<secret> repose`: the
+# service listens on 0.0.0.0, so without a token anyone who reaches the port can queue and
+# cancel jobs (it warns at start); with one every route but /health needs
+# `Authorization: Bearer <secret>`.
 
 # Build stage: the release binary (the SQLite library is compiled in; migrations are embedded).
 FROM rust:1-bookworm AS build

@@ -10,10 +10,16 @@ info:
     `max` and `requested`.
 servers:
   - url: http://127.0.0.1:8080
+# A server started with --api-token (REPOSE_API_TOKEN) needs `Authorization: Bearer <token>` on
+# every route but /health; one started without needs nothing.
+security:
+  - {}
+  - bearerAuth: []
 paths:
   /health:
     get:
       summary: Liveness and database check
+      security: []
       responses:
         "200":
           description: Healthy
@@ -35,6 +41,7 @@ paths:
           application/json:
             schema: { type: object, description: "see README, Materials" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "201":
           description: Stored; the body has the id and the derived report
           content:
@@ -56,6 +63,7 @@ paths:
         - $ref: "#/components/parameters/limit"
         - $ref: "#/components/parameters/offset"
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: A page of materials
           content:
@@ -81,6 +89,7 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: The definition and its report
           content:
@@ -103,6 +112,7 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/JobRequest" }
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "202":
           description: Queued
           content:
@@ -128,6 +138,7 @@ paths:
         - $ref: "#/components/parameters/limit"
         - $ref: "#/components/parameters/offset"
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: A page of jobs
           content:
@@ -146,6 +157,7 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: The job
           content:
@@ -163,6 +175,7 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: CSV
           content:
@@ -180,6 +193,7 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: CSV
           content:
@@ -192,6 +206,7 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "401": { $ref: "#/components/responses/Unauthorized" }
         "202":
           description: Cancelled, or cancelling (a running simulation stops within a second)
           content:
@@ -204,6 +219,11 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/Error" }
 components:
+  securitySchemes:
+    bearerAuth:
+      type: http
+      scheme: bearer
+      description: The server's --api-token, compared in constant time
   parameters:
     id:
       name: id
@@ -219,6 +239,14 @@ components:
       in: query
       schema: { type: integer, minimum: 0, default: 0 }
   responses:
+    Unauthorized:
+      description: The server has an API token and the request does not carry it (field authorization)
+      headers:
+        WWW-Authenticate:
+          schema: { type: string, example: Bearer }
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
     Malformed:
       description: Malformed JSON or an unreadable query parameter
       content:

@@ -1,12 +1,14 @@
 //! The service's HTTP API on a real server (port 0, temporary SQLite file): the route table
-//! against openapi.yaml, submit/poll/download, bad input, cancellation, failed simulations.
+//! against openapi.yaml, submit/poll/download, bad input, cancellation, failed simulations, the
+//! API token.
 
 mod common;
 
 use std::collections::BTreeSet;
 
 use common::*;
-use repose::service::Limits;
+use repose::service::client::request_with_headers;
+use repose::service::{self, Config, Database, Limits, RunThreads};
 use serde_json::{Value, json};
 
 /// The paths and methods of openapi.yaml (`paths:` keys at two spaces, methods at four).
@@ -513,4 +515,74 @@ async fn failed_simulation_and_calibration_without_deposit() {
     );
     assert_eq!(failed["progress"]["runs_done"], 2);
     server.stop().await.unwrap();
+}
+
+/// With `--api-token` set, `/health` stays open and every other route, known or not, answers 401
+/// JSON naming the `authorization` header (and `WWW-Authenticate: Bearer`) unless the request
+/// carries `Authorization: Bearer <token>`: none, another token, a prefix of it or another
+/// scheme are all refused; the right one registers and lists a material.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn api_token_guards_every_route_but_health() {
+    let token = "9f2c-lab-token";
+    let server = service::start(Config {
+        database: Database::File(temp_dir("token").join("repose.db")),
+        bind: "127.0.0.1:0".parse().expect("address"),
+        workers: 1,
+        run_threads: RunThreads::default(),
+        limits: Limits::default(),
+        api_token: Some(token.to_string()),
+    })
+    .await
+    .expect("the service starts");
+    let addr = server.addr;
+    let with = |auth: &'static str,
+                method: &'static str,
+                path: &'static str,
+                body: Option<String>| async move {
+        let headers: Vec<(&str, &str)> = if auth.is_empty() {
+            vec![]
+        } else {
+            vec![("Authorization", auth)]
+        };
+        request_with_headers(
+            addr,
+            method,
+            path,
+            body.as_deref().map(str::as_bytes),
+            &headers,
+        )
+        .await
+        .expect("the server answers")
+    };
+    assert_eq!(get(addr, "/health").await.status, 200);
+    for (auth, method, path) in [
+        ("", "GET", "/v1/materials"),
+        ("", "GET", "/v1/jobs/j-000000000000"),
+        ("", "POST", "/v1/jobs/j-000000000000/cancel"),
+        ("", "GET", "/v1/nowhere"),
+        ("Bearer other-token", "GET", "/v1/materials"),
+        ("Bearer 9f2c-lab", "GET", "/v1/materials"),
+        ("Basic OWYyYy1sYWItdG9rZW4=", "GET", "/v1/materials"),
+    ] {
+        let r = with(auth, method, path, None).await;
+        assert_eq!(r.status, 401, "{auth:?} {method} {path}: {}", r.text());
+        assert_eq!(r.json()["field"], "authorization", "{}", r.text());
+        assert!(
+            r.headers
+                .iter()
+                .any(|(k, v)| k == "www-authenticate" && v == "Bearer"),
+            "{:?}",
+            r.headers
+        );
+    }
+    let created = with("Bearer 9f2c-lab-token", "POST", "/v1/materials", Some(m2())).await;
+    assert_eq!(created.status, 201, "{}", created.text());
+    let listed = with("Bearer 9f2c-lab-token", "GET", "/v1/materials", None).await;
+    assert_eq!(listed.status, 200, "{}", listed.text());
+    assert!(
+        listed
+            .text()
+            .contains(created.json()["id"].as_str().expect("id"))
+    );
+    server.stop().await.expect("stops");
 }

@@ -18,6 +18,7 @@ async fn sweep_rows(name: &str, run_threads: RunThreads) -> Vec<Vec<String>> {
         workers: 2,
         run_threads,
         limits: Limits::default(),
+        api_token: None,
     })
     .await
     .expect("the service starts");

@@ -154,6 +154,7 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
             max_queued_jobs: 1,
         },
         worker: worker.clone(),
+        api_token: None,
     };
     let (material, _) = service::app::submit_material(&store, text)
         .await

@@ -36,6 +36,10 @@ pub struct ServeArgs {
     /// Most jobs waiting in the queue.
     #[arg(long, env = "REPOSE_MAX_QUEUED_JOBS", default_value_t = Limits::default().max_queued_jobs)]
     pub max_queued_jobs: usize,
+    /// API token: when set, every route but /health needs `Authorization: Bearer <token>`
+    /// (prefer the environment variable: a flag shows in the process list).
+    #[arg(long, env = "REPOSE_API_TOKEN", hide_env_values = true)]
+    pub api_token: Option<String>,
 }
 
 pub fn run_serve(args: ServeArgs) -> ExitCode {
@@ -51,6 +55,7 @@ pub fn run_serve(args: ServeArgs) -> ExitCode {
             max_spheres_per_run: args.max_spheres_per_run,
             max_queued_jobs: args.max_queued_jobs,
         },
+        api_token: args.api_token.filter(|t| !t.is_empty()),
     };
     let rt = match runtime() {
         Ok(rt) => rt,

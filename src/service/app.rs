@@ -1,6 +1,8 @@
 //! The operations behind the routes, shared with `repose calibrate`: register a material,
 //! submit a job, describe a job.
 
+use std::sync::Arc;
+
 use serde::Serialize;
 use serde_json::Value;
 
@@ -17,6 +19,8 @@ pub struct AppState {
     pub store: Store,
     pub limits: Limits,
     pub worker: Worker,
+    /// The bearer token every route but `/health` needs (none: no authentication).
+    pub api_token: Option<Arc<str>>,
 }
 
 /// A random id with a prefix naming what it identifies (`m-` materials, `j-` jobs).

@@ -65,4 +65,6 @@ pub struct Config {
     /// How those threads are shared among the simulations.
     pub run_threads: RunThreads,
     pub limits: Limits,
+    /// When set, every route but `/health` needs `Authorization: Bearer <token>`.
+    pub api_token: Option<String>,
 }

@@ -40,6 +40,9 @@ pub enum ApiError {
     /// 422: readable, but wrong: every problem found.
     #[error("{}", .0.first().map_or("invalid request", |e| e.message.as_str()))]
     Invalid(Vec<FieldError>),
+    /// 401: the server needs a bearer token and the request has none, or another.
+    #[error("{}", .0.message)]
+    Unauthorized(FieldError),
     /// 404: no such material, job or route.
     #[error("{}", .0.message)]
     NotFound(FieldError),
@@ -100,6 +103,7 @@ impl ApiError {
     pub fn status(&self) -> StatusCode {
         match self {
             Self::Malformed(_) => StatusCode::BAD_REQUEST,
+            Self::Unauthorized(_) => StatusCode::UNAUTHORIZED,
             Self::Invalid(_) => StatusCode::UNPROCESSABLE_ENTITY,
             Self::NotFound(_) => StatusCode::NOT_FOUND,
             Self::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
@@ -116,7 +120,7 @@ impl ApiError {
     pub fn body(&self) -> serde_json::Value {
         let message = self.to_string();
         match self {
-            Self::Malformed(e) | Self::NotFound(e) | Self::Conflict(e) => {
+            Self::Malformed(e) | Self::Unauthorized(e) | Self::NotFound(e) | Self::Conflict(e) => {
                 serde_json::json!({ "error": message, "field": e.field })
             }
             Self::Invalid(errors) => serde_json::json!({
@@ -147,6 +151,13 @@ impl IntoResponse for ApiError {
         if self.status().is_server_error() {
             tracing::error!(error = %self, "request failed");
         }
-        (self.status(), Json(self.body())).into_response()
+        let mut response = (self.status(), Json(self.body())).into_response();
+        if matches!(self, Self::Unauthorized(_)) {
+            response.headers_mut().insert(
+                axum::http::header::WWW_AUTHENTICATE,
+                axum::http::HeaderValue::from_static("Bearer"),
+            );
+        }
+        response
     }
 }

@@ -17,11 +17,12 @@ pub mod routes;
 pub mod worker;
 
 use std::net::SocketAddr;
+use std::sync::Arc;
 
 use tokio::net::TcpListener;
 use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
-use tracing::info;
+use tracing::{info, warn};
 
 pub use app::AppState;
 pub use config::{Config, Database, Limits, RunThreads};
@@ -64,9 +65,17 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
         store,
         limits: config.limits,
         worker: worker.clone(),
+        api_token: config.api_token.as_deref().map(Arc::from),
     };
     let listener = TcpListener::bind(config.bind).await?;
     let addr = listener.local_addr()?;
+    if config.api_token.is_none() && !addr.ip().is_loopback() {
+        warn!(
+            %addr,
+            "listening beyond loopback without an API token: anyone who can reach this address \
+             can queue and cancel jobs; set --api-token or REPOSE_API_TOKEN"
+        );
+    }
     let dispatcher = tokio::spawn(worker.dispatch());
     let (shutdown, stop) = oneshot::channel::<()>();
     let http = tokio::spawn(

@@ -28,6 +28,7 @@ pub async fn start(db: PathBuf, workers: usize, limits: Limits) -> Server {
         workers,
         run_threads: RunThreads::default(),
         limits,
+        api_token: None,
     })
     .await
     .expect("the service starts")
