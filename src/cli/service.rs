@@ -1,7 +1,6 @@
 //! The service's commands: serve the API, ask a running service for its health.
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::{LogFormat, default_workers, init_logging, runtime};
@@ -9,9 +8,10 @@ use crate::service::{self, Config, Database, Limits, RunThreads};
 
 #[derive(Debug, clap::Args)]
 pub struct ServeArgs {
-    /// SQLite database file, created when missing.
-    #[arg(long, env = "REPOSE_DB", default_value = "repose.db")]
-    pub db: PathBuf,
+    /// SQLite database: a file path (created when missing) or an SQLite URL
+    /// (`sqlite:///abs/path.db`, `sqlite://rel/path.db`, `sqlite::memory:`).
+    #[arg(long, env = "REPOSE_DB", default_value = "repose.db", value_parser = Database::from_arg)]
+    pub db: Database,
     /// Address to listen on.
     #[arg(long, env = "REPOSE_BIND", default_value = "127.0.0.1:8080")]
     pub bind: SocketAddr,
@@ -45,7 +45,7 @@ pub struct ServeArgs {
 pub fn run_serve(args: ServeArgs) -> ExitCode {
     init_logging(args.log_format);
     let config = Config {
-        database: Database::File(args.db),
+        database: args.db,
         bind: args.bind,
         workers: args.workers.unwrap_or_else(default_workers),
         run_threads: args.run_threads,

@@ -13,6 +13,39 @@ pub enum Database {
     Memory,
 }
 
+impl Database {
+    /// Reads `--db`: a file path, or an SQLite URL in sqlx's spelling: `sqlite://data/repose.db`
+    /// (relative), `sqlite:///var/lib/repose.db` (absolute), `sqlite:repose.db`,
+    /// `sqlite::memory:`. URL options (`?mode=...`) are refused: the store sets its own (WAL,
+    /// busy timeout, foreign keys). Any other scheme is refused, naming what is accepted.
+    pub fn from_arg(arg: &str) -> Result<Self, String> {
+        let path = if arg == "sqlite::memory:" {
+            return Ok(Self::Memory);
+        } else if let Some(rest) = arg.strip_prefix("sqlite://") {
+            rest
+        } else if let Some(rest) = arg.strip_prefix("sqlite:") {
+            rest
+        } else if let Some((scheme, _)) = arg.split_once("://") {
+            return Err(format!(
+                "`{scheme}://` databases are not supported: give a file path or an sqlite:// URL"
+            ));
+        } else {
+            arg
+        };
+        if path.contains('?') {
+            return Err(
+                "URL options (`?...`) are not taken: repose sets WAL mode, a busy timeout and \
+                 foreign keys itself"
+                    .to_string(),
+            );
+        }
+        if path.is_empty() {
+            return Err("the database path is empty".to_string());
+        }
+        Ok(Self::File(PathBuf::from(path)))
+    }
+}
+
 /// Limits that protect the host; exceeding one is a 4xx naming it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
@@ -67,4 +100,25 @@ pub struct Config {
     pub limits: Limits,
     /// When set, every route but `/health` needs `Authorization: Bearer <token>`.
     pub api_token: Option<String>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--db` takes a path or an SQLite URL (sqlx's spelling), and refuses what it cannot open
+    /// with a reason.
+    #[test]
+    fn database_argument_takes_paths_and_sqlite_urls() {
+        let file = |p: &str| Ok(Database::File(PathBuf::from(p)));
+        assert_eq!(Database::from_arg("repose.db"), file("repose.db"));
+        assert_eq!(Database::from_arg("/data/repose.db"), file("/data/repose.db"));
+        assert_eq!(Database::from_arg("sqlite:///data/repose.db"), file("/data/repose.db"));
+        assert_eq!(Database::from_arg("sqlite://data/repose.db"), file("data/repose.db"));
+        assert_eq!(Database::from_arg("sqlite:repose.db"), file("repose.db"));
+        assert_eq!(Database::from_arg("sqlite::memory:"), Ok(Database::Memory));
+        for bad in ["postgres://host/db", "sqlite://x.db?mode=rwc", "sqlite://", ""] {
+            assert!(Database::from_arg(bad).is_err(), "{bad}");
+        }
+    }
 }
