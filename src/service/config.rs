@@ -112,12 +112,26 @@ mod tests {
     fn database_argument_takes_paths_and_sqlite_urls() {
         let file = |p: &str| Ok(Database::File(PathBuf::from(p)));
         assert_eq!(Database::from_arg("repose.db"), file("repose.db"));
-        assert_eq!(Database::from_arg("/data/repose.db"), file("/data/repose.db"));
-        assert_eq!(Database::from_arg("sqlite:///data/repose.db"), file("/data/repose.db"));
-        assert_eq!(Database::from_arg("sqlite://data/repose.db"), file("data/repose.db"));
+        assert_eq!(
+            Database::from_arg("/data/repose.db"),
+            file("/data/repose.db")
+        );
+        assert_eq!(
+            Database::from_arg("sqlite:///data/repose.db"),
+            file("/data/repose.db")
+        );
+        assert_eq!(
+            Database::from_arg("sqlite://data/repose.db"),
+            file("data/repose.db")
+        );
         assert_eq!(Database::from_arg("sqlite:repose.db"), file("repose.db"));
         assert_eq!(Database::from_arg("sqlite::memory:"), Ok(Database::Memory));
-        for bad in ["postgres://host/db", "sqlite://x.db?mode=rwc", "sqlite://", ""] {
+        for bad in [
+            "postgres://host/db",
+            "sqlite://x.db?mode=rwc",
+            "sqlite://",
+            "",
+        ] {
             assert!(Database::from_arg(bad).is_err(), "{bad}");
         }
     }
