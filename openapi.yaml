@@ -360,6 +360,10 @@ components:
         created_at: { type: string }
         started_at: { type: string, nullable: true }
         finished_at: { type: string, nullable: true }
+        worker:
+          type: string
+          nullable: true
+          description: The worker process that claimed the job last (its lease), as its logs name it
         progress:
           type: object
           properties:

@@ -8,7 +8,7 @@ use std::collections::BTreeSet;
 
 use common::*;
 use repose::service::client::request_with_headers;
-use repose::service::{self, Config, Database, Limits, RunThreads};
+use repose::service::{self, Config, DEFAULT_LEASE, Database, Limits, RunThreads};
 use serde_json::{Value, json};
 
 /// The paths and methods of openapi.yaml (`paths:` keys at two spaces, methods at four).
@@ -531,6 +531,7 @@ async fn api_token_guards_every_route_but_health() {
         run_threads: RunThreads::default(),
         limits: Limits::default(),
         api_token: Some(token.to_string()),
+        lease: DEFAULT_LEASE,
     })
     .await
     .expect("the service starts");

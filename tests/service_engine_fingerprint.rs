@@ -9,7 +9,7 @@ use common::*;
 use repose::deposit::Fidelity;
 use repose::service::db::RunRow;
 use repose::service::request::{JobSpec, Plan};
-use repose::service::{Database, RunThreads, Store, Worker};
+use repose::service::{DEFAULT_LEASE, Database, RunThreads, Store, Worker};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn runs_of_another_engine_are_recomputed() {
@@ -55,7 +55,7 @@ async fn runs_of_another_engine_are_recomputed() {
     };
     store.insert_run("j-engine", &stale).await.unwrap();
 
-    let worker = Worker::new(store.clone(), 2, RunThreads::Auto).unwrap();
+    let worker = Worker::new(store.clone(), 2, RunThreads::Auto, DEFAULT_LEASE).unwrap();
     assert!(worker.execute_next().await.unwrap());
     let job = store.job("j-engine").await.unwrap().unwrap();
     assert_eq!(job.status, "succeeded", "{:?}", job.error);

@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use repose::service::{self, Config, Database, Limits, RunThreads};
+use repose::service::{self, Config, DEFAULT_LEASE, Database, Limits, RunThreads};
 use serde_json::json;
 
 /// The runs of a three-run sweep on two workers sharing threads as `run_threads` says, as
@@ -19,6 +19,7 @@ async fn sweep_rows(name: &str, run_threads: RunThreads) -> Vec<Vec<String>> {
         run_threads,
         limits: Limits::default(),
         api_token: None,
+        lease: DEFAULT_LEASE,
     })
     .await
     .expect("the service starts");

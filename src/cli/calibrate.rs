@@ -142,6 +142,7 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
         store.clone(),
         args.workers.unwrap_or_else(default_workers),
         args.run_threads,
+        service::DEFAULT_LEASE,
     )
     .map_err(|e| fail(e.to_string()))?;
     // Local runs protect no shared host: only the queue of one job is bounded.

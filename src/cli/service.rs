@@ -4,7 +4,7 @@ use std::net::SocketAddr;
 use std::process::ExitCode;
 
 use super::{LogFormat, default_workers, init_logging, runtime};
-use crate::service::{self, Config, Database, Limits, RunThreads};
+use crate::service::{self, Config, DEFAULT_LEASE, Database, Limits, RunThreads};
 
 #[derive(Debug, clap::Args)]
 pub struct ServeArgs {
@@ -40,6 +40,21 @@ pub struct ServeArgs {
     /// (prefer the environment variable: a flag shows in the process list).
     #[arg(long, env = "REPOSE_API_TOKEN", hide_env_values = true)]
     pub api_token: Option<String>,
+    /// Lease of a running job [s]: renewed every third of it; a job whose lease expires (its
+    /// process was killed) is resumed by any server on the database.
+    #[arg(long, env = "REPOSE_LEASE_S", default_value_t = DEFAULT_LEASE.as_secs_f64(), value_parser = lease_seconds)]
+    pub lease_s: f64,
+}
+
+/// A lease of 0.3 s to 1 h: below, renewals would load the database; above, a killed job
+/// would wait hours.
+fn lease_seconds(text: &str) -> Result<f64, String> {
+    let s: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if (0.3..=3600.0).contains(&s) {
+        Ok(s)
+    } else {
+        Err(format!("must be in 0.3..=3600 s, got {s}"))
+    }
 }
 
 pub fn run_serve(args: ServeArgs) -> ExitCode {
@@ -56,6 +71,7 @@ pub fn run_serve(args: ServeArgs) -> ExitCode {
             max_queued_jobs: args.max_queued_jobs,
         },
         api_token: args.api_token.filter(|t| !t.is_empty()),
+        lease: std::time::Duration::from_secs_f64(args.lease_s),
     };
     let rt = match runtime() {
         Ok(rt) => rt,

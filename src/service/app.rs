@@ -169,6 +169,8 @@ pub struct JobView {
     pub created_at: String,
     pub started_at: Option<String>,
     pub finished_at: Option<String>,
+    /// The worker process that claimed it last (`pid<N>-<hex>`, as its logs name it).
+    pub worker: Option<String>,
     pub progress: Progress,
     pub summary: Option<Value>,
     pub links: Links,
@@ -217,5 +219,6 @@ pub async fn job_view(state: &AppState, job: JobRow) -> Result<JobView, ApiError
         created_at: job.created_at,
         started_at: job.started_at,
         finished_at: job.finished_at,
+        worker: job.lease_owner,
     })
 }

@@ -3,6 +3,7 @@
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::time::Duration;
 
 /// Where the SQLite database lives.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -100,7 +101,13 @@ pub struct Config {
     pub limits: Limits,
     /// When set, every route but `/health` needs `Authorization: Bearer <token>`.
     pub api_token: Option<String>,
+    /// How long a claimed job stays this process's without a renewal of its lease.
+    pub lease: Duration,
 }
+
+/// The default lease: 30 s, renewed every 10 s. A killed server's job waits that long before
+/// another process, or the server restarted, resumes it.
+pub const DEFAULT_LEASE: Duration = Duration::from_secs(30);
 
 #[cfg(test)]
 mod tests {

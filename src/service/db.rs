@@ -52,6 +52,8 @@ pub struct JobRow {
     pub created_at: String,
     pub started_at: Option<String>,
     pub finished_at: Option<String>,
+    /// The worker process that claimed it last (its lease may have expired).
+    pub lease_owner: Option<String>,
 }
 
 /// A finished simulation as stored.
@@ -102,6 +104,7 @@ fn job_row(r: &SqliteRow) -> Result<JobRow, sqlx::Error> {
         created_at: r.try_get("created_at")?,
         started_at: r.try_get("started_at")?,
         finished_at: r.try_get("finished_at")?,
+        lease_owner: r.try_get("lease_owner")?,
     })
 }
 
@@ -129,7 +132,16 @@ const RUN_COLUMNS: &str = "friction_deg, seed, status, result, alpha1_mean_deg, 
     engine, repose_version";
 
 const JOB_COLUMNS: &str = "id, material_id, kind, request, status, error, cancel_requested, \
-    runs_total, runs_done, summary, created_at, started_at, finished_at";
+    runs_total, runs_done, summary, created_at, started_at, finished_at, lease_owner";
+
+/// The SQL time `lease` from now, in the stored timestamps' format.
+fn lease_end(lease: Duration) -> String {
+    format!("+{:.3} seconds", lease.as_secs_f64())
+}
+
+/// A running job whose lease has expired (or that never had one).
+const LEASE_EXPIRED: &str = "status = 'running' AND (lease_expires_at IS NULL \
+    OR lease_expires_at < strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))";
 
 impl Store {
     /// Opens (creating when missing) and migrates the database. A file database runs in WAL
@@ -166,20 +178,21 @@ impl Store {
         Ok(Self { pool })
     }
 
-    /// After a restart: jobs that were running go back to the queue (their finished runs stay
-    /// and are not recomputed), or to cancelled when a cancel had been asked for. Returns the
-    /// number requeued.
+    /// Jobs whose worker stopped renewing their lease (it was killed, or lost the database):
+    /// back to the queue (their finished runs stay and are not recomputed), or to cancelled when
+    /// a cancel had been asked for. Jobs under a live lease, another process's included, are
+    /// left alone. Returns the number requeued.
     pub async fn recover(&self) -> Result<u64, StoreError> {
-        sqlx::query(
+        let cancel = sqlx::AssertSqlSafe(format!(
             "UPDATE jobs SET status = 'cancelled', \
              finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
-             WHERE status = 'running' AND cancel_requested = 1",
-        )
-        .execute(&self.pool)
-        .await?;
-        let requeued = sqlx::query("UPDATE jobs SET status = 'queued' WHERE status = 'running'")
-            .execute(&self.pool)
-            .await?;
+             WHERE {LEASE_EXPIRED} AND cancel_requested = 1"
+        ));
+        sqlx::query(cancel).execute(&self.pool).await?;
+        let requeue = sqlx::AssertSqlSafe(format!(
+            "UPDATE jobs SET status = 'queued' WHERE {LEASE_EXPIRED}"
+        ));
+        let requeued = sqlx::query(requeue).execute(&self.pool).await?;
         Ok(requeued.rows_affected())
     }
 
@@ -295,17 +308,45 @@ impl Store {
         Ok(row.map(|r| job_row(&r)).transpose()?)
     }
 
-    /// Marks a queued job running; false when it is no longer queued (cancelled meanwhile).
-    pub async fn claim(&self, id: &str) -> Result<bool, StoreError> {
+    /// Marks a queued job running under `owner`'s lease for `lease`; false when it is no
+    /// longer queued (cancelled, or claimed by another process, meanwhile).
+    pub async fn claim(&self, id: &str, owner: &str, lease: Duration) -> Result<bool, StoreError> {
         let done = sqlx::query(
-            "UPDATE jobs SET status = 'running', \
+            "UPDATE jobs SET status = 'running', lease_owner = ?, \
+             lease_expires_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now', ?), \
              started_at = COALESCE(started_at, strftime('%Y-%m-%dT%H:%M:%fZ', 'now')) \
              WHERE id = ? AND status = 'queued'",
         )
+        .bind(owner)
+        .bind(lease_end(lease))
         .bind(id)
         .execute(&self.pool)
         .await?;
         Ok(done.rows_affected() == 1)
+    }
+
+    /// Extends `owner`'s lease on a running job by `lease` from now and reads whether a cancel
+    /// was asked for (by any process's API); None when the job is no longer its own (the lease
+    /// expired and another process took it) or no longer running.
+    pub async fn renew(
+        &self,
+        id: &str,
+        owner: &str,
+        lease: Duration,
+    ) -> Result<Option<bool>, StoreError> {
+        let row = sqlx::query(
+            "UPDATE jobs SET lease_expires_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now', ?) \
+             WHERE id = ? AND lease_owner = ? AND status = 'running' RETURNING cancel_requested",
+        )
+        .bind(lease_end(lease))
+        .bind(id)
+        .bind(owner)
+        .fetch_optional(&self.pool)
+        .await?;
+        Ok(row
+            .map(|r| r.try_get::<i64, _>("cancel_requested"))
+            .transpose()?
+            .map(|c| c != 0))
     }
 
     /// Cancels a job that is still queued; false when it is not queued.
@@ -339,25 +380,29 @@ impl Store {
         Ok(())
     }
 
-    /// Ends a job: `status` is succeeded, failed or cancelled.
+    /// Ends `owner`'s running job: `status` is succeeded, failed or cancelled. False when the
+    /// job is no longer its own (another process took it after its lease expired).
     pub async fn finish_job(
         &self,
         id: &str,
+        owner: &str,
         status: &str,
         error: Option<&str>,
         summary: Option<&str>,
-    ) -> Result<(), StoreError> {
-        sqlx::query(
+    ) -> Result<bool, StoreError> {
+        let done = sqlx::query(
             "UPDATE jobs SET status = ?, error = ?, summary = ?, \
-             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?",
+             finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') \
+             WHERE id = ? AND lease_owner = ? AND status = 'running'",
         )
         .bind(status)
         .bind(error)
         .bind(summary)
         .bind(id)
+        .bind(owner)
         .execute(&self.pool)
         .await?;
-        Ok(())
+        Ok(done.rows_affected() == 1)
     }
 
     /// Stores a finished simulation and counts it, in one short transaction. A run already

@@ -25,7 +25,7 @@ use tokio::task::JoinHandle;
 use tracing::{info, warn};
 
 pub use app::AppState;
-pub use config::{Config, Database, Limits, RunThreads};
+pub use config::{Config, DEFAULT_LEASE, Database, Limits, RunThreads};
 pub use db::{Store, StoreError};
 pub use worker::Worker;
 
@@ -60,7 +60,16 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
             "jobs left running by a previous process are queued again"
         );
     }
-    let worker = Worker::new(store.clone(), config.workers, config.run_threads)?;
+    let worker = Worker::new(
+        store.clone(),
+        config.workers,
+        config.run_threads,
+        config.lease,
+    )?;
+    info!(
+        worker = worker.owner(),
+        "this process's name in the jobs' leases"
+    );
     let state = AppState {
         store,
         limits: config.limits,

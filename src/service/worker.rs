@@ -7,6 +7,13 @@
 //! run with its message, and fails its job at once: the engine is deterministic, so the same
 //! inputs would fail again, and a sweep or calibration with a hole is not what was asked for.
 //! The job's other simulations in flight are stopped; their runs are not stored.
+//!
+//! Leases: the worker claims a job under its own name (`owner`, one per process) and a lease
+//! that a heartbeat renews every third of it while the job runs. Only a job whose lease has
+//! expired is requeued (by any process's dispatcher, before it looks for work), so two
+//! processes on one database never take each other's jobs, and a killed one's job is resumed
+//! by another (or by itself restarted) one lease later. The job's end is written with retries;
+//! a worker that lost its lease writes nothing and stops the job's simulations.
 
 use std::collections::{HashMap, VecDeque};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -28,6 +35,9 @@ use crate::calibration::{
 use crate::dem::EngineError;
 use crate::deposit::{ProgressUpdate, TestInputs, TestResult, engine_fingerprint, run_test};
 use crate::material::{self, BundledMaterial, Material};
+
+/// Tries at writing a job's end: 100 ms doubling to 10 s between them, about a minute in all.
+const FINISH_ATTEMPTS: u32 = 10;
 
 /// How long the dispatcher sleeps when the queue is empty and nobody wakes it.
 const IDLE_POLL: Duration = Duration::from_secs(1);
@@ -90,6 +100,9 @@ impl Live {
 pub enum JobError {
     #[error("cancelled")]
     Cancelled,
+    /// The heartbeat found the job under another process's lease: it owns the job now.
+    #[error("the job's lease was lost to another process")]
+    LeaseLost,
     #[error("{0}")]
     Failed(String),
     #[error(transparent)]
@@ -114,6 +127,10 @@ struct Outcome {
 #[derive(Clone)]
 pub struct Worker {
     store: Store,
+    /// This process's name in the jobs' leases.
+    owner: Arc<str>,
+    /// How long a claim holds without renewal.
+    lease: Duration,
     /// The pool every run shares ([`RunThreads::Shared`]); `None`: a pool per run.
     shared: Option<Arc<rayon::ThreadPool>>,
     workers: usize,
@@ -138,6 +155,7 @@ impl Worker {
         store: Store,
         workers: usize,
         run_threads: RunThreads,
+        lease: Duration,
     ) -> Result<Self, rayon::ThreadPoolBuildError> {
         let workers = workers.max(1);
         let shared = match run_threads {
@@ -149,8 +167,11 @@ impl Worker {
                     .build()?,
             )),
         };
+        let owner = format!("pid{}-{:08x}", std::process::id(), rand::random::<u32>());
         Ok(Self {
             store,
+            owner: Arc::from(owner),
+            lease,
             shared,
             workers,
             live: Live::default(),
@@ -184,6 +205,58 @@ impl Worker {
         self.workers
     }
 
+    /// This process's name in the leases.
+    pub fn owner(&self) -> &str {
+        &self.owner
+    }
+
+    /// Renews the lease of `job` every third of it until the job is no longer this process's
+    /// (then returns); a cancel asked through any process's API stops the job here. A failed
+    /// renewal is retried at the next beat: the lease outlasts two of them.
+    async fn keep_lease(&self, job: &str, live: &LiveJob) {
+        loop {
+            tokio::time::sleep(self.lease / 3).await;
+            match self.store.renew(job, &self.owner, self.lease).await {
+                Ok(Some(cancel)) => {
+                    if cancel {
+                        live.cancel.store(true, Ordering::Relaxed);
+                    }
+                }
+                Ok(None) => return,
+                Err(e) => warn!(error = %e, "the job's lease could not be renewed; retrying"),
+            }
+        }
+    }
+
+    /// Writes the end of a job, retrying a failed write (a locked or briefly absent database)
+    /// with a growing pause, for about a minute; false when the job is no longer this
+    /// process's.
+    async fn finish(
+        &self,
+        job: &str,
+        status: &str,
+        error: Option<&str>,
+        summary: Option<&str>,
+    ) -> Result<bool, StoreError> {
+        let mut pause = Duration::from_millis(100);
+        let mut attempt = 1;
+        loop {
+            match self
+                .store
+                .finish_job(job, &self.owner, status, error, summary)
+                .await
+            {
+                Err(e) if attempt < FINISH_ATTEMPTS => {
+                    warn!(error = %e, attempt, "the job's end could not be stored; retrying");
+                    tokio::time::sleep(pause).await;
+                    pause = (pause * 2).min(Duration::from_secs(10));
+                    attempt += 1;
+                }
+                done => return done,
+            }
+        }
+    }
+
     /// Serves the queue for ever.
     pub async fn dispatch(self) {
         loop {
@@ -202,33 +275,41 @@ impl Worker {
 
     /// Executes the oldest queued job, if any; returns whether there was one.
     pub async fn execute_next(&self) -> Result<bool, StoreError> {
+        let requeued = self.store.recover().await?;
+        if requeued > 0 {
+            info!(requeued, "jobs whose lease expired are queued again");
+        }
         let Some(job) = self.store.next_queued().await? else {
             return Ok(false);
         };
         let live = Arc::new(LiveJob::default());
         self.live.insert(&job.id, live.clone());
-        if !self.store.claim(&job.id).await? {
+        if !self.store.claim(&job.id, &self.owner, self.lease).await? {
             self.live.remove(&job.id);
             return Ok(true);
         }
-        let span = info_span!("job", id = %job.id, kind = %job.kind);
-        let outcome = self.run_job(&job, &live).instrument(span.clone()).await;
-        // Stops whatever may still run (only after an early error).
+        let span = info_span!("job", id = %job.id, kind = %job.kind, worker = %self.owner);
+        let outcome = tokio::select! {
+            outcome = self.run_job(&job, &live).instrument(span.clone()) => outcome,
+            () = self.keep_lease(&job.id, &live) => Err(JobError::LeaseLost),
+        };
+        // Stops whatever may still run (only after an early error, or a lost lease).
         live.cancel.store(true, Ordering::Relaxed);
         let _enter = span.enter();
         let finished = match outcome {
             Ok(summary) => {
                 info!(runs = summary.runs, "job succeeded");
                 let json = serde_json::to_string(&summary).ok();
-                self.store
-                    .finish_job(&job.id, "succeeded", None, json.as_deref())
+                self.finish(&job.id, "succeeded", None, json.as_deref())
                     .await
             }
             Err(JobError::Cancelled) => {
                 info!("job cancelled");
-                self.store
-                    .finish_job(&job.id, "cancelled", None, None)
-                    .await
+                self.finish(&job.id, "cancelled", None, None).await
+            }
+            Err(JobError::LeaseLost) => {
+                warn!("the job's lease expired and another process took it; stopped here");
+                Ok(true)
             }
             Err(e) => {
                 warn!(error = %e, "job failed");
@@ -236,13 +317,14 @@ impl Worker {
                     JobError::Store(s) => format!("internal error: {s}"),
                     other => other.to_string(),
                 };
-                self.store
-                    .finish_job(&job.id, "failed", Some(&message), None)
-                    .await
+                self.finish(&job.id, "failed", Some(&message), None).await
             }
         };
         self.live.remove(&job.id);
-        finished.map(|()| true)
+        if let Ok(false) = finished {
+            warn!("the job's end was not stored: it is another process's now");
+        }
+        finished.map(|_| true)
     }
 
     async fn run_job(&self, job: &JobRow, live: &LiveJob) -> Result<JobSummary, JobError> {

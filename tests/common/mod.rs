@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use repose::service::client::{Response, request};
-use repose::service::{self, Config, Database, Limits, RunThreads, Server};
+use repose::service::{self, Config, DEFAULT_LEASE, Database, Limits, RunThreads, Server};
 use serde_json::{Value, json};
 
 /// A fresh folder under the system's temporary directory.
@@ -29,6 +29,7 @@ pub async fn start(db: PathBuf, workers: usize, limits: Limits) -> Server {
         run_threads: RunThreads::default(),
         limits,
         api_token: None,
+        lease: DEFAULT_LEASE,
     })
     .await
     .expect("the service starts")
