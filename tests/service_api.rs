@@ -232,6 +232,34 @@ async fn bad_input_is_4xx_naming_the_field() {
         (
             "POST",
             "/v1/jobs".into(),
+            Some(sweep(json!({ "fidelity": { "time_step_fraction": 1e-9 } }))),
+            422,
+            "fidelity.time_step_fraction",
+        ),
+        (
+            "POST",
+            "/v1/jobs".into(),
+            Some(sweep(json!({ "fidelity": { "stiffness_scale": 1e6 } }))),
+            422,
+            "fidelity.stiffness_scale",
+        ),
+        (
+            "POST",
+            "/v1/jobs".into(),
+            Some(sweep(json!({ "fidelity": { "lift_speed_m_s": 1e-9 } }))),
+            422,
+            "fidelity.lift_speed_m_s",
+        ),
+        (
+            "POST",
+            "/v1/jobs".into(),
+            Some(sweep(json!({ "fidelity": { "fill_mass_fraction": 1e-7 } }))),
+            422,
+            "fidelity.fill_mass_fraction",
+        ),
+        (
+            "POST",
+            "/v1/jobs".into(),
             Some(sweep(json!({ "fidelity": { "spheres_per_clump": 0 } }))),
             422,
             "fidelity.spheres_per_clump",
@@ -382,7 +410,7 @@ async fn bad_input_is_4xx_naming_the_field() {
         addr,
         "POST",
         "/v1/jobs",
-        Some(&cases[21].2.clone().unwrap()),
+        Some(&cases[25].2.clone().unwrap()),
     )
     .await
     .json();
@@ -392,7 +420,7 @@ async fn bad_input_is_4xx_naming_the_field() {
         addr,
         "POST",
         "/v1/jobs",
-        Some(&cases[22].2.clone().unwrap()),
+        Some(&cases[26].2.clone().unwrap()),
     )
     .await
     .json();
@@ -481,7 +509,7 @@ async fn failed_simulation_and_calibration_without_deposit() {
     let job = submit(
         addr,
         &json!({ "material_id": id, "kind": "sweep", "friction_deg": [30], "replicates": 1,
-                 "fidelity": { "fill_mass_fraction": 0.02, "stiffness_scale": 1e-7 } }),
+                 "fidelity": { "fill_mass_fraction": 0.02, "stiffness_scale": 1e-6 } }),
     )
     .await;
     let failed = wait_for(addr, &job, is_final).await;
@@ -514,6 +542,23 @@ async fn failed_simulation_and_calibration_without_deposit() {
         "{failed}"
     );
     assert_eq!(failed["progress"]["runs_done"], 2);
+
+    // Knobs each within its range whose phases could not end within the step budget: the run
+    // fails before it simulates, saying why.
+    let endless = submit(
+        addr,
+        &json!({ "material_id": id, "kind": "sweep", "friction_deg": [30], "replicates": 1,
+                 "fidelity": { "fill_mass_fraction": 0.02, "stiffness_scale": 1.0,
+                               "time_step_fraction": 0.01, "lift_speed_m_s": 0.005 } }),
+    )
+    .await;
+    let failed = wait_for(addr, &endless, is_final).await;
+    assert_eq!(failed["status"], "failed", "{failed}");
+    let error = failed["error"].as_str().unwrap();
+    assert!(
+        error.contains("step budget") && error.contains("time_step_fraction"),
+        "{error}"
+    );
     server.stop().await.unwrap();
 }
 

@@ -41,6 +41,12 @@ fn default_fill_candidates() -> u32 {
 /// 0.42 (8, the fill before: 0.33; 256: 0.46 at 4x the cost), BENCHMARKS.md 8.
 pub const FILL_CANDIDATES: u32 = 64;
 
+/// Most steps a phase of a test may take [-]: a run whose phase could need more to reach its
+/// simulated-time limit (fill 5 s, lift to the cylinder's height, rest 10 s) at its time step
+/// fails before it starts. The full-size M2 test at the defaults could need at most 9.4e5 per
+/// phase and takes about 1.6e5; the real stiffness at 0.2 of the critical step, 1.9e7.
+pub const MAX_STEPS_PER_PHASE: f64 = 5e7;
+
 /// Most candidates per grain a fill may try (the fill's cost grows in proportion) [-].
 pub const MAX_FILL_CANDIDATES: u32 = 4096;
 
@@ -68,19 +74,24 @@ impl Default for Fidelity {
 
 impl Fidelity {
     /// Every knob outside its range, as (knob name, rule); empty when all are usable. The
-    /// engine's guard may still stop a run whose knobs pass (a too soft or too coarse scene).
+    /// ranges keep a run finite and physical: no stiffer than the material itself (a stiffer
+    /// scene only shortens the step) and no softer than 1e-6 of it; a time step of at least 0.01
+    /// of the critical one (the fidelity report's finest is 0.05); a lift of 0.005-2 m/s (a
+    /// tenth of the default to 40x it); a rest speed of 1e-4 to 1 m/s. The engine's guard may
+    /// still stop a run whose knobs pass (a too soft or too coarse scene), and the step budget
+    /// ([`MAX_STEPS_PER_PHASE`]) one whose phases could not end in it.
     pub fn problems(&self) -> Vec<(&'static str, &'static str)> {
-        let finite_positive = |v: f64| v.is_finite() && v > 0.0;
+        let within = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
         [
             (
-                finite_positive(self.stiffness_scale),
+                within(self.stiffness_scale, 1e-6, 1.0),
                 "stiffness_scale",
-                "must be positive",
+                "must lie in [1e-6, 1]",
             ),
             (
-                self.time_step_fraction > 0.0 && self.time_step_fraction <= 1.0,
+                within(self.time_step_fraction, 0.01, 1.0),
                 "time_step_fraction",
-                "must lie in (0, 1]",
+                "must lie in [0.01, 1]",
             ),
             (
                 self.fill_mass_fraction > 0.0 && self.fill_mass_fraction <= 1.0,
@@ -88,14 +99,14 @@ impl Fidelity {
                 "must lie in (0, 1]",
             ),
             (
-                finite_positive(self.lift_speed_m_s),
+                within(self.lift_speed_m_s, 0.005, 2.0),
                 "lift_speed_m_s",
-                "must be positive",
+                "must lie in [0.005, 2] m/s",
             ),
             (
-                finite_positive(self.rest_speed_m_s),
+                within(self.rest_speed_m_s, 1e-4, 1.0),
                 "rest_speed_m_s",
-                "must be positive",
+                "must lie in [1e-4, 1] m/s",
             ),
             (
                 self.spheres_per_clump != Some(0),
@@ -104,7 +115,7 @@ impl Fidelity {
             ),
             (
                 self.sleep_speed_m_s
-                    .is_none_or(|v| finite_positive(v) && v <= self.rest_speed_m_s),
+                    .is_none_or(|v| v > 0.0 && v <= self.rest_speed_m_s),
                 "sleep_speed_m_s",
                 "must be positive and at most rest_speed_m_s (or null for no freezing)",
             ),

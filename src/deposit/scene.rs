@@ -19,7 +19,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::fidelity::Fidelity;
+use super::fidelity::{Fidelity, MAX_STEPS_PER_PHASE};
 
 use super::fill::{ColumnShape, column_shape, fill_column};
 use super::measure::{DirectionAngles, MeasureConfig, Profile, mean_angles, measure};
@@ -346,13 +346,14 @@ pub fn fill_test(
     ))?;
     let impact_speed = (2.0 * 9.81 * column_top).sqrt();
     let estimate = world.auto_time_step(impact_speed, f.time_step_fraction)?;
+    check_step_budget(estimate.dt_s, shell_height / f.lift_speed_m_s)?;
 
     let mut spilled = 0.0;
     let fill = settle(
         &mut world,
         Settle {
             rest_speed: f.rest_speed_m_s,
-            max_time: 5.0,
+            max_time: FILL_MAX_TIME_S,
             speed_cap: Some(FILL_SPEED_CAP_M_S),
         },
         plate_r,
@@ -375,6 +376,30 @@ pub fn fill_test(
         column_settled,
         fill,
     })
+}
+
+/// Simulated time after which the fill ends anyway [s].
+const FILL_MAX_TIME_S: f64 = 5.0;
+
+/// Refuses a run whose fill, lift (`lift_s` at most [s]) or rest could need more than
+/// [`MAX_STEPS_PER_PHASE`] steps of `dt` [s] to reach its simulated-time limit.
+fn check_step_budget(dt: f64, lift_s: f64) -> Result<(), EngineError> {
+    for (phase, limit_s) in [
+        ("fill", FILL_MAX_TIME_S),
+        ("lift", lift_s),
+        ("rest", REST_MAX_TIME_S),
+    ] {
+        let steps = limit_s / dt;
+        if steps.is_nan() || steps > MAX_STEPS_PER_PHASE {
+            return Err(EngineError::InvalidInput(format!(
+                "step budget: the {phase} could take {steps:.2e} steps ({limit_s:.2} s simulated \
+                 at a time step of {dt:.2e} s), more than the {MAX_STEPS_PER_PHASE:.0e} a phase \
+                 may take: a larger time_step_fraction or a smaller stiffness_scale (or, for the \
+                 lift, a faster lift_speed_m_s)"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Runs one cylinder-lift test: the fill ([`fill_test`]), the lift, the rest, the measurement.

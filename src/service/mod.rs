@@ -105,7 +105,7 @@ pub async fn start(config: Config) -> Result<Server, ServiceError> {
 
 impl Server {
     /// Stops serving. Simulations in flight are abandoned, not cancelled: their job stays
-    /// `running` in the database and is requeued by the next start.
+    /// `running` in the database and is requeued once its lease expires.
     pub async fn stop(self) -> Result<(), ServiceError> {
         self.dispatcher.abort();
         let _ = self.shutdown.send(());

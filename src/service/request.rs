@@ -399,6 +399,16 @@ pub fn job_spec(
         ));
     }
     let spheres = estimated_spheres(material, &spec.fidelity);
+    if spheres == 0 {
+        let fill = material.definition.test.fill_mass_kg * spec.fidelity.fill_mass_fraction;
+        return Err(ApiError::invalid(
+            "fidelity.fill_mass_fraction",
+            format!(
+                "the simulated fill ({fill:.3e} kg) holds no grain of the grading: a larger \
+                 fill_mass_fraction"
+            ),
+        ));
+    }
     if spheres > limits.max_spheres_per_run {
         return Err(ApiError::limit(
             StatusCode::UNPROCESSABLE_ENTITY,
