@@ -42,3 +42,45 @@ proptest! {
         prop_assert!((large.total_mass_kg - 50.0).abs() < 0.5);
     }
 }
+
+/// Cross-check tier: the expected grain and sphere counts computed from the grading and the
+/// templates' volumes (`Material::expected_counts`, which the service uses to bound a request
+/// before making anything) agree with the counts of generated populations of the bundled
+/// materials, within 5% over seeds 1-4 at 15% and 100% of their fills.
+#[test]
+fn expected_counts_match_generated_populations() {
+    use repose::material::{BundledMaterial, bundled_json, check};
+    for which in [
+        BundledMaterial::M1,
+        BundledMaterial::M2,
+        BundledMaterial::M3,
+    ] {
+        let m = check(&bundled_json(which))
+            .1
+            .expect("a valid bundled material");
+        for fraction in [0.15, 1.0] {
+            let fill = m.definition.test.fill_mass_kg * fraction;
+            let (grains, spheres) = m.expected_counts(fill, None);
+            let (mut made_grains, mut made_spheres) = (0.0, 0.0);
+            for seed in 1..=4 {
+                let p = m.population(fill, seed);
+                made_grains += p.grains.len() as f64 / 4.0;
+                made_spheres += p
+                    .grains
+                    .iter()
+                    .map(|g| m.templates[g.template].spheres.len() as f64)
+                    .sum::<f64>()
+                    / 4.0;
+            }
+            for (what, expected, made) in [
+                ("grains", grains, made_grains),
+                ("spheres", spheres, made_spheres),
+            ] {
+                assert!(
+                    (expected / made - 1.0).abs() < 0.05,
+                    "{which:?} at {fraction}: {what} expected {expected:.0}, made {made:.0}"
+                );
+            }
+        }
+    }
+}

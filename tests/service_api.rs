@@ -148,6 +148,11 @@ async fn bad_input_is_4xx_naming_the_field() {
     invalid["grading"][0]["passing_pct"] = json!(150.0);
     invalid["colour"] = json!("grey");
     let huge = format!("{{\"name\": \"{}\"}}", "x".repeat(200_000));
+    // Inputs that once built billions of grains on an HTTP thread before any limit was checked.
+    let mut heavy: Value = serde_json::from_str(&m2()).unwrap();
+    heavy["test"]["fill_mass_kg"] = json!(1e9);
+    let mut fine: Value = serde_json::from_str(&m2()).unwrap();
+    fine["grading"][0]["size_mm"] = json!(1e-6);
     let sweep = |extra: Value| {
         let mut b = json!({ "material_id": id, "kind": "sweep", "friction_deg": [30],
                             "replicates": 1, "fidelity": tiny_fidelity() });
@@ -375,6 +380,20 @@ async fn bad_input_is_4xx_naming_the_field() {
             "colour",
         ),
         ("GET", "/v1/nothing".into(), None, 404, "path"),
+        (
+            "POST",
+            "/v1/materials".into(),
+            Some(heavy.to_string()),
+            422,
+            "test.fill_mass_kg",
+        ),
+        (
+            "POST",
+            "/v1/materials".into(),
+            Some(fine.to_string()),
+            422,
+            "grading[0].size_mm",
+        ),
     ];
     for (method, path, body, status, field) in &cases {
         let r = call(addr, method, path, body.as_deref()).await;

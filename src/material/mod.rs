@@ -14,7 +14,9 @@ mod validate;
 
 pub use bundled::{BundledMaterial, bundled_material};
 pub use grading::{Grading, GradingSummary, uscs};
-pub use population::{Grain, Population, RelativeErrors, SieveComparison, TemplateSize, generate};
+pub use population::{
+    Grain, Population, RelativeErrors, SieveComparison, TemplateSize, expected_counts, generate,
+};
 pub use reduce::reduce_template;
 pub use restitution::{
     ESTIMATE_TOLERANCE, MOMENTUM_TOLERANCE, PendulumResult, RestitutionSummary, evaluate, summarise,
@@ -103,6 +105,23 @@ impl Material {
             self.definition.density_kg_m3,
             fill_mass_kg,
             seed,
+        )
+    }
+
+    /// Expected grains and spheres of a population of `fill_mass_kg` [kg] with at most
+    /// `spheres_per_clump` spheres a grain ([`expected_counts`]; no population is made).
+    pub fn expected_counts(&self, fill_mass_kg: f64, spheres_per_clump: Option<u32>) -> (f64, f64) {
+        let spheres: Vec<usize> = self
+            .templates
+            .iter()
+            .map(|t| spheres_per_clump.map_or(t.spheres.len(), |k| t.spheres.len().min(k as usize)))
+            .collect();
+        expected_counts(
+            &self.grading,
+            &self.sizes,
+            &spheres,
+            self.definition.density_kg_m3,
+            fill_mass_kg,
         )
     }
 

@@ -69,6 +69,45 @@ pub struct RelativeErrors {
     pub cc: f64,
 }
 
+/// Expected number of grains and of their spheres in a population of [`generate`], without
+/// making one: per sieve interval, its target mass over the mean grain mass (templates drawn by
+/// weight, sizes log-uniform between the sieves: E[d^3] = (hi^3 - lo^3) / (3 ln(hi / lo))),
+/// each grain counted with its template's `spheres` (weighted the same way). O(sieves x
+/// templates), for bounding the work of a request before any.
+pub fn expected_counts(
+    grading: &Grading,
+    templates: &[TemplateSize],
+    spheres: &[usize],
+    density: f64,
+    fill_mass_kg: f64,
+) -> (f64, f64) {
+    let total_weight: f64 = templates.iter().map(|t| t.weight).sum();
+    let shape: f64 = templates
+        .iter()
+        .map(|t| t.weight / total_weight * t.volume / t.sieve_size.powi(3))
+        .sum();
+    let per_grain: f64 = templates
+        .iter()
+        .zip(spheres)
+        .map(|(t, &n)| t.weight / total_weight * n as f64)
+        .sum();
+    let mut grains = 0.0;
+    for w in grading.points().windows(2) {
+        let (lo, hi) = (w[0].size_mm * 1e-3, w[1].size_mm * 1e-3);
+        let target = fill_mass_kg * (w[1].passing_pct - w[0].passing_pct) / 100.0;
+        if target <= 0.0 {
+            continue;
+        }
+        let mean_cube = if hi > lo {
+            (hi.powi(3) - lo.powi(3)) / (3.0 * (hi / lo).ln())
+        } else {
+            lo.powi(3)
+        };
+        grains += target / (density * shape * mean_cube);
+    }
+    (grains, grains * per_grain)
+}
+
 /// Generates grains of total mass about `fill_mass_kg` [kg] of solid density `density`
 /// [kg/m^3] matching `grading`, from `templates`.
 pub fn generate(

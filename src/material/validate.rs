@@ -138,10 +138,14 @@ fn grading(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {
     }
     let mut ok = true;
     for (k, p) in g.iter().enumerate() {
-        if !(p.size_mm.is_finite() && p.size_mm > 0.0) {
+        let (lo, hi) = SIEVE_RANGE_MM;
+        if !(lo..=hi).contains(&p.size_mm) {
             e.push(error(
                 format!("grading[{k}].size_mm"),
-                "a sieve aperture must be a positive number of mm",
+                format!(
+                    "a sieve aperture must lie in [{lo}, {hi}] mm, got {}",
+                    p.size_mm
+                ),
             ));
             ok = false;
         }
@@ -191,15 +195,45 @@ fn grading(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {
     }
 }
 
+/// Most clump templates a material may have, and most spheres per template: the check's
+/// connectivity test is quadratic in a template's spheres, and the paper's clumps have tens.
+pub const MAX_TEMPLATES: usize = 1000;
+pub const MAX_SPHERES_PER_TEMPLATE: usize = 256;
+
+/// Largest fill mass [kg] (the paper's tests hold about 8 kg) and the range of sieve apertures
+/// [mm] (gravels and sands: 0.01 mm to 1 m).
+pub const MAX_FILL_MASS_KG: f64 = 1000.0;
+pub const SIEVE_RANGE_MM: (f64, f64) = (0.01, 1000.0);
+
 fn clumps(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {
     if m.clumps.is_empty() {
         e.push(error("clumps", "needs at least one clump template"));
+    }
+    if m.clumps.len() > MAX_TEMPLATES {
+        e.push(error(
+            "clumps",
+            format!(
+                "at most {MAX_TEMPLATES} clump templates, got {}",
+                m.clumps.len()
+            ),
+        ));
+        return;
     }
     for (c, clump) in m.clumps.iter().enumerate() {
         if clump.spheres.is_empty() {
             e.push(error(
                 format!("clumps[{c}].spheres"),
                 "a template needs at least one sphere",
+            ));
+            continue;
+        }
+        if clump.spheres.len() > MAX_SPHERES_PER_TEMPLATE {
+            e.push(error(
+                format!("clumps[{c}].spheres"),
+                format!(
+                    "at most {MAX_SPHERES_PER_TEMPLATE} spheres per template, got {}",
+                    clump.spheres.len()
+                ),
             ));
             continue;
         }
@@ -298,6 +332,15 @@ fn test_geometry(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {
         "a diameter in mm",
     );
     positive(e, "test.fill_mass_kg", t.fill_mass_kg, "a mass in kg");
+    if t.fill_mass_kg > MAX_FILL_MASS_KG {
+        e.push(error(
+            "test.fill_mass_kg",
+            format!(
+                "at most {MAX_FILL_MASS_KG} kg (the paper's tests hold about 8 kg), got {}",
+                t.fill_mass_kg
+            ),
+        ));
+    }
     if t.plate_diameter_mm.is_finite() && t.plate_diameter_mm <= t.cylinder_diameter_mm {
         e.push(error(
             "test.plate_diameter_mm",

@@ -2,6 +2,7 @@
 //! submit a job, describe a job.
 
 use std::sync::Arc;
+use std::time::Duration;
 
 use serde::Serialize;
 use serde_json::Value;
@@ -23,6 +24,28 @@ pub struct AppState {
     pub api_token: Option<Arc<str>>,
 }
 
+/// Longest a material check may take [s] before the request is refused.
+const CHECK_BUDGET: Duration = Duration::from_secs(30);
+
+/// The materials check (its mass integration and connectivity test are CPU work) on a blocking
+/// thread, so the HTTP threads keep serving, within [`CHECK_BUDGET`].
+pub async fn check_material(text: String) -> Result<(CheckReport, Option<Material>), ApiError> {
+    let task = tokio::task::spawn_blocking(move || material::check(&text));
+    match tokio::time::timeout(CHECK_BUDGET, task).await {
+        Ok(Ok(checked)) => Ok(checked),
+        Ok(Err(e)) => Err(ApiError::Internal(format!(
+            "the material check failed: {e}"
+        ))),
+        Err(_) => Err(ApiError::invalid(
+            "clumps",
+            format!(
+                "checking the material took longer than {} s: fewer or smaller clump templates",
+                CHECK_BUDGET.as_secs()
+            ),
+        )),
+    }
+}
+
 /// A random id with a prefix naming what it identifies (`m-` materials, `j-` jobs).
 fn new_id(prefix: &str) -> String {
     format!("{prefix}{:012x}", rand::random::<u64>() >> 16)
@@ -37,7 +60,7 @@ pub async fn submit_material(
     if let Err(e) = serde_json::from_str::<Value>(text) {
         return Err(ApiError::malformed("body", format!("malformed JSON: {e}")));
     }
-    let (report, material) = material::check(text);
+    let (report, material) = check_material(text.to_string()).await?;
     let Some(material) = material else {
         return Err(ApiError::Invalid(
             report
@@ -71,7 +94,7 @@ pub async fn load_material(
         .material(id)
         .await?
         .ok_or_else(|| ApiError::not_found(field, format!("no material with id `{id}`")))?;
-    match material::check(&row.json) {
+    match check_material(row.json.clone()).await? {
         (_, Some(m)) => Ok((row, m)),
         (report, None) => Err(ApiError::Invalid(
             report

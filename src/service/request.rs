@@ -203,10 +203,17 @@ fn friction_problem(phi: f64) -> Option<&'static str> {
     (!(phi > 0.0 && phi < 90.0)).then_some("a friction angle must lie in (0, 90) deg")
 }
 
-/// Spheres of one simulation of `material` at `fidelity`: the population of seed 1 at the
-/// simulated fill mass, each grain counted with its template's spheres.
+/// Spheres of one simulation of `material` at `fidelity`, about: the expected count of a
+/// population at the simulated fill mass, computed without making one (a huge fill or tiny
+/// sieves cost nothing to refuse); below 100 expected grains, the population of seed 1 itself,
+/// each grain counted with its template's spheres (so that a fill holding none is seen).
 pub fn estimated_spheres(material: &Material, fidelity: &Fidelity) -> usize {
     let fill = material.definition.test.fill_mass_kg * fidelity.fill_mass_fraction;
+    let (grains, spheres) = material.expected_counts(fill, fidelity.spheres_per_clump);
+    if grains >= 100.0 {
+        // Saturating: an absurd fill reads as usize::MAX and is refused by the limit.
+        return spheres.round() as usize;
+    }
     material
         .population(fill, 1)
         .grains

@@ -335,7 +335,10 @@ impl Worker {
             .material(&job.material_id)
             .await?
             .ok_or_else(|| JobError::Failed(format!("material {} is gone", job.material_id)))?;
-        let material = match material::check(&row.json) {
+        let material = match crate::service::app::check_material(row.json.clone())
+            .await
+            .map_err(|e| JobError::Failed(e.to_string()))?
+        {
             (_, Some(m)) => Arc::new(m),
             (report, None) => {
                 return Err(JobError::Failed(format!(
