@@ -83,6 +83,11 @@ paths:
                   limit: { type: integer }
                   offset: { type: integer }
         "400": { $ref: "#/components/responses/Malformed" }
+        "422":
+          description: A query value out of range, or an unknown status
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
   /v1/materials/{id}:
     get:
       summary: A material with its derived grading, restitution and deposit statistics
@@ -151,6 +156,11 @@ paths:
                   limit: { type: integer }
                   offset: { type: integer }
         "400": { $ref: "#/components/responses/Malformed" }
+        "422":
+          description: A query value out of range, or an unknown status
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
   /v1/jobs/{id}:
     get:
       summary: Status, progress, timestamps, error, and the summary when done

@@ -72,6 +72,11 @@ async fn sweep_submit_poll_download() {
     assert_eq!(listed["total"], 1);
     assert_eq!(listed["jobs"][0]["id"], job.as_str());
     assert_eq!(get(addr, "/v1/jobs?status=queued").await.json()["total"], 0);
+    // Query strings are percent-decoded.
+    let encoded = get(addr, "/v1/jobs?status=succ%65eded&limit=%31")
+        .await
+        .json();
+    assert_eq!(encoded["total"], 1, "{encoded}");
 
     let summary = &done["summary"]["frictions"][0];
     assert!(
@@ -370,8 +375,10 @@ async fn bad_input_is_4xx_naming_the_field() {
         ("GET", "/v1/jobs/j-none/runs.csv".into(), None, 404, "id"),
         ("GET", "/v1/materials/m-none".into(), None, 404, "id"),
         ("POST", "/v1/jobs/j-none/cancel".into(), None, 404, "id"),
-        ("GET", "/v1/jobs?status=bad".into(), None, 400, "status"),
-        ("GET", "/v1/jobs?limit=0".into(), None, 400, "limit"),
+        ("GET", "/v1/jobs?status=bad".into(), None, 422, "status"),
+        ("GET", "/v1/jobs?limit=0".into(), None, 422, "limit"),
+        ("GET", "/v1/jobs?limit=ten".into(), None, 400, "limit"),
+        ("GET", "/v1/materials?offset=-1".into(), None, 422, "offset"),
         (
             "GET",
             "/v1/materials?colour=red".into(),

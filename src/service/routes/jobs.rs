@@ -52,7 +52,7 @@ pub async fn list(
     if let Some(s) = status
         && !STATUSES.contains(&s)
     {
-        return Err(ApiError::malformed(
+        return Err(ApiError::invalid(
             "status",
             format!("unknown status `{s}`; one of {}", STATUSES.join(", ")),
         ));

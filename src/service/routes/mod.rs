@@ -170,37 +170,33 @@ pub struct Page {
     pub offset: i64,
 }
 
-/// Reads a query string with the keys `allowed`; an unknown key or an unreadable value is a
-/// 400 naming it.
+/// Reads a query string (percent-decoded, `+` as a space) with the keys `allowed`; an unknown
+/// key is a 400 naming it.
 fn query(raw: Option<&str>, allowed: &[&str]) -> Result<HashMap<String, String>, ApiError> {
     let mut out = HashMap::new();
-    for pair in raw.unwrap_or("").split('&').filter(|p| !p.is_empty()) {
-        let (k, v) = pair.split_once('=').unwrap_or((pair, ""));
-        if !allowed.contains(&k) {
+    for (k, v) in form_urlencoded::parse(raw.unwrap_or("").as_bytes()) {
+        if !allowed.contains(&k.as_ref()) {
             return Err(ApiError::malformed(
                 k,
                 format!("unknown query parameter; known: {}", allowed.join(", ")),
             ));
         }
-        out.insert(k.to_string(), v.to_string());
+        out.insert(k.into_owned(), v.into_owned());
     }
     Ok(out)
 }
 
 fn page(q: &HashMap<String, String>) -> Result<Page, ApiError> {
+    // Not an integer: 400 (unreadable); an integer out of range: 422 (invalid).
     let number = |key: &str, default: i64, lo: i64, hi: i64| -> Result<i64, ApiError> {
-        match q.get(key) {
-            None => Ok(default),
-            Some(v) => v
-                .parse::<i64>()
-                .ok()
-                .filter(|n| (lo..=hi).contains(n))
-                .ok_or_else(|| {
-                    ApiError::malformed(
-                        key,
-                        format!("must be an integer in {lo}..={hi}, got `{v}`"),
-                    )
-                }),
+        let Some(v) = q.get(key) else {
+            return Ok(default);
+        };
+        let rule = format!("must be an integer in {lo}..={hi}, got `{v}`");
+        match v.parse::<i64>() {
+            Err(_) => Err(ApiError::malformed(key, rule)),
+            Ok(n) if !(lo..=hi).contains(&n) => Err(ApiError::invalid(key, rule)),
+            Ok(n) => Ok(n),
         }
     };
     Ok(Page {
