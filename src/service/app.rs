@@ -200,11 +200,11 @@ pub struct JobView {
 }
 
 pub async fn job_view(state: &AppState, job: JobRow) -> Result<JobView, ApiError> {
-    let runs = state.store.runs(&job.id).await?;
+    let runs = state.store.run_times(&job.id).await?;
     let walls: Vec<f64> = runs
         .iter()
-        .filter(|r| r.status == "succeeded")
-        .map(|r| r.wall_s)
+        .filter(|(status, _)| status == "succeeded")
+        .map(|&(_, wall_s)| wall_s)
         .collect();
     let remaining = (job.runs_total - job.runs_done).max(0);
     let active = matches!(job.status.as_str(), "queued" | "running");
@@ -229,7 +229,7 @@ pub async fn job_view(state: &AppState, job: JobRow) -> Result<JobView, ApiError
         progress: Progress {
             runs_done: job.runs_done,
             runs_total: job.runs_total,
-            runs_failed: runs.iter().filter(|r| r.status == "failed").count(),
+            runs_failed: runs.iter().filter(|(status, _)| status == "failed").count(),
             running,
             eta_s,
         },

@@ -444,6 +444,19 @@ impl Store {
     }
 
     /// The job's runs ordered by friction angle, then seed.
+    /// The status and wall time [s] of each stored run of a job, without the results (what a
+    /// poll of the job needs: its progress and ETA).
+    pub async fn run_times(&self, job_id: &str) -> Result<Vec<(String, f64)>, StoreError> {
+        let rows = sqlx::query("SELECT status, wall_s FROM runs WHERE job_id = ?")
+            .bind(job_id)
+            .fetch_all(&self.pool)
+            .await?;
+        Ok(rows
+            .iter()
+            .map(|r| Ok((r.try_get("status")?, r.try_get("wall_s")?)))
+            .collect::<Result<_, sqlx::Error>>()?)
+    }
+
     pub async fn runs(&self, job_id: &str) -> Result<Vec<RunRow>, StoreError> {
         let sql = sqlx::AssertSqlSafe(format!(
             "SELECT {RUN_COLUMNS} FROM runs WHERE job_id = ? ORDER BY friction_deg, seed"
