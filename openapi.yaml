@@ -21,6 +21,8 @@ paths:
       summary: Liveness and database check
       security: []
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "200":
           description: Healthy
           content:
@@ -41,6 +43,8 @@ paths:
           application/json:
             schema: { type: object, description: "see README, Materials" }
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "201":
           description: Stored; the body has the id and the derived report
@@ -63,6 +67,8 @@ paths:
         - $ref: "#/components/parameters/limit"
         - $ref: "#/components/parameters/offset"
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: A page of materials
@@ -94,6 +100,8 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: The definition and its report
@@ -117,6 +125,8 @@ paths:
           application/json:
             schema: { $ref: "#/components/schemas/JobRequest" }
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "202":
           description: Queued
@@ -143,6 +153,8 @@ paths:
         - $ref: "#/components/parameters/limit"
         - $ref: "#/components/parameters/offset"
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: A page of jobs
@@ -167,6 +179,8 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: The job
@@ -185,6 +199,8 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: CSV
@@ -203,6 +219,8 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "200":
           description: CSV
@@ -216,6 +234,8 @@ paths:
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
         "401": { $ref: "#/components/responses/Unauthorized" }
         "202":
           description: Cancelled, or cancelling (a running simulation stops within a second)
@@ -249,6 +269,16 @@ components:
       in: query
       schema: { type: integer, minimum: 0, default: 0 }
   responses:
+    MethodNotAllowed:
+      description: The path exists but not with this method
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
+    Internal:
+      description: Something the client cannot fix (a database failure is logged, not detailed)
+      content:
+        application/json:
+          schema: { $ref: "#/components/schemas/Error" }
     Unauthorized:
       description: The server has an API token and the request does not carry it (field authorization)
       headers:
