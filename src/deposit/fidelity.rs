@@ -41,12 +41,6 @@ fn default_fill_candidates() -> u32 {
 /// 0.42 (8, the fill before: 0.33; 256: 0.46 at 4x the cost), BENCHMARKS.md 8.
 pub const FILL_CANDIDATES: u32 = 64;
 
-/// Most steps a phase of a test may take [-]: a run whose phase could need more to reach its
-/// simulated-time limit (fill 5 s, lift to the cylinder's height, rest 10 s) at its time step
-/// fails before it starts. The full-size M2 test at the defaults could need at most 9.4e5 per
-/// phase and takes about 1.6e5; the real stiffness at 0.2 of the critical step, 1.9e7.
-pub const MAX_STEPS_PER_PHASE: f64 = 5e7;
-
 /// Most candidates per grain a fill may try (the fill's cost grows in proportion) [-].
 pub const MAX_FILL_CANDIDATES: u32 = 4096;
 
@@ -79,7 +73,7 @@ impl Fidelity {
     /// of the critical one (the fidelity report's finest is 0.05); a lift of 0.005-2 m/s (a
     /// tenth of the default to 40x it); a rest speed of 1e-4 to 1 m/s. The engine's guard may
     /// still stop a run whose knobs pass (a too soft or too coarse scene), and the step budget
-    /// ([`MAX_STEPS_PER_PHASE`]) one whose phases could not end in it.
+    /// ([`MAX_STEPS_PER_PHASE`](super::scene::MAX_STEPS_PER_PHASE)) one whose phases could not end in it.
     pub fn problems(&self) -> Vec<(&'static str, &'static str)> {
         let within = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
         [

@@ -19,7 +19,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::fidelity::{Fidelity, MAX_STEPS_PER_PHASE};
+use super::fidelity::Fidelity;
 
 use super::fill::{ColumnShape, column_shape, fill_column};
 use super::measure::{DirectionAngles, MeasureConfig, Profile, mean_angles, measure};
@@ -380,6 +380,12 @@ pub fn fill_test(
 
 /// Simulated time after which the fill ends anyway [s].
 const FILL_MAX_TIME_S: f64 = 5.0;
+
+/// Most steps a phase of a test may take [-]: a run whose phase could need more to reach its
+/// simulated-time limit (fill 5 s, lift to the cylinder's height, rest 10 s) at its time step
+/// fails before it starts. The full-size M2 test at the defaults could need at most 9.4e5 per
+/// phase and takes about 1.6e5; the real stiffness at 0.2 of the critical step, 1.9e7.
+pub const MAX_STEPS_PER_PHASE: f64 = 5e7;
 
 /// Refuses a run whose fill, lift (`lift_s` at most [s]) or rest could need more than
 /// [`MAX_STEPS_PER_PHASE`] steps of `dt` [s] to reach its simulated-time limit.

@@ -108,13 +108,17 @@ impl Material {
         )
     }
 
+    /// Spheres of a grain of template `t` with at most `spheres_per_clump` spheres a grain.
+    pub fn grain_spheres(&self, t: usize, spheres_per_clump: Option<u32>) -> usize {
+        let n = self.templates[t].spheres.len();
+        spheres_per_clump.map_or(n, |k| n.min(k as usize))
+    }
+
     /// Expected grains and spheres of a population of `fill_mass_kg` [kg] with at most
     /// `spheres_per_clump` spheres a grain ([`expected_counts`]; no population is made).
     pub fn expected_counts(&self, fill_mass_kg: f64, spheres_per_clump: Option<u32>) -> (f64, f64) {
-        let spheres: Vec<usize> = self
-            .templates
-            .iter()
-            .map(|t| spheres_per_clump.map_or(t.spheres.len(), |k| t.spheres.len().min(k as usize)))
+        let spheres: Vec<usize> = (0..self.templates.len())
+            .map(|t| self.grain_spheres(t, spheres_per_clump))
             .collect();
         expected_counts(
             &self.grading,

@@ -49,17 +49,10 @@ pub struct Server {
     dispatcher: JoinHandle<()>,
 }
 
-/// Opens and migrates the database, requeues the jobs a previous process left running, starts
-/// the worker and the HTTP server.
+/// Opens and migrates the database, starts the worker (whose dispatcher requeues the jobs whose
+/// lease expired, a previous process's included, before it looks for work) and the HTTP server.
 pub async fn start(config: Config) -> Result<Server, ServiceError> {
     let store = Store::open(&config.database).await?;
-    let requeued = store.recover().await?;
-    if requeued > 0 {
-        info!(
-            requeued,
-            "jobs left running by a previous process are queued again"
-        );
-    }
     let worker = Worker::new(
         store.clone(),
         config.workers,

@@ -218,12 +218,7 @@ pub fn estimated_spheres(material: &Material, fidelity: &Fidelity) -> usize {
         .population(fill, 1)
         .grains
         .iter()
-        .map(|g| {
-            let spheres = material.templates[g.template].spheres.len();
-            fidelity
-                .spheres_per_clump
-                .map_or(spheres, |k| spheres.min(k as usize))
-        })
+        .map(|g| material.grain_spheres(g.template, fidelity.spheres_per_clump))
         .sum()
 }
 
