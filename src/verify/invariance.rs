@@ -11,10 +11,13 @@ use crate::dem::{
 };
 
 /// A pile of 3-sphere clumps falling into a box for 2000 steps, on `threads` threads with a
-/// Verlet skin of `skin_fraction` of the largest radius; returns every sphere position.
+/// Verlet skin of `skin_fraction` of the largest radius, stepped on one thread below
+/// `parallel_min_spheres` (its 1,800 spheres are below the default, so the thread checks pass
+/// 0 to make two threads split the steps); returns every sphere position.
 pub fn falling_clumps(
     threads: usize,
     skin_fraction: f64,
+    parallel_min_spheres: usize,
 ) -> Result<Vec<Vector3<f64>>, EngineError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -28,6 +31,7 @@ pub fn falling_clumps(
         };
         let config = WorldConfig {
             skin_fraction,
+            parallel_min_spheres,
             ..WorldConfig::default()
         };
         let mut world = World::new(material, 0.5, 0.5, config)?;
@@ -98,8 +102,8 @@ fn differing_coordinates(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> usize {
 /// 1 thread against 2: the number of sphere coordinates that differ in any bit (theory 0).
 pub fn thread_independence() -> Result<Check, EngineError> {
     let default_skin = WorldConfig::default().skin_fraction;
-    let one = falling_clumps(1, default_skin)?;
-    let two = falling_clumps(2, default_skin)?;
+    let one = falling_clumps(1, default_skin, 0)?;
+    let two = falling_clumps(2, default_skin, 0)?;
     Ok(Check::new(
         "thread independence",
         "sphere coordinates differing between 1 and 2 threads",
@@ -113,8 +117,8 @@ pub fn thread_independence() -> Result<Check, EngineError> {
 /// differ in any bit (theory 0; contacts that end right after a rebuild would keep a stale
 /// tangential history if the lists lost their touching flags).
 pub fn skin_independence() -> Result<Check, EngineError> {
-    let thin = falling_clumps(1, 0.1)?;
-    let thick = falling_clumps(1, 0.5)?;
+    let thin = falling_clumps(1, 0.1, 0)?;
+    let thick = falling_clumps(1, 0.5, 0)?;
     Ok(Check::new(
         "skin independence",
         "sphere coordinates differing between skins of 0.1 and 0.5 r_max",

@@ -14,7 +14,7 @@ pub use impact::{
     ImpactReport, ImpactSetup, ImpactTarget, hertz_duration_factor_by_quadrature, normal_impact,
 };
 pub use incline::{InclineReport, block_on_incline, block_on_incline_with};
-pub use invariance::{skin_independence, thread_independence};
+pub use invariance::{falling_clumps, skin_independence, thread_independence};
 pub use mass::{lens_checks, separated_spheres_checks};
 pub use oblique::{ObliqueReport, oblique_impact, reduced_oblique_model};
 pub use rotation::{FreeRotationReport, dzhanibekov_flip_times, free_rotation};

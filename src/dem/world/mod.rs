@@ -5,13 +5,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use nalgebra::{UnitQuaternion, Vector3};
-use rayon::prelude::*;
 
 use super::body::{Bodies, Spheres};
 use super::clump::ClumpTemplate;
 use super::drift::{DriftChunk, DriftInputs, drift};
 use super::error::EngineError;
-use super::forces::{self, BodyHot, ContactBuffers, ForceInputs, SphereHot};
+use super::forces::{self, BodyHot, ContactBuffers, ForceInputs, Kick, SphereHot};
 use super::grid::{NeighborList, allowance};
 use super::material::{ContactPair, Material};
 use super::wall::Wall;
@@ -53,6 +52,10 @@ pub struct WorldConfig {
     pub energy_tolerance: f64,
     /// Freezing of bodies at rest (None: every body is integrated every step).
     pub sleep: Option<SleepConfig>,
+    /// A world with fewer spheres runs its steps on one thread, whatever the pool: its steps
+    /// are too short for the parallel regions to repay waking another thread (BENCHMARKS 8.13).
+    /// Results do not depend on it (they do not depend on the thread count).
+    pub parallel_min_spheres: usize,
 }
 
 impl Default for WorldConfig {
@@ -64,6 +67,7 @@ impl Default for WorldConfig {
             energy_check_interval: 500,
             energy_tolerance: 0.05,
             sleep: None,
+            parallel_min_spheres: 2000,
         }
     }
 }
@@ -73,11 +77,12 @@ impl Default for WorldConfig {
 pub struct PhaseTimes {
     /// Neighbour-list checks and rebuilds.
     pub broad_phase: Duration,
-    /// Sphere-sphere contact forces and their accumulation.
+    /// Sphere-sphere and sphere-wall contact forces, their accumulation and the second half
+    /// kick (one pass over the bodies).
     pub contacts: Duration,
-    /// Sphere-wall contact forces.
+    /// The walls' total forces and work.
     pub walls: Duration,
-    /// Kicks, drifts and sphere placement.
+    /// The first half kick, drift and sphere placement.
     pub integration: Duration,
 }
 
@@ -112,6 +117,8 @@ pub struct World {
     forces_ready: bool,
     times: PhaseTimes,
     cancel: Option<Arc<AtomicBool>>,
+    /// The one-thread pool that runs a world below `parallel_min_spheres` (made on first use).
+    serial_pool: Option<Arc<rayon::ThreadPool>>,
 }
 
 impl World {
@@ -151,6 +158,7 @@ impl World {
             forces_ready: false,
             times: PhaseTimes::default(),
             cancel: None,
+            serial_pool: None,
         })
     }
 
@@ -287,12 +295,33 @@ impl World {
     /// Advances `steps` steps. The loop runs on a worker of the current rayon pool, so the
     /// parallel loops inside each step do not each pay a cross-thread hand-off.
     pub fn run(&mut self, steps: u64) -> Result<(), EngineError> {
-        rayon::scope(|_| {
-            for _ in 0..steps {
-                self.step()?;
+        let steps_all = |world: &mut Self| {
+            rayon::scope(|_| {
+                for _ in 0..steps {
+                    world.step()?;
+                }
+                Ok(())
+            })
+        };
+        if self.spheres.len() >= self.config.parallel_min_spheres
+            || rayon::current_num_threads() == 1
+        {
+            return steps_all(self);
+        }
+        let pool = match &self.serial_pool {
+            Some(pool) => Arc::clone(pool),
+            None => {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .thread_name(|_| "repose-serial".to_string())
+                    .build()
+                    .map(Arc::new)
+                    .map_err(|e| EngineError::InvalidInput(format!("thread pool: {e}")))?;
+                self.serial_pool = Some(Arc::clone(&pool));
+                pool
             }
-            Ok(())
-        })
+        };
+        pool.install(|| steps_all(self))
     }
 
     /// Advances one velocity-Verlet step (NO_SQUISH for rotations).
@@ -319,7 +348,7 @@ impl World {
             }
             self.refresh_neighbors();
             // At the positions of the last step: over no time.
-            self.compute_forces(0.0)?;
+            self.compute_forces(0.0, false)?;
             self.forces_ready = true;
         }
         if self.energy_reference.is_none() {
@@ -339,10 +368,9 @@ impl World {
         self.times.integration += t1 - t0;
 
         self.refresh_neighbors();
-        self.compute_forces(self.dt)?;
+        self.compute_forces(self.dt, true)?;
 
         let t2 = Instant::now();
-        self.kick();
         self.update_sleep();
         self.times.integration += t2.elapsed();
 
@@ -435,41 +463,6 @@ impl World {
         Ok(())
     }
 
-    /// Second half kick.
-    fn kick(&mut self) {
-        let half = 0.5 * self.dt;
-        let b = &mut self.bodies;
-        b.velocity
-            .par_iter_mut()
-            .zip(b.angular_momentum.par_iter_mut())
-            .zip(b.angular_velocity.par_iter_mut())
-            .zip(
-                b.force
-                    .par_iter()
-                    .zip(b.torque.par_iter())
-                    .zip(b.inv_mass.par_iter())
-                    .zip(b.inv_inertia.par_iter())
-                    .zip(b.rotation.par_iter())
-                    .zip(b.sphere_count.par_iter())
-                    .zip(b.asleep.par_iter()),
-            )
-            .with_min_len(512)
-            .for_each(
-                |(((v, l), w), ((((((f, t), inv_m), inv_i), r), count), &asleep))| {
-                    if asleep {
-                        return;
-                    }
-                    *v += f * (half * inv_m);
-                    *l += t * half;
-                    *w = if *count == 1 {
-                        *l * inv_i.x
-                    } else {
-                        Bodies::omega_from(r, inv_i, l)
-                    };
-                },
-            );
-    }
-
     fn unstable(&self, body: usize, cause: String) -> EngineError {
         EngineError::Unstable {
             step: self.step,
@@ -480,8 +473,9 @@ impl World {
     }
 
     /// Gravity and all contact forces and torques of the current configuration, the contacts'
-    /// histories advanced over `dt` [s] (0: a re-evaluation at the positions of the last one).
-    fn compute_forces(&mut self, dt: f64) -> Result<(), EngineError> {
+    /// histories advanced over `dt` [s] (0: a re-evaluation at the positions of the last one);
+    /// with `kick`, each body's second half kick as soon as its force is complete.
+    fn compute_forces(&mut self, dt: f64, kick: bool) -> Result<(), EngineError> {
         let t0 = Instant::now();
         let b = &mut self.bodies;
         let inputs = ForceInputs {
@@ -497,30 +491,38 @@ impl World {
             asleep: (self.config.sleep.is_some() && self.outputs_reusable)
                 .then_some(b.asleep.as_slice()),
         };
-        let mut too_deep = forces::first_sphere_pass(
+        let report = forces::first_pass(
             &inputs,
             &mut self.neighbors,
             &mut self.buffers,
             &mut b.force,
             &mut b.torque,
         );
-        let t1 = Instant::now();
-        too_deep |= forces::wall_pass(&inputs, &mut self.neighbors, &mut self.buffers);
-        let t2 = Instant::now();
+        let kick = kick.then(|| Kick {
+            half: 0.5 * self.dt,
+            inv_mass: &b.inv_mass,
+            inv_inertia: &b.inv_inertia,
+            rotation: &b.rotation,
+            sphere_count: &b.sphere_count,
+            asleep: &b.asleep,
+            velocity: &mut b.velocity,
+            angular_momentum: &mut b.angular_momentum,
+            angular_velocity: &mut b.angular_velocity,
+        });
         forces::second_pass(
             &inputs,
             &self.neighbors,
             &self.buffers,
             &mut b.force,
             &mut b.torque,
+            kick,
         );
-        let t3 = Instant::now();
+        let t2 = Instant::now();
 
         for f in &mut self.wall_force {
             *f = Vector3::zeros();
         }
         let mut wall_power = 0.0;
-        let mut wall_touching = 0;
         for ((p, out), &touching) in self
             .neighbors
             .wall_pairs
@@ -532,20 +534,16 @@ impl World {
                 let w = p.wall as usize;
                 self.wall_force[w] -= out.force;
                 wall_power += out.force.dot(&self.walls[w].velocity);
-                wall_touching += 1;
             }
         }
         self.wall_work += wall_power * dt;
-        self.touching = (
-            self.neighbors.pair_touching.iter().filter(|&&t| t).count(),
-            wall_touching,
-        );
-        let t4 = Instant::now();
-        self.times.contacts += (t1 - t0) + (t3 - t2);
-        self.times.walls += (t2 - t1) + (t4 - t3);
+        self.touching = (report.touching_pairs, report.touching_wall_pairs);
+        let t3 = Instant::now();
+        self.times.contacts += t2 - t0;
+        self.times.walls += t3 - t2;
 
         self.outputs_reusable = true;
-        if too_deep {
+        if report.too_deep {
             return Err(self.deepest_overlap_error());
         }
         Ok(())
