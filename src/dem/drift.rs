@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use super::forces::{BodyHot, SphereHot};
-use super::integrator::rotate_free;
+use super::integrator::rotate_free_batch;
 
 /// Read-only inputs of the drift.
 pub(super) struct DriftInputs<'a> {
@@ -66,6 +66,9 @@ impl DriftReport {
 /// Bodies per task below which a chunk is not split further.
 const GRAIN: usize = 256;
 
+/// Clumps rotated side by side.
+const LANES: usize = 4;
+
 impl<'a> DriftChunk<'a> {
     fn len(&self) -> usize {
         self.position.len()
@@ -116,7 +119,7 @@ impl<'a> DriftChunk<'a> {
 }
 
 /// Runs the fused half kick, drift, rotation and sphere placement over `chunk`.
-pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
+pub(super) fn drift(inputs: &DriftInputs, mut chunk: DriftChunk) -> DriftReport {
     let n = chunk.len();
     if n > GRAIN {
         let mid = chunk.first_body + n / 2;
@@ -132,65 +135,110 @@ pub(super) fn drift(inputs: &DriftInputs, chunk: DriftChunk) -> DriftReport {
         not_finite: None,
         too_fast: None,
     };
-    for local in 0..n {
-        let b = chunk.first_body + local;
-        if inputs.asleep.is_some_and(|a| a[b]) {
-            continue;
-        }
-        let inv_i = inputs.inv_inertia[b];
-        let v = &mut chunk.velocity[local];
-        *v += inputs.force[b] * (half * inputs.inv_mass[b]);
-        let x = &mut chunk.position[local];
-        *x += *v * dt;
-        let l = &mut chunk.angular_momentum[local];
-        *l += inputs.torque[b] * half;
-        let count = inputs.sphere_count[b] as usize;
-        let w = if count == 1 {
-            // A sphere's orientation is not observable: skip the rotation.
-            *l * inv_i.x
-        } else {
-            let (r, l_new, w) = rotate_free(&mut chunk.orientation[local], l, &inv_i, dt);
-            chunk.rotation[local] = r;
-            *l = l_new;
-            w
-        };
-        chunk.angular_velocity[local] = w;
-        // A sum is finite only if every term is.
-        if report.not_finite.is_none() && !(x.sum() + v.sum() + l.sum()).is_finite() {
-            report.not_finite = Some(b);
-        }
-        chunk.body_hot[local] = BodyHot {
-            position: *x,
-            velocity: *v,
-            angular_velocity: w,
-            mass: inputs.mass[b],
-        };
-        let first = inputs.first_sphere[b] as usize;
-        let r = &chunk.rotation[local];
-        for s in first..first + count {
-            let p = if count == 1 {
-                *x
+    // Bodies go in groups of LANES: kicks and drifts first, then the rotations of the group's
+    // clumps side by side (`rotate_free_batch`), then each body's spheres.
+    let mut group = 0;
+    while group < n {
+        let end = (group + LANES).min(n);
+        let mut rotating = [0usize; LANES];
+        let mut lanes = 0;
+        for local in group..end {
+            let b = chunk.first_body + local;
+            if inputs.asleep.is_some_and(|a| a[b]) {
+                continue;
+            }
+            let v = &mut chunk.velocity[local];
+            *v += inputs.force[b] * (half * inputs.inv_mass[b]);
+            chunk.position[local] += *v * dt;
+            let l = &mut chunk.angular_momentum[local];
+            *l += inputs.torque[b] * half;
+            if inputs.sphere_count[b] == 1 {
+                // A sphere's orientation is not observable: skip the rotation.
+                chunk.angular_velocity[local] = *l * inputs.inv_inertia[b].x;
             } else {
-                *x + r * inputs.local[s]
-            };
-            let k = s - chunk.first_sphere;
-            // Moving more than its radius in a step, a sphere could pass through another
-            // between two force evaluations, unseen by the contact detection.
-            let step2 = (p - chunk.sphere_position[k]).norm_squared();
-            let radius = inputs.radius[s];
-            if step2 > radius * radius && report.too_fast.is_none() {
-                report.too_fast = Some((b, step2.sqrt(), radius));
-            }
-            chunk.sphere_position[k] = p;
-            chunk.sphere_hot[k] = SphereHot {
-                centre: p,
-                radius: inputs.radius[s],
-            };
-            if let Some(r0) = inputs.reference.get(s) {
-                let used2 = (p - r0).norm_squared() * inputs.inverse_allowance2[s];
-                report.max_used2 = report.max_used2.max(used2);
+                rotating[lanes] = local;
+                lanes += 1;
             }
         }
+        if lanes > 0 {
+            // Unused lanes turn a body at rest, which costs nothing and touches no state.
+            let mut q = [UnitQuaternion::identity(); LANES];
+            let mut l = [Vector3::zeros(); LANES];
+            let mut inv_i = [Vector3::zeros(); LANES];
+            for (lane, &local) in rotating[..lanes].iter().enumerate() {
+                q[lane] = chunk.orientation[local];
+                l[lane] = chunk.angular_momentum[local];
+                inv_i[lane] = inputs.inv_inertia[chunk.first_body + local];
+            }
+            let turned = rotate_free_batch(&mut q, &l, &inv_i, dt);
+            for (lane, &local) in rotating[..lanes].iter().enumerate() {
+                let (r, l_new, w) = turned[lane];
+                chunk.orientation[local] = q[lane];
+                chunk.rotation[local] = r;
+                chunk.angular_momentum[local] = l_new;
+                chunk.angular_velocity[local] = w;
+            }
+        }
+        for local in group..end {
+            let b = chunk.first_body + local;
+            if inputs.asleep.is_some_and(|a| a[b]) {
+                continue;
+            }
+            let (x, v, l) = (
+                chunk.position[local],
+                chunk.velocity[local],
+                chunk.angular_momentum[local],
+            );
+            // A sum is finite only if every term is.
+            if report.not_finite.is_none() && !(x.sum() + v.sum() + l.sum()).is_finite() {
+                report.not_finite = Some(b);
+            }
+            chunk.body_hot[local] = BodyHot {
+                position: x,
+                velocity: v,
+                angular_velocity: chunk.angular_velocity[local],
+                mass: inputs.mass[b],
+            };
+            place_spheres(inputs, &mut chunk, local, &mut report);
+        }
+        group = end;
     }
     report
+}
+
+/// Places the spheres of body `local` of the chunk from its position and rotation, checks the
+/// step of each and records how much of its allowance each has used.
+#[inline(always)]
+fn place_spheres(
+    inputs: &DriftInputs,
+    chunk: &mut DriftChunk,
+    local: usize,
+    report: &mut DriftReport,
+) {
+    let b = chunk.first_body + local;
+    let x = chunk.position[local];
+    let count = inputs.sphere_count[b] as usize;
+    let first = inputs.first_sphere[b] as usize;
+    let r = &chunk.rotation[local];
+    for s in first..first + count {
+        let p = if count == 1 {
+            x
+        } else {
+            x + r * inputs.local[s]
+        };
+        let k = s - chunk.first_sphere;
+        // Moving more than its radius in a step, a sphere could pass through another
+        // between two force evaluations, unseen by the contact detection.
+        let step2 = (p - chunk.sphere_position[k]).norm_squared();
+        let radius = inputs.radius[s];
+        if step2 > radius * radius && report.too_fast.is_none() {
+            report.too_fast = Some((b, step2.sqrt(), radius));
+        }
+        chunk.sphere_position[k] = p;
+        chunk.sphere_hot[k] = SphereHot { centre: p, radius };
+        if let Some(r0) = inputs.reference.get(s) {
+            let used2 = (p - r0).norm_squared() * inputs.inverse_allowance2[s];
+            report.max_used2 = report.max_used2.max(used2);
+        }
+    }
 }
