@@ -22,7 +22,7 @@ pub use damping::{
     closed_form_damping_ratio, damping_ratio_for_restitution, restitution_for_damping_ratio,
 };
 pub use error::EngineError;
-pub use integrator::rotate_free;
+pub use integrator::{rotate_free, rotate_free_batch};
 pub use material::{ContactPair, HERTZ_DURATION_FACTOR, Material, rayleigh_time};
 pub use wall::{Wall, WallProbe, WallShape, open_box};
 pub use world::{PhaseTimes, SleepConfig, TimeStepEstimate, World, WorldConfig};
