@@ -27,11 +27,7 @@ paths:
           description: Healthy
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  status: { type: string, example: ok }
-                  version: { type: string }
+              schema: { $ref: "#/components/schemas/Health" }
         "503":
           description: The database does not answer
   /v1/materials:
@@ -50,14 +46,7 @@ paths:
           description: Stored; the body has the id and the derived report
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  id: { type: string }
-                  name: { type: string }
-                  url: { type: string }
-                  created_at: { type: string }
-                  report: { type: object }
+              schema: { $ref: "#/components/schemas/MaterialCreated" }
         "400": { $ref: "#/components/responses/Malformed" }
         "413": { $ref: "#/components/responses/Limit" }
         "422": { $ref: "#/components/responses/Invalid" }
@@ -74,20 +63,7 @@ paths:
           description: A page of materials
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  materials:
-                    type: array
-                    items:
-                      type: object
-                      properties:
-                        id: { type: string }
-                        name: { type: string }
-                        created_at: { type: string }
-                  total: { type: integer }
-                  limit: { type: integer }
-                  offset: { type: integer }
+              schema: { $ref: "#/components/schemas/MaterialList" }
         "400": { $ref: "#/components/responses/Malformed" }
         "422":
           description: A query value out of range, or an unknown status
@@ -107,14 +83,7 @@ paths:
           description: The definition and its report
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  id: { type: string }
-                  name: { type: string }
-                  created_at: { type: string }
-                  material: { type: object }
-                  report: { type: object }
+              schema: { $ref: "#/components/schemas/MaterialView" }
         "404": { $ref: "#/components/responses/NotFound" }
   /v1/jobs:
     post:
@@ -132,13 +101,7 @@ paths:
           description: Queued
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  id: { type: string }
-                  status: { type: string, example: queued }
-                  status_url: { type: string }
-                  runs_total: { type: integer }
+              schema: { $ref: "#/components/schemas/JobCreated" }
         "400": { $ref: "#/components/responses/Malformed" }
         "404": { $ref: "#/components/responses/NotFound" }
         "413": { $ref: "#/components/responses/Limit" }
@@ -160,13 +123,7 @@ paths:
           description: A page of jobs
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  jobs: { type: array, items: { type: object } }
-                  total: { type: integer }
-                  limit: { type: integer }
-                  offset: { type: integer }
+              schema: { $ref: "#/components/schemas/JobList" }
         "400": { $ref: "#/components/responses/Malformed" }
         "422":
           description: A query value out of range, or an unknown status
@@ -313,6 +270,7 @@ components:
       enum: [queued, running, succeeded, failed, cancelled]
     Error:
       type: object
+      additionalProperties: false
       required: [error, field]
       properties:
         error: { type: string }
@@ -321,6 +279,8 @@ components:
           type: array
           items:
             type: object
+            additionalProperties: false
+            required: [field, message]
             properties:
               field: { type: string }
               message: { type: string }
@@ -387,14 +347,94 @@ components:
           type: integer
           description: "calibration only: run budget; default 15 x replicates, capped by max_runs_per_job"
         fidelity: { $ref: "#/components/schemas/Fidelity" }
-    Job:
+    Health:
       type: object
+      additionalProperties: false
+      required: [status, version]
+      properties:
+        status: { type: string, example: ok }
+        version: { type: string }
+    MaterialCreated:
+      type: object
+      additionalProperties: false
+      required: [id, name, url, created_at, report]
+      properties:
+        id: { type: string }
+        name: { type: string }
+        url: { type: string }
+        created_at: { type: string }
+        report: { type: object, description: "the derived grading, restitution and deposit statistics" }
+    MaterialListItem:
+      type: object
+      additionalProperties: false
+      required: [id, name, created_at]
+      properties:
+        id: { type: string }
+        name: { type: string }
+        created_at: { type: string }
+    MaterialList:
+      type: object
+      additionalProperties: false
+      required: [materials, total, limit, offset]
+      properties:
+        materials: { type: array, items: { $ref: "#/components/schemas/MaterialListItem" } }
+        total: { type: integer }
+        limit: { type: integer }
+        offset: { type: integer }
+    MaterialView:
+      type: object
+      additionalProperties: false
+      required: [id, name, created_at, material, report]
+      properties:
+        id: { type: string }
+        name: { type: string }
+        created_at: { type: string }
+        material: { type: object, description: "the material as registered (README, Materials)" }
+        report: { type: object, description: "the derived grading, restitution and deposit statistics" }
+    JobCreated:
+      type: object
+      additionalProperties: false
+      required: [id, status, status_url, runs_total]
+      properties:
+        id: { type: string }
+        status: { type: string, example: queued }
+        status_url: { type: string }
+        runs_total: { type: integer }
+    JobListItem:
+      type: object
+      additionalProperties: false
+      required: [id, material_id, kind, status, runs_done, runs_total, created_at, finished_at,
+        status_url]
       properties:
         id: { type: string }
         material_id: { type: string }
         kind: { type: string, enum: [sweep, calibration] }
         status: { $ref: "#/components/schemas/Status" }
-        request: { type: object, description: "the request with every default filled in" }
+        runs_done: { type: integer }
+        runs_total: { type: integer }
+        created_at: { type: string }
+        finished_at: { type: string, nullable: true }
+        status_url: { type: string }
+    JobList:
+      type: object
+      additionalProperties: false
+      required: [jobs, total, limit, offset]
+      properties:
+        jobs: { type: array, items: { $ref: "#/components/schemas/JobListItem" } }
+        total: { type: integer }
+        limit: { type: integer }
+        offset: { type: integer }
+    Job:
+      type: object
+      additionalProperties: false
+      required: [id, material_id, kind, status, request, error, cancel_requested, created_at,
+        started_at, finished_at, worker, progress, summary, links]
+      properties:
+        id: { type: string }
+        material_id: { type: string }
+        kind: { type: string, enum: [sweep, calibration] }
+        status: { $ref: "#/components/schemas/Status" }
+        request: { type: object, nullable: true, description: "the request with every default filled in" }
         error: { type: string, nullable: true }
         cancel_requested: { type: boolean }
         created_at: { type: string }
@@ -406,6 +446,8 @@ components:
           description: The worker process that claimed the job last (its lease), as its logs name it
         progress:
           type: object
+          additionalProperties: false
+          required: [runs_done, runs_total, runs_failed, running, eta_s]
           properties:
             runs_done: { type: integer }
             runs_total: { type: integer }
@@ -414,6 +456,8 @@ components:
               type: array
               items:
                 type: object
+                additionalProperties: false
+                required: [friction_deg, seed, phase, simulated_s]
                 properties:
                   friction_deg: { type: number }
                   seed: { type: integer }
@@ -427,4 +471,12 @@ components:
             When succeeded: per friction angle the box-plot statistics of alpha1 and alpha2
             (n, mean, std, median, q1, q3, min, max [deg]); for calibrations the chosen
             friction_deg with interval_deg, and the estimate of each objective.
-        links: { type: object }
+        links:
+          type: object
+          additionalProperties: false
+          required: [self, runs_csv, summary_csv, cancel]
+          properties:
+            self: { type: string }
+            runs_csv: { type: string }
+            summary_csv: { type: string }
+            cancel: { type: string }
