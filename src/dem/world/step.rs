@@ -1,6 +1,6 @@
 //! The time loop: one velocity-Verlet step is a drift (first half kick, drift, rotation,
 //! sphere placement), a neighbour-list check, and the force passes with the second half kick:
-//! three parallel regions, or none for a world below `parallel_min_spheres`.
+//! three parallel regions, on one thread for a world below `parallel_min_spheres`.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
