@@ -11,6 +11,7 @@ use common::{
     call, get, heap_fidelity, is_final, m2, post, start_with_m2, submit, tiny_fidelity, wait_for,
 };
 use repose::service::Limits;
+use repose::service::client::Response;
 use serde_json::{Map, Value, json};
 
 /// openapi.yaml as JSON, `nullable` rewritten into draft-4 types.
@@ -58,6 +59,17 @@ impl Contract {
             .map(|e| format!("{} at {}", e, e.instance_path()))
             .collect();
         assert!(errors.is_empty(), "{what}: {errors:#?}\nbody: {body:#}");
+    }
+
+    /// Asserts that `response` has `status` and that its body matches the schema for it.
+    fn expect(&self, method: &str, path: &str, status: u16, response: &Response) {
+        assert_eq!(
+            response.status,
+            status,
+            "{method} {path}: {}",
+            response.text()
+        );
+        self.check(method, path, status, &response.json());
     }
 
     fn check(&self, method: &str, path: &str, status: u16, body: &Value) {
@@ -114,14 +126,11 @@ async fn every_response_matches_its_schema() {
         &material.json(),
     );
     let missing = get(addr, "/v1/materials/m-000000000000").await;
-    assert_eq!(missing.status, 404);
-    contract.check("get", "/v1/materials/{id}", 404, &missing.json());
+    contract.expect("get", "/v1/materials/{id}", 404, &missing);
     let bad_material = call(addr, "POST", "/v1/materials", Some("{\"name\": 1")).await;
-    assert_eq!(bad_material.status, 400);
-    contract.check("post", "/v1/materials", 400, &bad_material.json());
+    contract.expect("post", "/v1/materials", 400, &bad_material);
     let invalid_material = post(addr, "/v1/materials", &json!({ "schema_version": 1 })).await;
-    assert_eq!(invalid_material.status, 422);
-    contract.check("post", "/v1/materials", 422, &invalid_material.json());
+    contract.expect("post", "/v1/materials", 422, &invalid_material);
 
     // A sweep whose runs leave no deposit, and a calibration that heaps: both summaries.
     let sweep = json!({ "material_id": m2_id, "kind": "sweep", "friction_deg": [30],
@@ -146,8 +155,7 @@ async fn every_response_matches_its_schema() {
         );
         contract.check("get", "/v1/jobs/{id}", 200, &done);
         let conflict = call(addr, "POST", &format!("/v1/jobs/{id}/cancel"), None).await;
-        assert_eq!(conflict.status, 409);
-        contract.check("post", "/v1/jobs/{id}/cancel", 409, &conflict.json());
+        contract.expect("post", "/v1/jobs/{id}/cancel", 409, &conflict);
     }
     let jobs = get(addr, "/v1/jobs?limit=10").await;
     contract.check("get", "/v1/jobs", jobs.status, &jobs.json());
@@ -167,23 +175,19 @@ async fn every_response_matches_its_schema() {
         ("/v1/jobs?status=done", 422),
     ] {
         let r = get(addr, path).await;
-        assert_eq!(r.status, status, "{path}");
-        contract.check("get", "/v1/jobs", status, &r.json());
+        contract.expect("get", "/v1/jobs", status, &r);
     }
     let unknown_job = get(addr, "/v1/jobs/j-000000000000").await;
-    assert_eq!(unknown_job.status, 404);
-    contract.check("get", "/v1/jobs/{id}", 404, &unknown_job.json());
+    contract.expect("get", "/v1/jobs/{id}", 404, &unknown_job);
     let malformed_job = call(addr, "POST", "/v1/jobs", Some("[")).await;
-    assert_eq!(malformed_job.status, 400);
-    contract.check("post", "/v1/jobs", 400, &malformed_job.json());
+    contract.expect("post", "/v1/jobs", 400, &malformed_job);
     let invalid_job = post(
         addr,
         "/v1/jobs",
         &json!({ "material_id": m2_id, "kind": "x" }),
     )
     .await;
-    assert_eq!(invalid_job.status, 422);
-    contract.check("post", "/v1/jobs", 422, &invalid_job.json());
+    contract.expect("post", "/v1/jobs", 422, &invalid_job);
     let no_material = post(
         addr,
         "/v1/jobs",
@@ -191,8 +195,7 @@ async fn every_response_matches_its_schema() {
                                                       "friction_deg": [30] }),
     )
     .await;
-    assert_eq!(no_material.status, 404);
-    contract.check("post", "/v1/jobs", 404, &no_material.json());
+    contract.expect("post", "/v1/jobs", 404, &no_material);
     let wrong_method = call(addr, "DELETE", "/v1/jobs", None).await;
     assert_eq!(wrong_method.status, 405);
     contract.check_error("DELETE /v1/jobs 405", &wrong_method.json());
