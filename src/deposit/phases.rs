@@ -80,9 +80,9 @@ pub(super) struct Settle {
 
 /// Runs until every grain still over the plate (within its radius, above its level) has moved
 /// less than the rest speed times `REST_DURATION_S` over the last window of that length: the
-/// displacement of its centre plus its rotation angle times its reach, from the window's start
-/// to its end ([`fastest_point_travel`]), so a grain rolling or spinning counts and one
-/// vibrating in place does not. Ends anyway at the phase's maximum time. Grains that can no
+/// displacement of its centre and of the points where it touches others, from the window's
+/// start to its end ([`fastest_contact_travel`]), so a grain rolling or sliding counts and one
+/// vibrating in place, or turning about its contacts, does not. Ends anyway at the phase's maximum time. Grains that can no
 /// longer touch the plate are removed every check (5 ms) and added to `spilled`; the speed cap,
 /// if any, is applied at every check too.
 pub(super) fn settle(
@@ -122,7 +122,7 @@ pub(super) fn settle(
         let t = world.time();
         // Rounding of the time: a window of 10 checks of 5 ms is one of 50 ms.
         if t - window.0 >= REST_DURATION_S - 0.5 * world.time_step() {
-            let travel = fastest_point_travel(world, &window.1, plate_r);
+            let travel = fastest_contact_travel(world, &window.1, plate_r);
             if travel < limits.rest_speed * (t - window.0) {
                 ended_by_limit = false;
                 break;
@@ -156,38 +156,49 @@ fn poses(world: &World) -> Vec<(Vector3<f64>, UnitQuaternion<f64>)> {
         .collect()
 }
 
-/// How far the fastest point of any grain over the plate (inside its radius, above its level)
-/// has moved since `before` [m]: its centre's displacement plus its rotation angle times its
-/// reach, for a grain touching another; the centre's displacement alone for a grain touching
-/// only the plate, whose turning in place (a clump spinning or rolling round on one or two
-/// contacts, which the Hertz-Mindlin law, with no rolling or twisting resistance, barely damps)
-/// moves no other grain. Net over a window, not the speed at an instant: grains held in the heap
+/// How far any grain over the plate (inside its radius, above its level) has moved since
+/// `before` [m], counting only what can move another grain: its centre's displacement, and for
+/// a grain touching another the travel of the material points at its contacts (with grains and
+/// walls) now. A grain touching only the plate counts its centre alone: its turning in place (a
+/// clump spinning or rolling round on one or two contacts, which the Hertz-Mindlin law, with no
+/// rolling or twisting resistance, barely damps) moves no other grain. So does a grain caged in
+/// the heap that rocks or spins about an axis through its contacts: on a full-size M2 fill one
+/// grain inside the settled column turned by up to 0.6 rad per 50 ms window for 2 s simulated
+/// with its centre in place (BENCHMARKS 8.14), which the rotation times the reach of 8.5 took for
+/// up to 3 mm of travel. Net over a window, not the speed at an instant: grains held in the heap
 /// vibrate in place on their contacts (on a 15% M2 fill: a grain of the bottom layer whose centre
 /// moved 2.5e-5 m and turned 5e-3 rad back and forth in every 5 ms for a second, its place
-/// unchanged), which a criterion on the speed at an instant, or over 5 ms,
-/// took for motion until the phase's time limit.
-fn fastest_point_travel(
+/// unchanged), which a criterion on the speed at an instant, or over 5 ms, took for motion until
+/// the phase's time limit.
+fn fastest_contact_travel(
     world: &World,
     before: &[(Vector3<f64>, UnitQuaternion<f64>)],
     plate_r: f64,
 ) -> f64 {
     let b = world.bodies();
-    let in_heap = world.in_contact_with_bodies();
-    (0..b.len())
-        .filter(|&i| {
-            let p = b.position[i];
-            p.z > 0.0 && p.x * p.x + p.y * p.y < plate_r * plate_r
-        })
+    let over_plate: Vec<bool> = b
+        .position
+        .iter()
+        .map(|p| p.z > 0.0 && p.x * p.x + p.y * p.y < plate_r * plate_r)
+        .collect();
+    let mut travel: Vec<f64> = (0..b.len())
         .map(|i| {
-            let (x0, q0) = before[i];
-            let moved = (b.position[i] - x0).norm();
-            if in_heap[i] {
-                moved + (b.orientation[i] * q0.inverse()).angle() * b.reach[i]
+            if over_plate[i] {
+                (b.position[i] - before[i].0).norm()
             } else {
-                moved
+                0.0
             }
         })
-        .fold(0.0, f64::max)
+        .collect();
+    let in_heap = world.in_contact_with_bodies();
+    for (i, c) in world.contact_points() {
+        if over_plate[i] && in_heap[i] {
+            let (x0, q0) = before[i];
+            let was = x0 + q0 * (b.orientation[i].inverse() * (c - b.position[i]));
+            travel[i] = travel[i].max((c - was).norm());
+        }
+    }
+    travel.into_iter().fold(0.0, f64::max)
 }
 
 /// The grains that can no longer touch the plate (a disc of radius `plate_r` [m] at z = 0):

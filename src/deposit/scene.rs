@@ -5,9 +5,9 @@
 //! standing on it; nothing else. The grains are deposited down the cylinder ([`fill_column`]) and
 //! settle no faster than `FILL_SPEED_CAP_M_S`. Grains that can no longer touch the plate (wholly
 //! below it, or below its top and beyond its rim by more than their reach) are removed and
-//! counted as spilled. "At rest" means the fastest point of any grain over the plate (its centre
-//! plus its rotation times its reach) moved less than `rest_speed_m_s` times `REST_DURATION_S`
-//! over a window of that length.
+//! counted as spilled. "At rest" means no grain over the plate moved (its centre, or the
+//! material points where it touches others) farther than `rest_speed_m_s` times
+//! `REST_DURATION_S` over a window of that length.
 
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;

@@ -339,6 +339,34 @@ impl World {
         touching
     }
 
+    /// The contact points of the last force evaluation [m], each with the body it belongs to:
+    /// for two touching spheres, the middle of their overlap on the line of centres (once for
+    /// each of the two bodies); for a sphere touching a wall, the wall's closest point.
+    pub fn contact_points(&self) -> Vec<(usize, Vector3<f64>)> {
+        let (n, s) = (&self.neighbors, &self.spheres);
+        let mut points = Vec::new();
+        for (p, _) in n.pairs.iter().zip(&n.pair_touching).filter(|(_, t)| **t) {
+            let (a, b) = (p.a as usize, p.b as usize);
+            let d = s.position[b] - s.position[a];
+            let gap = d.norm();
+            let overlap = s.radius[a] + s.radius[b] - gap;
+            let c = s.position[a] + d * ((s.radius[a] - 0.5 * overlap) / gap.max(1e-300));
+            points.push((p.body_a as usize, c));
+            points.push((p.body_b as usize, c));
+        }
+        for (p, _) in n
+            .wall_pairs
+            .iter()
+            .zip(&n.wall_touching)
+            .filter(|(_, t)| **t)
+        {
+            let sphere = p.sphere as usize;
+            let c = self.walls[p.wall as usize].probe(&s.position[sphere]).point;
+            points.push((s.body[sphere] as usize, c));
+        }
+        points
+    }
+
     /// Simulated time [s].
     pub fn time(&self) -> f64 {
         self.time
