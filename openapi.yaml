@@ -37,7 +37,7 @@ paths:
         required: true
         content:
           application/json:
-            schema: { type: object, description: "see README, Materials" }
+            schema: { $ref: "#/components/schemas/Material" }
       responses:
         "405": { $ref: "#/components/responses/MethodNotAllowed" }
         "500": { $ref: "#/components/responses/Internal" }
@@ -363,7 +363,7 @@ components:
         name: { type: string }
         url: { type: string }
         created_at: { type: string }
-        report: { type: object, description: "the derived grading, restitution and deposit statistics" }
+        report: { $ref: "#/components/schemas/MaterialReport" }
     MaterialListItem:
       type: object
       additionalProperties: false
@@ -389,8 +389,8 @@ components:
         id: { type: string }
         name: { type: string }
         created_at: { type: string }
-        material: { type: object, description: "the material as registered (README, Materials)" }
-        report: { type: object, description: "the derived grading, restitution and deposit statistics" }
+        material: { $ref: "#/components/schemas/Material" }
+        report: { $ref: "#/components/schemas/MaterialReport" }
     JobCreated:
       type: object
       additionalProperties: false
@@ -434,7 +434,10 @@ components:
         material_id: { type: string }
         kind: { type: string, enum: [sweep, calibration] }
         status: { $ref: "#/components/schemas/Status" }
-        request: { type: object, nullable: true, description: "the request with every default filled in" }
+        request:
+          nullable: true
+          description: "the request with every default filled in (null if it cannot be read)"
+          anyOf: [{ $ref: "#/components/schemas/ResolvedJobRequest" }]
         error: { type: string, nullable: true }
         cancel_requested: { type: boolean }
         created_at: { type: string }
@@ -465,12 +468,9 @@ components:
                   simulated_s: { type: number }
             eta_s: { type: number, nullable: true }
         summary:
-          type: object
           nullable: true
-          description: |
-            When succeeded: per friction angle the box-plot statistics of alpha1 and alpha2
-            (n, mean, std, median, q1, q3, min, max [deg]); for calibrations the chosen
-            friction_deg with interval_deg, and the estimate of each objective.
+          description: "When succeeded: what the runs add up to (null before)"
+          anyOf: [{ $ref: "#/components/schemas/JobSummary" }]
         links:
           type: object
           additionalProperties: false
@@ -480,3 +480,377 @@ components:
             runs_csv: { type: string }
             summary_csv: { type: string }
             cancel: { type: string }
+    Material:
+      type: object
+      additionalProperties: false
+      description: |
+        A material definition (README, Materials). Lengths of sieves and of the test in mm,
+        angles in degrees, the rest SI. Every bound here is checked by the server too, with
+        the rest of README's rules (grading increasing, templates connected, ...): a 422
+        lists every problem with its JSON path.
+      required: [schema_version, name, density_kg_m3, youngs_pa, poisson, grading, clumps]
+      properties:
+        schema_version: { type: integer, enum: [1] }
+        name: { type: string }
+        note: { type: string, description: "free text, for example where the data come from" }
+        density_kg_m3: { type: number, minimum: 0, exclusiveMinimum: true, description: "solid density of the grains [kg/m^3]" }
+        youngs_pa: { type: number, minimum: 0, exclusiveMinimum: true, description: "Young's modulus of the grains [Pa]" }
+        poisson: { type: number, minimum: -1, maximum: 0.5, exclusiveMinimum: true, exclusiveMaximum: true, description: "Poisson's ratio of the grains [-]" }
+        wall:
+          type: object
+          additionalProperties: false
+          description: The test's walls (cylinder and plate)
+          properties:
+            youngs_pa: { type: number, minimum: 0, exclusiveMinimum: true, default: 2.1e11, description: "[Pa]" }
+            poisson: { type: number, minimum: -1, maximum: 0.5, exclusiveMinimum: true, exclusiveMaximum: true, default: 0.3 }
+            friction_deg: { type: number, minimum: 0, maximum: 90, exclusiveMaximum: true, default: 20, description: "grain-wall friction angle [deg]" }
+        grading:
+          type: array
+          minItems: 2
+          description: "sieves, sizes increasing, cumulative passing nondecreasing"
+          items:
+            type: object
+            additionalProperties: false
+            required: [size_mm, passing_pct]
+            properties:
+              size_mm: { type: number, minimum: 0.01, maximum: 1000, description: "square aperture [mm]" }
+              passing_pct: { type: number, minimum: 0, maximum: 100, description: "cumulative percent passing by mass [%]" }
+        clumps:
+          type: array
+          minItems: 1
+          maxItems: 1000
+          items:
+            type: object
+            additionalProperties: false
+            required: [name, spheres]
+            properties:
+              name: { type: string }
+              spheres:
+                type: array
+                minItems: 1
+                maxItems: 256
+                description: "[x, y, z, r] in any consistent unit; scaled to size by the grading"
+                items: { type: array, items: { type: number }, minItems: 4, maxItems: 4 }
+              weight: { type: number, minimum: 0, exclusiveMinimum: true, description: "share of grains of this shape by number; default 1" }
+        deposit:
+          type: array
+          description: "the lab's cylinder-lift tests, one entry per test"
+          items:
+            type: object
+            additionalProperties: false
+            required: [alpha1_deg, alpha2_deg]
+            properties:
+              alpha1_deg: { type: array, items: { type: number }, description: "steepest slope per direction [deg]" }
+              alpha2_deg: { type: array, items: { type: number }, description: "atan(height / radius) per direction [deg]" }
+        restitution:
+          type: object
+          additionalProperties: false
+          properties:
+            pendulum:
+              type: array
+              description: "double-pendulum impacts: A strikes B; velocities along the line of impact"
+              items:
+                type: object
+                additionalProperties: false
+                required: [m_a_kg, m_b_kg, v_a_before_m_s, v_b_before_m_s, v_a_after_m_s, v_b_after_m_s]
+                properties:
+                  m_a_kg: { type: number }
+                  m_b_kg: { type: number }
+                  v_a_before_m_s: { type: number }
+                  v_b_before_m_s: { type: number }
+                  v_a_after_m_s: { type: number }
+                  v_b_after_m_s: { type: number }
+            values: { type: array, items: { type: number }, description: "coefficients measured by other means [-]" }
+        test:
+          type: object
+          additionalProperties: false
+          description: The cylinder-lift test and the friction range to search
+          properties:
+            cylinder_diameter_mm: { type: number, default: 144, description: "inner diameter [mm]" }
+            plate_diameter_mm: { type: number, default: 206, description: "larger than the cylinder's [mm]" }
+            fill_mass_kg: { type: number, minimum: 0, maximum: 1000, exclusiveMinimum: true, default: 8, description: "[kg]" }
+            friction_range_deg:
+              type: array
+              items: { type: number, minimum: 0, maximum: 90, exclusiveMinimum: true, exclusiveMaximum: true }
+              minItems: 2
+              maxItems: 2
+              default: [10, 45]
+              description: "[low, high] contact friction angles to search [deg]"
+    BoxStats:
+      type: object
+      additionalProperties: false
+      description: "n, mean, sample standard deviation, median, quartiles (numpy's linear rule), min, max; in the unit of the quantity"
+      required: [n, mean, std, median, q1, q3, min, max]
+      properties:
+        n: { type: integer }
+        mean: { type: number }
+        std: { type: number }
+        median: { type: number }
+        q1: { type: number }
+        q3: { type: number }
+        min: { type: number }
+        max: { type: number }
+    MaterialReport:
+      type: object
+      additionalProperties: false
+      description: The derived grading, restitution and deposit statistics, and each template's size figures
+      required: [valid, errors, name, grading, restitution, deposit, templates]
+      properties:
+        valid: { type: boolean }
+        errors:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [path, message]
+            properties:
+              path: { type: string }
+              message: { type: string }
+        name: { type: string, nullable: true }
+        grading:
+          type: object
+          nullable: true
+          additionalProperties: false
+          required: [d10_mm, d30_mm, d50_mm, d60_mm, cu, cc, uscs, gradation]
+          properties:
+            d10_mm: { type: number }
+            d30_mm: { type: number }
+            d50_mm: { type: number }
+            d60_mm: { type: number }
+            cu: { type: number, description: "uniformity coefficient d60 / d10" }
+            cc: { type: number, description: "coefficient of curvature d30^2 / (d10 d60)" }
+            uscs: { type: string, enum: [GW, GP, SW, SP] }
+            gradation: { type: string }
+        restitution:
+          type: object
+          nullable: true
+          additionalProperties: false
+          required: [records, summary]
+          properties:
+            records:
+              type: array
+              items:
+                type: object
+                additionalProperties: false
+                required: [e_energy, e_velocity, momentum_imbalance, accepted, flags]
+                properties:
+                  e_energy: { type: number, nullable: true, description: "from the energy balance (Eqs. 3-4); null when energy was gained" }
+                  e_velocity: { type: number }
+                  momentum_imbalance: { type: number, description: "|p_before - p_after| / |p_before|" }
+                  accepted: { type: boolean }
+                  flags: { type: array, items: { type: string }, description: "why a record was rejected" }
+            summary:
+              nullable: true
+              description: "the accepted coefficients"
+              anyOf: [{ $ref: "#/components/schemas/BoxStats" }]
+        deposit:
+          type: object
+          nullable: true
+          additionalProperties: false
+          required: [alpha1_deg, alpha2_deg]
+          properties:
+            alpha1_deg: { nullable: true, anyOf: [{ $ref: "#/components/schemas/BoxStats" }] }
+            alpha2_deg: { nullable: true, anyOf: [{ $ref: "#/components/schemas/BoxStats" }] }
+        templates:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [name, spheres, volume_per_sieve_size_cubed, equivalent_diameter_per_sieve_size, volume_error_estimate]
+            properties:
+              name: { type: string }
+              spheres: { type: integer }
+              volume_per_sieve_size_cubed: { type: number }
+              equivalent_diameter_per_sieve_size: { type: number }
+              volume_error_estimate: { type: number }
+    ResolvedJobRequest:
+      type: object
+      additionalProperties: false
+      description: A job request as the server read it, every default filled in (the material id aside)
+      required: [kind, replicates, fidelity]
+      properties:
+        kind: { type: string, enum: [sweep, calibration] }
+        replicates: { type: integer }
+        friction_deg: { type: array, items: { type: number } }
+        objective: { type: string, enum: [alpha1, alpha2, combined] }
+        friction_range_deg: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+        design_points: { type: integer }
+        step_points: { type: integer }
+        target_interval_deg: { type: number }
+        max_runs: { type: integer }
+        fidelity:
+          allOf: [{ $ref: "#/components/schemas/Fidelity" }]
+          required: [stiffness_scale, time_step_fraction, fill_mass_fraction, lift_speed_m_s,
+            rest_speed_m_s, spheres_per_clump, sleep_speed_m_s, fill_candidates]
+    FrictionSummary:
+      type: object
+      additionalProperties: false
+      required: [friction_deg, runs, deposit_runs, alpha1_deg, alpha2_deg]
+      properties:
+        friction_deg: { type: number }
+        runs: { type: integer }
+        deposit_runs: { type: integer, description: "runs that left a deposit" }
+        alpha1_deg: { nullable: true, description: "every direction of every run with a deposit [deg]", anyOf: [{ $ref: "#/components/schemas/BoxStats" }] }
+        alpha2_deg: { nullable: true, anyOf: [{ $ref: "#/components/schemas/BoxStats" }] }
+    JobSummary:
+      type: object
+      additionalProperties: false
+      required: [kind, runs, no_deposit_runs, frictions, calibration, design, engine, superseded_runs]
+      properties:
+        kind: { type: string, enum: [sweep, calibration] }
+        runs: { type: integer }
+        no_deposit_runs: { type: integer }
+        frictions:
+          type: array
+          description: "per friction angle, ascending: box-plot statistics of alpha1 and alpha2 (paper Figure 3)"
+          items: { $ref: "#/components/schemas/FrictionSummary" }
+        calibration: { nullable: true, description: "calibrations only", anyOf: [{ $ref: "#/components/schemas/Calibration" }] }
+        design:
+          type: object
+          nullable: true
+          description: "calibrations only: the angles run, and why the design stopped"
+          additionalProperties: false
+          required: [settings, runs_used, steps, stop, stop_text]
+          properties:
+            settings:
+              type: object
+              additionalProperties: false
+              required: [design_points, step_points, replicates, target_interval_deg, max_runs]
+              properties:
+                design_points: { type: integer }
+                step_points: { type: integer }
+                replicates: { type: integer }
+                target_interval_deg: { type: number }
+                max_runs: { type: integer }
+            runs_used: { type: integer }
+            steps:
+              type: array
+              items:
+                type: object
+                additionalProperties: false
+                required: [friction_deg, seeds]
+                properties:
+                  friction_deg: { type: array, items: { type: number } }
+                  seeds: { type: array, items: { type: integer }, minItems: 2, maxItems: 2, description: "first and last seed" }
+            stop: { type: string, enum: [target_width, budget, unreachable] }
+            stop_text: { type: string }
+        engine: { type: string, nullable: true, description: "fingerprint of the engine that computed every run" }
+        superseded_runs: { type: integer, description: "runs of another engine found at the start and recomputed" }
+    Calibration:
+      type: object
+      additionalProperties: false
+      description: The answer of a calibration (README, Calibration)
+      required: [objective, friction_deg, interval_deg, identified, reasons, estimates, fit, points, lab, interval]
+      properties:
+        objective: { type: string, enum: [alpha1, alpha2, combined] }
+        friction_deg: { type: number, description: "the chosen objective's estimate [deg]" }
+        interval_deg: { $ref: "#/components/schemas/Interval" }
+        identified: { type: boolean }
+        reasons: { type: array, items: { type: string }, description: "why not identified, one sentence per failed check" }
+        estimates:
+          type: object
+          additionalProperties: false
+          required: [alpha1, alpha2, combined]
+          properties:
+            alpha1: { $ref: "#/components/schemas/Estimate" }
+            alpha2: { $ref: "#/components/schemas/Estimate" }
+            combined: { $ref: "#/components/schemas/Estimate" }
+        fit:
+          type: object
+          additionalProperties: false
+          required: [degree, dof, alpha1, alpha2, local_span_deg, local_degree, local_alpha1, local_alpha2]
+          properties:
+            degree: { type: integer }
+            dof: { type: integer, description: "runs minus coefficients" }
+            alpha1: { $ref: "#/components/schemas/Curve" }
+            alpha2: { $ref: "#/components/schemas/Curve" }
+            local_span_deg: { $ref: "#/components/schemas/Interval" }
+            local_degree: { type: integer }
+            local_alpha1: { $ref: "#/components/schemas/Curve" }
+            local_alpha2: { $ref: "#/components/schemas/Curve" }
+        points:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [friction_deg, deposit_runs, alpha1_mean_deg, alpha2_mean_deg]
+            properties:
+              friction_deg: { type: number }
+              deposit_runs: { type: integer }
+              alpha1_mean_deg: { type: number }
+              alpha2_mean_deg: { type: number }
+        lab:
+          type: object
+          additionalProperties: false
+          required: [alpha1_mean_deg, alpha1_scale_deg, alpha2_mean_deg, alpha2_scale_deg, tests, observations]
+          properties:
+            alpha1_mean_deg: { type: number }
+            alpha1_scale_deg: { type: number }
+            alpha2_mean_deg: { type: number }
+            alpha2_scale_deg: { type: number }
+            tests: { type: integer }
+            observations: { type: integer }
+        interval:
+          type: object
+          additionalProperties: false
+          required: [method, resamples, used, seed, confidence, seeds, lab_tests, note]
+          properties:
+            method: { type: string, enum: [bootstrap, inversion, none] }
+            resamples: { type: integer }
+            used: { type: integer }
+            seed: { type: integer }
+            confidence: { type: number }
+            seeds: { type: integer }
+            lab_tests: { type: integer }
+            note: { type: string }
+    Interval:
+      type: array
+      items: { type: number }
+      minItems: 2
+      maxItems: 2
+      description: "[low, high] friction angle [deg]"
+    Curve:
+      type: object
+      additionalProperties: false
+      required: [coefficients, residual_sd_deg]
+      properties:
+        coefficients: { type: array, items: { type: number }, description: "c0 + c1 phi + ..., phi in deg, constant first" }
+        residual_sd_deg: { type: number, nullable: true, description: "a run's mean angle about the fit [deg]; null without residual degrees of freedom" }
+    Estimate:
+      type: object
+      additionalProperties: false
+      required: [friction_deg, interval_deg, at_bound, fitted_alpha1_deg, fitted_alpha2_deg, discrepancy, identification]
+      properties:
+        friction_deg: { type: number }
+        interval_deg: { $ref: "#/components/schemas/Interval" }
+        at_bound: { type: boolean, description: "the minimum lies on an end of the range" }
+        fitted_alpha1_deg: { type: number }
+        fitted_alpha2_deg: { type: number }
+        discrepancy: { type: number, description: "the objective's value (Eq. 1) [-]" }
+        identification:
+          type: object
+          additionalProperties: false
+          required: [identified, target_reached, misfit_sd, flat_response, alpha1, alpha2, reasons]
+          properties:
+            identified: { type: boolean }
+            target_reached: { type: boolean }
+            misfit_sd: { type: number }
+            flat_response: { type: boolean }
+            alpha1: { $ref: "#/components/schemas/AngleCheck" }
+            alpha2: { $ref: "#/components/schemas/AngleCheck" }
+            reasons: { type: array, items: { type: string } }
+    AngleCheck:
+      type: object
+      additionalProperties: false
+      required: [lab_mean_deg, fitted_deg, reachable_deg, target_reached, extreme_se_deg, misfit_sd,
+        slope_deg_per_deg, slope_se_deg_per_deg, flat_response]
+      properties:
+        lab_mean_deg: { type: number }
+        fitted_deg: { type: number }
+        reachable_deg: { $ref: "#/components/schemas/Interval" }
+        target_reached: { type: boolean }
+        extreme_se_deg: { type: number, nullable: true }
+        misfit_sd: { type: number, description: "|fitted - lab mean| over the lab's standard deviation [-]" }
+        slope_deg_per_deg: { type: number }
+        slope_se_deg_per_deg: { type: number, nullable: true }
+        flat_response: { type: boolean }

@@ -10,6 +10,7 @@ mod common;
 use common::{
     call, get, heap_fidelity, is_final, m2, post, start_with_m2, submit, tiny_fidelity, wait_for,
 };
+use repose::material::{BundledMaterial, bundled_json};
 use repose::service::Limits;
 use repose::service::client::Response;
 use serde_json::{Map, Value, json};
@@ -50,15 +51,43 @@ impl Contract {
         self.resolve(response)["content"]["application/json"]["schema"].clone()
     }
 
-    /// Validates `body` against `schema`, whose references point into the document.
-    fn validate(&self, what: &str, schema: Value, body: &Value) {
+    /// The JSON schema of the request body of `method` `path`.
+    fn request_schema(&self, path: &str, method: &str) -> Value {
+        let body = &self.spec["paths"][path][method]["requestBody"];
+        assert!(
+            body.is_object(),
+            "openapi.yaml: {method} {path} has no request body"
+        );
+        body["content"]["application/json"]["schema"].clone()
+    }
+
+    /// Every problem `body` has against `schema`, whose references point into the document.
+    fn problems(&self, schema: Value, body: &Value) -> Vec<String> {
         let root = json!({ "allOf": [schema], "components": self.spec["components"] });
         let validator = jsonschema::draft4::new(&root).expect("a valid draft-4 schema");
-        let errors: Vec<String> = validator
+        validator
             .iter_errors(body)
             .map(|e| format!("{} at {}", e, e.instance_path()))
-            .collect();
+            .collect()
+    }
+
+    /// Validates `body` against `schema`.
+    fn validate(&self, what: &str, schema: Value, body: &Value) {
+        let errors = self.problems(schema, body);
         assert!(errors.is_empty(), "{what}: {errors:#?}\nbody: {body:#}");
+    }
+
+    /// Sends `body` to `method` `path` after checking it against the route's request schema.
+    async fn send(
+        &self,
+        addr: std::net::SocketAddr,
+        method: &str,
+        path: &str,
+        body: &Value,
+    ) -> Response {
+        let schema = self.request_schema(path, &method.to_lowercase());
+        self.validate(&format!("{method} {path} request"), schema, body);
+        call(addr, method, path, Some(&body.to_string())).await
     }
 
     /// Asserts that `response` has `status` and that its body matches the schema for it.
@@ -97,9 +126,13 @@ fn nullable_to_draft4(v: &mut Value) {
     }
 }
 
+/// `nullable` beside `anyOf` (a reference that may be null) adds a null branch.
 fn allow_null(map: &mut Map<String, Value>) {
     if let Some(Value::String(t)) = map.get("type").cloned() {
         map.insert("type".to_string(), json!([t, "null"]));
+    }
+    if let Some(Value::Array(branches)) = map.get_mut("anyOf") {
+        branches.push(json!({ "type": "null" }));
     }
     if let Some(Value::Array(values)) = map.get_mut("enum") {
         values.push(Value::Null);
@@ -114,7 +147,8 @@ async fn every_response_matches_its_schema() {
     let health = get(addr, "/health").await;
     contract.check("get", "/health", health.status, &health.json());
 
-    let created = call(addr, "POST", "/v1/materials", Some(&m2())).await;
+    let m2_body: Value = serde_json::from_str(&m2()).expect("M2 is JSON");
+    let created = contract.send(addr, "POST", "/v1/materials", &m2_body).await;
     contract.check("post", "/v1/materials", created.status, &created.json());
     let listed = get(addr, "/v1/materials").await;
     contract.check("get", "/v1/materials", listed.status, &listed.json());
@@ -135,16 +169,17 @@ async fn every_response_matches_its_schema() {
     // A sweep whose runs leave no deposit, and a calibration that heaps: both summaries.
     let sweep = json!({ "material_id": m2_id, "kind": "sweep", "friction_deg": [30],
                         "replicates": 1, "fidelity": tiny_fidelity() });
-    let queued = post(addr, "/v1/jobs", &sweep).await;
+    let queued = contract.send(addr, "POST", "/v1/jobs", &sweep).await;
     contract.check("post", "/v1/jobs", queued.status, &queued.json());
     let sweep_id = queued.json()["id"].as_str().expect("id").to_string();
-    let calibration = submit(
-        addr,
-        &json!({ "material_id": m2_id, "kind": "calibration", "friction_range_deg": [20, 40],
-                 "design_points": 2, "step_points": 0, "replicates": 1,
-                 "fidelity": heap_fidelity() }),
-    )
-    .await;
+    let calibration_request = json!({ "material_id": m2_id, "kind": "calibration",
+        "friction_range_deg": [20, 40], "design_points": 2, "step_points": 0, "replicates": 1,
+        "fidelity": heap_fidelity() });
+    let queued = contract
+        .send(addr, "POST", "/v1/jobs", &calibration_request)
+        .await;
+    contract.expect("post", "/v1/jobs", 202, &queued);
+    let calibration = queued.json()["id"].as_str().expect("id").to_string();
     let in_flight = get(addr, &format!("/v1/jobs/{calibration}")).await;
     contract.check("get", "/v1/jobs/{id}", in_flight.status, &in_flight.json());
     for id in [&sweep_id, &calibration] {
@@ -200,5 +235,71 @@ async fn every_response_matches_its_schema() {
     assert_eq!(wrong_method.status, 405);
     contract.check_error("DELETE /v1/jobs 405", &wrong_method.json());
 
+    server.stop().await.unwrap();
+}
+
+/// Cross-check of the material schema against the server's validation: every bundled material
+/// satisfies the schema `POST /v1/materials` gives, and each broken copy below breaks both the
+/// schema and the server (422 naming the field), so neither is looser than the other on these.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn material_schema_agrees_with_the_server() {
+    let contract = Contract::load();
+    let schema = contract.request_schema("/v1/materials", "post");
+    for bundled in [
+        BundledMaterial::M1,
+        BundledMaterial::M2,
+        BundledMaterial::M3,
+    ] {
+        let body: Value = serde_json::from_str(&bundled_json(bundled)).expect("JSON");
+        contract.validate(&format!("{bundled:?}"), schema.clone(), &body);
+    }
+    let server = common::start(
+        common::temp_dir("contract-material").join("repose.db"),
+        0,
+        Limits::default(),
+    )
+    .await;
+    let m2: Value = serde_json::from_str(&m2()).expect("JSON");
+    let broken: [(&str, &str, Value); 7] = [
+        ("/wall/colour", "wall.colour", json!("grey")),
+        ("/test/fill_mass_kg", "test.fill_mass_kg", json!(1e9)),
+        ("/grading/0/size_mm", "grading[0].size_mm", json!(0.001)),
+        ("/poisson", "poisson", json!(0.5)),
+        ("/clumps", "clumps", json!([])),
+        (
+            "/clumps/0/spheres/0",
+            "clumps[0].spheres[0]",
+            json!([0.0, 0.0, 1.0]),
+        ),
+        ("/schema_version", "schema_version", json!(2)),
+    ];
+    for (pointer, field, value) in broken {
+        let mut body = m2.clone();
+        let (parent, key) = pointer.rsplit_once('/').expect("a pointer");
+        let target = body.pointer_mut(parent).expect("the parent exists");
+        match target {
+            Value::Object(map) => {
+                map.insert(key.to_string(), value);
+            }
+            Value::Array(items) => items[key.parse::<usize>().expect("an index")] = value,
+            _ => panic!("{parent} is neither an object nor an array"),
+        }
+        assert!(
+            !contract.problems(schema.clone(), &body).is_empty(),
+            "the schema takes {pointer}"
+        );
+        let r = post(server.addr, "/v1/materials", &body).await;
+        contract.expect("post", "/v1/materials", 422, &r);
+        let paths: Vec<String> = r.json()["errors"]
+            .as_array()
+            .expect("errors")
+            .iter()
+            .map(|e| e["field"].as_str().unwrap_or_default().to_string())
+            .collect();
+        assert!(
+            paths.iter().any(|p| p.starts_with(field)),
+            "{pointer}: the server names {paths:?}, not {field}"
+        );
+    }
     server.stop().await.unwrap();
 }
