@@ -18,6 +18,7 @@ security:
 paths:
   /health:
     get:
+      operationId: getHealth
       summary: Liveness and database check
       security: []
       responses:
@@ -32,6 +33,7 @@ paths:
           description: The database does not answer
   /v1/materials:
     post:
+      operationId: createMaterial
       summary: Register a material (the JSON of a material file, schema_version 1)
       requestBody:
         required: true
@@ -47,10 +49,15 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/MaterialCreated" }
+          links:
+            GetMaterial:
+              operationId: getMaterial
+              parameters: { id: "$response.body#/id" }
         "400": { $ref: "#/components/responses/Malformed" }
         "413": { $ref: "#/components/responses/Limit" }
         "422": { $ref: "#/components/responses/Invalid" }
     get:
+      operationId: listMaterials
       summary: List materials, oldest first
       parameters:
         - $ref: "#/components/parameters/limit"
@@ -72,6 +79,7 @@ paths:
               schema: { $ref: "#/components/schemas/Error" }
   /v1/materials/{id}:
     get:
+      operationId: getMaterial
       summary: A material with its derived grading, restitution and deposit statistics
       parameters:
         - $ref: "#/components/parameters/id"
@@ -87,6 +95,7 @@ paths:
         "404": { $ref: "#/components/responses/NotFound" }
   /v1/jobs:
     post:
+      operationId: createJob
       summary: Queue a sweep or a calibration
       requestBody:
         required: true
@@ -102,12 +111,26 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/JobCreated" }
+          links:
+            GetJob:
+              operationId: getJob
+              parameters: { id: "$response.body#/id" }
+            GetJobRuns:
+              operationId: getJobRuns
+              parameters: { id: "$response.body#/id" }
+            GetJobSummary:
+              operationId: getJobSummary
+              parameters: { id: "$response.body#/id" }
+            CancelJob:
+              operationId: cancelJob
+              parameters: { id: "$response.body#/id" }
         "400": { $ref: "#/components/responses/Malformed" }
         "404": { $ref: "#/components/responses/NotFound" }
         "413": { $ref: "#/components/responses/Limit" }
         "422": { $ref: "#/components/responses/Invalid" }
         "429": { $ref: "#/components/responses/Limit" }
     get:
+      operationId: listJobs
       summary: List jobs in submission order
       parameters:
         - name: status
@@ -132,6 +155,7 @@ paths:
               schema: { $ref: "#/components/schemas/Error" }
   /v1/jobs/{id}:
     get:
+      operationId: getJob
       summary: Status, progress, timestamps, error, and the summary when done
       parameters:
         - $ref: "#/components/parameters/id"
@@ -147,6 +171,7 @@ paths:
         "404": { $ref: "#/components/responses/NotFound" }
   /v1/jobs/{id}/runs.csv:
     get:
+      operationId: getJobRuns
       summary: One row per stored simulation
       description: |
         friction_deg, seed, status, alpha1_1_deg..alpha1_8_deg, alpha2_1_deg..alpha2_8_deg,
@@ -167,6 +192,7 @@ paths:
         "404": { $ref: "#/components/responses/NotFound" }
   /v1/jobs/{id}/summary.csv:
     get:
+      operationId: getJobSummary
       summary: Per friction angle, box-plot statistics of alpha1 and alpha2
       description: |
         friction_deg, runs, deposit_runs, then for alpha1 and alpha2: n, min, q1, median, q3,
@@ -187,6 +213,7 @@ paths:
         "404": { $ref: "#/components/responses/NotFound" }
   /v1/jobs/{id}/cancel:
     post:
+      operationId: cancelJob
       summary: Cancel a queued or running job (finished runs are kept)
       parameters:
         - $ref: "#/components/parameters/id"
@@ -224,7 +251,7 @@ components:
     offset:
       name: offset
       in: query
-      schema: { type: integer, minimum: 0, default: 0 }
+      schema: { type: integer, minimum: 0, maximum: 9223372036854775807, default: 0 }
   responses:
     MethodNotAllowed:
       description: The path exists but not with this method
@@ -322,7 +349,7 @@ components:
           type: array
           items: { type: number }
           description: "sweep only: friction angles [deg]"
-        replicates: { type: integer, minimum: 1, default: 3, description: "seeds 1..=n at every angle" }
+        replicates: { type: integer, minimum: 1, maximum: 4294967295, default: 3, description: "seeds 1..=n at every angle" }
         objective: { type: string, enum: [alpha1, alpha2, combined], default: combined }
         friction_range_deg:
           type: array
@@ -345,6 +372,8 @@ components:
           description: "calibration only: stop once the interval is narrower [deg]"
         max_runs:
           type: integer
+          minimum: 0
+          maximum: 4294967295
           description: "calibration only: run budget; default 15 x replicates, capped by max_runs_per_job"
         fidelity: { $ref: "#/components/schemas/Fidelity" }
     Health:
