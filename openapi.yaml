@@ -31,6 +31,16 @@ paths:
               schema: { $ref: "#/components/schemas/Health" }
         "503":
           description: The database does not answer
+          content:
+            application/json:
+              schema:
+                type: object
+                additionalProperties: false
+                required: [status, error, version]
+                properties:
+                  status: { type: string, enum: [unavailable] }
+                  error: { type: string, description: "the database's error" }
+                  version: { type: string }
   /v1/materials:
     post:
       operationId: createMaterial

@@ -12,7 +12,7 @@ use common::{
 };
 use repose::material::{BundledMaterial, bundled_json};
 use repose::service::Limits;
-use repose::service::client::Response;
+use repose::service::client::{Response, request_with_headers};
 use serde_json::{Map, Value, json};
 
 /// openapi.yaml as JSON, `nullable` rewritten into draft-4 types.
@@ -301,5 +301,65 @@ async fn material_schema_agrees_with_the_server() {
             "{pointer}: the server names {paths:?}, not {field}"
         );
     }
+    server.stop().await.unwrap();
+}
+
+/// The answers of the limits and of the token (401, 413, 429) against the schemas the spec
+/// gives for them, on a server with a token, a small body limit, one queue place and one
+/// worker.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn auth_and_limit_errors_match_their_schemas() {
+    let contract = Contract::load();
+    let server = repose::service::start(repose::service::Config {
+        database: repose::service::Database::File(
+            common::temp_dir("contract-limits").join("repose.db"),
+        ),
+        bind: "127.0.0.1:0".parse().expect("address"),
+        workers: 1,
+        run_threads: repose::service::RunThreads::default(),
+        limits: Limits {
+            max_body_bytes: 64 << 10,
+            max_queued_jobs: 1,
+            ..Limits::default()
+        },
+        api_token: Some("contract-token".to_string()),
+        lease: repose::service::DEFAULT_LEASE,
+    })
+    .await
+    .expect("the service starts");
+    let addr = server.addr;
+    let bearer = [("Authorization", "Bearer contract-token")];
+    let send = |method: &'static str, path: &'static str, body: Option<String>| async move {
+        request_with_headers(
+            addr,
+            method,
+            path,
+            body.as_deref().map(str::as_bytes),
+            &bearer,
+        )
+        .await
+        .expect("the server answers")
+    };
+
+    let anonymous = get(addr, "/v1/jobs").await;
+    contract.expect("get", "/v1/jobs", 401, &anonymous);
+    let too_big = send("POST", "/v1/materials", Some(" ".repeat(65 << 10))).await;
+    contract.expect("post", "/v1/materials", 413, &too_big);
+    let created = send("POST", "/v1/materials", Some(m2())).await;
+    contract.expect("post", "/v1/materials", 201, &created);
+    let id = created.json()["id"].as_str().expect("id").to_string();
+    let job = json!({ "material_id": id, "kind": "sweep", "friction_deg": [30],
+                      "replicates": 1, "fidelity": tiny_fidelity() })
+    .to_string();
+    // One job runs on the one worker, one waits, the next finds the queue full: each run
+    // lasts about a second, against milliseconds between the posts.
+    let mut answers = Vec::new();
+    while answers.len() < 5 && answers.last().is_none_or(|r: &Response| r.status == 202) {
+        let r = send("POST", "/v1/jobs", Some(job.clone())).await;
+        contract.check("post", "/v1/jobs", r.status, &r.json());
+        answers.push(r);
+    }
+    let full = answers.last().expect("an answer");
+    contract.expect("post", "/v1/jobs", 429, full);
     server.stop().await.unwrap();
 }
