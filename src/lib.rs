@@ -7,6 +7,7 @@ pub mod bench;
 pub mod calibration;
 pub mod cli;
 pub mod dem;
+pub mod figures;
 pub mod deposit;
 pub mod material;
 pub mod service;

@@ -1,0 +1,107 @@
+//! The restitution figure (the paper's Figure 5): a box plot of the accepted coefficients, each
+//! value shown beside it, the rejected pendulum records listed with why.
+
+use plotters::prelude::*;
+
+use super::boxes::{box_legend, draw_box};
+use super::{CAPTION, FigureError, LABEL, SIZE};
+use crate::material::{RestitutionSummary, Summary};
+
+/// The restitution of material `name` from its report: the accepted coefficients' box (from
+/// the energy balance for pendulum records, as given for measured values) with every value as
+/// a point, and the rejected records listed by number with their flags.
+pub fn restitution_svg(name: &str, report: &RestitutionSummary) -> Result<String, FigureError> {
+    let summary: &Summary = report
+        .summary
+        .as_ref()
+        .ok_or_else(|| FigureError::NoData("no accepted restitution coefficient".into()))?;
+    let accepted: Vec<f64> = report
+        .records
+        .iter()
+        .filter(|r| r.accepted)
+        .filter_map(|r| r.e_energy)
+        .collect();
+    let rejected_count = report.records.iter().filter(|r| !r.accepted).count();
+    let rejected: Vec<String> = report
+        .records
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| !r.accepted)
+        .flat_map(|(i, r)| wrap(&format!("record {}: {}", i + 1, r.flags.join("; ")), 120))
+        .collect();
+    let (y_lo, y_hi) = ((summary.min - 0.05).max(0.0), (summary.max + 0.05).min(1.05));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE)?;
+        let list_height = (18 * (rejected.len() as u32 + 1)).min(SIZE.1 / 3);
+        let (plot, list) = root.split_vertically(SIZE.1 - list_height);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(format!("{name}: coefficient of restitution"), CAPTION)
+            .margin(14)
+            .x_label_area_size(40)
+            .y_label_area_size(62)
+            .build_cartesian_2d(0.0..2.0, y_lo..y_hi)?;
+        let category = format!("accepted, n = {}", summary.n);
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(3)
+            .x_label_formatter(&|x: &f64| {
+                if (x - 1.0).abs() < 1e-9 {
+                    category.clone()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc("e [-]")
+            .x_desc("pendulum impacts and measured values")
+            .label_style(LABEL)
+            .draw()?;
+        let colour = RGBColor(30, 90, 170);
+        draw_box(&mut chart, 1.0, 0.18, summary, colour)?;
+        chart
+            .draw_series(
+                accepted
+                    .iter()
+                    .map(|&e| Circle::new((0.7, e), 3, BLACK.mix(0.6).filled())),
+            )?
+            .label("each accepted coefficient")
+            .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.mix(0.6).filled()));
+        box_legend(&mut chart, colour)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(LABEL)
+            .draw()?;
+        let heading = if rejected.is_empty() {
+            "rejected records: none".to_string()
+        } else {
+            format!("rejected records ({rejected_count}):")
+        };
+        for (k, line) in std::iter::once(heading).chain(rejected).enumerate() {
+            list.draw(&Text::new(line, (20, 4 + 18 * k as i32), LABEL))?;
+        }
+        root.present()?;
+    }
+    Ok(svg)
+}
+
+/// `text` in lines of at most `width` characters, broken at spaces, the later ones indented.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let line = lines.last_mut().expect("a line");
+        if !line.trim().is_empty() && line.len() + 1 + word.len() > width {
+            lines.push(format!("    {word}"));
+        } else {
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+    }
+    lines
+}
