@@ -55,11 +55,16 @@ pub(super) fn draw_box<'a>(
 }
 
 /// Legend entries of a box plot's marks, drawn as empty series.
-pub(super) fn box_legend<'a>(chart: &mut Chart<'a, 'a>, colour: RGBColor) -> Result<(), FigureError> {
+pub(super) fn box_legend<'a>(
+    chart: &mut Chart<'a, 'a>,
+    colour: RGBColor,
+) -> Result<(), FigureError> {
     chart
         .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
         .label("box: quartiles, thick line: median, whiskers: min and max")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], colour.stroke_width(2)));
+        .legend(move |(x, y)| {
+            Rectangle::new([(x, y - 5), (x + 20, y + 5)], colour.stroke_width(2))
+        });
     chart
         .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
         .label("dot and bar: mean +/- standard error")

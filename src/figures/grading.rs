@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use super::{CAPTION, FigureError, LABEL, SIZE};
+use super::{CAPTION, FigureError, LABEL, SIZE, draw_legend};
 use crate::material::{Grading, Population};
 
 /// Sieve sizes of the log axis' ticks [mm]: 1, 2 and 5 per decade over several decades, more
@@ -65,9 +65,13 @@ pub fn grading_svg(
     let (lo, hi) = sieves
         .iter()
         .chain(&numerical)
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), p| (lo.min(p.0), hi.max(p.0)));
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+            (lo.min(p.0), hi.max(p.0))
+        });
     if !(lo > 0.0 && hi > lo) {
-        return Err(FigureError::NoData("a grading needs two sieve sizes".into()));
+        return Err(FigureError::NoData(
+            "a grading needs two sieve sizes".into(),
+        ));
     }
     let (lo, hi) = (lo / 1.3, hi * 1.3);
     let mut svg = String::new();
@@ -79,7 +83,10 @@ pub fn grading_svg(
             .margin(14)
             .x_label_area_size(48)
             .y_label_area_size(62)
-            .build_cartesian_2d((lo..hi).log_scale().with_key_points(ticks(lo, hi)), 0.0..100.0)?;
+            .build_cartesian_2d(
+                (lo..hi).log_scale().with_key_points(ticks(lo, hi)),
+                0.0..100.0,
+            )?;
         chart
             .configure_mesh()
             .x_desc("sieve size [mm]")
@@ -134,16 +141,13 @@ pub fn grading_svg(
                 .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
                 .label("lab d10, d30, d60")
                 .legend(move |(x, y)| {
-                    PathElement::new([(x, y), (x + 20, y)], ShapeStyle::from(blue).stroke_width(1))
+                    PathElement::new(
+                        [(x, y), (x + 20, y)],
+                        ShapeStyle::from(blue).stroke_width(1),
+                    )
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(LABEL)
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present()?;
     }
     Ok(svg)

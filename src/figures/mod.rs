@@ -1,14 +1,17 @@
 //! The paper's figures as SVG text, drawn with plotters, so the CLI and the service draw the
-//! same picture: the grading (Figure 2), the restitution box plot (Figure 5). Pure: data in,
+//! same picture: the grading (Figure 2), the deposit angles per friction angle (Figure 3), the
+//! restitution box plot (Figure 5). Pure: data in,
 //! SVG text out, no files and no service.
 //!
 //! Every figure has axes with ticks and units, a legend entry for every mark and line, and its
 //! flags written on it.
 
+mod angles;
 mod boxes;
 mod grading;
 mod restitution;
 
+pub use angles::angles_svg;
 pub use grading::grading_svg;
 pub use restitution::restitution_svg;
 
@@ -35,3 +38,40 @@ impl<E: std::error::Error + Send + Sync> From<plotters::drawing::DrawingAreaErro
 const SIZE: (u32, u32) = (900, 560);
 const CAPTION: (&str, u32) = ("sans-serif", 18);
 const LABEL: (&str, u32) = ("sans-serif", 13);
+
+/// The legend of every series with a label, framed, at `position`.
+fn draw_legend<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    position: plotters::chart::SeriesLabelPosition,
+) -> Result<(), FigureError>
+where
+    DB: plotters::prelude::DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::style::{BLACK, Color, WHITE};
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(LABEL)
+        .draw()?;
+    Ok(())
+}
+
+/// `text` in lines of at most `width` characters, broken at spaces, the later ones indented.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let line = lines.last_mut().expect("a line");
+        if !line.trim().is_empty() && line.len() + 1 + word.len() > width {
+            lines.push(format!("    {word}"));
+        } else {
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+    }
+    lines
+}

@@ -4,7 +4,7 @@
 use plotters::prelude::*;
 
 use super::boxes::{box_legend, draw_box};
-use super::{CAPTION, FigureError, LABEL, SIZE};
+use super::{CAPTION, FigureError, LABEL, SIZE, draw_legend, wrap};
 use crate::material::{RestitutionSummary, Summary};
 
 /// The restitution of material `name` from its report: the accepted coefficients' box (from
@@ -29,7 +29,10 @@ pub fn restitution_svg(name: &str, report: &RestitutionSummary) -> Result<String
         .filter(|(_, r)| !r.accepted)
         .flat_map(|(i, r)| wrap(&format!("record {}: {}", i + 1, r.flags.join("; ")), 120))
         .collect();
-    let (y_lo, y_hi) = ((summary.min - 0.05).max(0.0), (summary.max + 0.05).min(1.05));
+    let (y_lo, y_hi) = (
+        (summary.min - 0.05).max(0.0),
+        (summary.max + 0.05).min(1.05),
+    );
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -69,13 +72,7 @@ pub fn restitution_svg(name: &str, report: &RestitutionSummary) -> Result<String
             .label("each accepted coefficient")
             .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.mix(0.6).filled()));
         box_legend(&mut chart, colour)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(LABEL)
-            .draw()?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         let heading = if rejected.is_empty() {
             "rejected records: none".to_string()
         } else {
@@ -87,21 +84,4 @@ pub fn restitution_svg(name: &str, report: &RestitutionSummary) -> Result<String
         root.present()?;
     }
     Ok(svg)
-}
-
-/// `text` in lines of at most `width` characters, broken at spaces, the later ones indented.
-fn wrap(text: &str, width: usize) -> Vec<String> {
-    let mut lines = vec![String::new()];
-    for word in text.split(' ') {
-        let line = lines.last_mut().expect("a line");
-        if !line.trim().is_empty() && line.len() + 1 + word.len() > width {
-            lines.push(format!("    {word}"));
-        } else {
-            if !line.is_empty() {
-                line.push(' ');
-            }
-            line.push_str(word);
-        }
-    }
-    lines
 }
