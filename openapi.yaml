@@ -63,6 +63,12 @@ paths:
             GetMaterial:
               operationId: getMaterial
               parameters: { id: "$response.body#/id" }
+            GetMaterialGrading:
+              operationId: getMaterialGrading
+              parameters: { id: "$response.body#/id" }
+            GetMaterialRestitution:
+              operationId: getMaterialRestitution
+              parameters: { id: "$response.body#/id" }
         "400": { $ref: "#/components/responses/Malformed" }
         "413": { $ref: "#/components/responses/Limit" }
         "422": { $ref: "#/components/responses/Invalid" }
@@ -103,6 +109,42 @@ paths:
             application/json:
               schema: { $ref: "#/components/schemas/MaterialView" }
         "404": { $ref: "#/components/responses/NotFound" }
+  /v1/materials/{id}/grading.svg:
+    get:
+      operationId: getMaterialGrading
+      summary: "Figure 2: the lab's grading and the numerical population of seed 1 at the test's fill mass"
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "200":
+          description: "SVG: percent passing against sieve size (log axis), both curves, d10/d30/d60 marked"
+          content:
+            image/svg+xml:
+              schema: { type: string }
+        "404": { $ref: "#/components/responses/NotFound" }
+  /v1/materials/{id}/restitution.svg:
+    get:
+      operationId: getMaterialRestitution
+      summary: "Figure 5: box plot of the accepted restitution coefficients, rejected records listed"
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "200":
+          description: SVG
+          content:
+            image/svg+xml:
+              schema: { type: string }
+        "404":
+          description: No such material, or it has no restitution data
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
   /v1/jobs:
     post:
       operationId: createJob
@@ -130,6 +172,9 @@ paths:
               parameters: { id: "$response.body#/id" }
             GetJobSummary:
               operationId: getJobSummary
+              parameters: { id: "$response.body#/id" }
+            GetJobAngles:
+              operationId: getJobAngles
               parameters: { id: "$response.body#/id" }
             CancelJob:
               operationId: cancelJob
@@ -221,6 +266,30 @@ paths:
             text/csv:
               schema: { type: string }
         "404": { $ref: "#/components/responses/NotFound" }
+  /v1/jobs/{id}/angles.svg:
+    get:
+      operationId: getJobAngles
+      summary: "Figure 3: alpha1 and alpha2 per friction angle from the runs stored so far"
+      description: |
+        Box plots per friction angle, the lab's means dashed with their spread shaded; for a
+        calibration the fits, the estimate with its interval and the identification flags of
+        the runs so far. It grows while the job runs.
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "200":
+          description: SVG
+          content:
+            image/svg+xml:
+              schema: { type: string }
+        "404":
+          description: No such job, or no run has left a deposit yet
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
   /v1/jobs/{id}/cancel:
     post:
       operationId: cancelJob

@@ -192,6 +192,24 @@ async fn every_response_matches_its_schema() {
         let conflict = call(addr, "POST", &format!("/v1/jobs/{id}/cancel"), None).await;
         contract.expect("post", "/v1/jobs/{id}/cancel", 409, &conflict);
     }
+    // The figures: SVG where there is something to draw, a 404 naming why where not.
+    for path in [
+        format!("/v1/materials/{m2_id}/grading.svg"),
+        format!("/v1/materials/{m2_id}/restitution.svg"),
+        format!("/v1/jobs/{calibration}/angles.svg"),
+    ] {
+        let r = get(addr, &path).await;
+        assert_eq!(r.status, 200, "{path}: {}", r.text());
+        let kind = r.headers.iter().find(|(k, _)| k == "content-type");
+        assert_eq!(
+            kind.map(|(_, v)| v.as_str()),
+            Some("image/svg+xml"),
+            "{path}"
+        );
+        assert!(r.text().starts_with("<svg"), "{path}");
+    }
+    let no_deposit = get(addr, &format!("/v1/jobs/{sweep_id}/angles.svg")).await;
+    contract.expect("get", "/v1/jobs/{id}/angles.svg", 404, &no_deposit);
     let jobs = get(addr, "/v1/jobs?limit=10").await;
     contract.check("get", "/v1/jobs", jobs.status, &jobs.json());
 

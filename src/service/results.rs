@@ -3,11 +3,13 @@
 use serde::{Deserialize, Serialize};
 
 use super::db::RunRow;
-use super::request::JobKind;
+use super::request::{JobKind, JobSpec, Plan};
 use crate::calibration::{
-    Calibration, DesignSettings, FrictionSummary, RunAngles, StopReason, summarise_by_friction,
+    Calibration, CalibrationSettings, DesignSettings, FrictionSummary, LabTarget, RunAngles,
+    StopReason, calibrate, summarise_by_friction,
 };
-use crate::material::Summary;
+use crate::figures::FigureError;
+use crate::material::{Material, Summary};
 
 /// Observation directions of a deposit (the lab's eight).
 pub const DIRECTIONS: usize = 8;
@@ -282,4 +284,45 @@ fn into_string(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error> {
         .into_inner()
         .map_err(|e| csv::Error::from(e.into_error()))?;
     String::from_utf8(bytes).map_err(|e| csv::Error::from(std::io::Error::other(e)))
+}
+
+/// The deposit-angle figure of a job from the runs stored so far (so it grows while the job
+/// runs): the boxes per friction angle, the material's lab angles, and for a calibration the
+/// fit, estimate and flags of the runs so far (none while fewer than two angles have a
+/// deposit). The x axis spans the calibration's range or the sweep's angles.
+pub fn angles_figure(
+    title: &str,
+    runs: &[RunRow],
+    material: &Material,
+    spec: &JobSpec,
+) -> Result<String, FigureError> {
+    let angles = angles(runs);
+    let frictions = summarise_by_friction(&angles);
+    let lab = material.report().deposit;
+    let (calibration, range) = match &spec.plan {
+        Plan::Calibration {
+            objective,
+            friction_range_deg,
+            ..
+        } => {
+            let calibration = LabTarget::from_tests(&material.definition.deposit).and_then(|t| {
+                calibrate(
+                    &angles,
+                    &t,
+                    &CalibrationSettings::new(*objective, *friction_range_deg),
+                )
+                .ok()
+            });
+            (calibration, *friction_range_deg)
+        }
+        Plan::Sweep { friction_deg } => {
+            let (lo, hi) = friction_deg
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                    (lo.min(x), hi.max(x))
+                });
+            (None, [lo, hi])
+        }
+    };
+    crate::figures::angles_svg(title, &frictions, lab.as_ref(), calibration.as_ref(), range)
 }

@@ -4,13 +4,13 @@ use axum::http::{StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde_json::json;
 
-use super::{Body, page, query};
-use crate::service::app::{AppState, job_view, submit_job};
+use super::{Body, page, query, svg_response};
+use crate::service::app::{AppState, job_view, load_material, submit_job};
 use crate::service::db::{JobRow, STATUSES};
 use crate::service::error::{ApiError, FieldError};
-use crate::service::request::{JobRequest, parse_json};
+use crate::service::request::{JobRequest, JobSpec, parse_json};
 use crate::service::results::{
-    JobSummary, answer_of, runs_csv as write_runs, summary_csv as write_summary,
+    JobSummary, angles_figure, answer_of, runs_csv as write_runs, summary_csv as write_summary,
 };
 
 async fn find(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
@@ -113,6 +113,23 @@ pub async fn summary_csv(
         "summary.csv",
         write_summary(&summary.frictions, answer.as_ref()),
     )
+}
+
+/// `GET /v1/jobs/{id}/angles.svg`: the deposit angles of the runs stored so far (the paper's
+/// Figure 3), so it grows while the job runs; 404 until a run has left a deposit.
+pub async fn angles_svg(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let job = find(&state, &id).await?;
+    let spec: JobSpec = serde_json::from_str(&job.request)
+        .map_err(|e| ApiError::Internal(format!("stored job request unreadable: {e}")))?;
+    let (row, material) = load_material(&state.store, &job.material_id, "material_id").await?;
+    let runs = state.store.runs(&id).await?;
+    svg_response("id", move || {
+        angles_figure(&format!("{} (job {id})", row.name), &runs, &material, &spec)
+    })
+    .await
 }
 
 /// `POST /v1/jobs/{id}/cancel`: a queued job is cancelled at once; a running one stops within

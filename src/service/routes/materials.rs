@@ -4,7 +4,7 @@ use axum::http::{StatusCode, header};
 use axum::response::IntoResponse;
 use serde_json::json;
 
-use super::{Body, page, query};
+use super::{Body, page, query, svg_response};
 use crate::service::app::{AppState, load_material, submit_material};
 use crate::service::error::ApiError;
 
@@ -52,4 +52,34 @@ pub async fn show(
         "material": material.definition,
         "report": material.report(),
     })))
+}
+
+/// `GET /v1/materials/{id}/grading.svg`: the lab's grading and the numerical population of
+/// seed 1 at the test's fill mass (the paper's Figure 2).
+pub async fn grading_svg(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<axum::response::Response, ApiError> {
+    let (row, material) = load_material(&state.store, &id, "id").await?;
+    svg_response("id", move || {
+        let population = material.population(material.definition.test.fill_mass_kg, 1);
+        crate::figures::grading_svg(&row.name, &material.grading, Some(&population))
+    })
+    .await
+}
+
+/// `GET /v1/materials/{id}/restitution.svg`: the accepted coefficients' box plot and the
+/// rejected pendulum records (the paper's Figure 5); 404 without restitution data.
+pub async fn restitution_svg(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<axum::response::Response, ApiError> {
+    let (row, material) = load_material(&state.store, &id, "id").await?;
+    svg_response("id", move || {
+        let report = material.report().restitution.ok_or_else(|| {
+            crate::figures::FigureError::NoData("the material has no restitution data".into())
+        })?;
+        crate::figures::restitution_svg(&row.name, &report)
+    })
+    .await
 }

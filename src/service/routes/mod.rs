@@ -48,13 +48,39 @@ fn table() -> Vec<Entry> {
         entry("POST", "/v1/materials", materials::create),
         entry("GET", "/v1/materials", materials::list),
         entry("GET", "/v1/materials/{id}", materials::show),
+        entry(
+            "GET",
+            "/v1/materials/{id}/grading.svg",
+            materials::grading_svg,
+        ),
+        entry(
+            "GET",
+            "/v1/materials/{id}/restitution.svg",
+            materials::restitution_svg,
+        ),
         entry("POST", "/v1/jobs", jobs::create),
         entry("GET", "/v1/jobs", jobs::list),
         entry("GET", "/v1/jobs/{id}", jobs::show),
         entry("GET", "/v1/jobs/{id}/runs.csv", jobs::runs_csv),
         entry("GET", "/v1/jobs/{id}/summary.csv", jobs::summary_csv),
+        entry("GET", "/v1/jobs/{id}/angles.svg", jobs::angles_svg),
         entry("POST", "/v1/jobs/{id}/cancel", jobs::cancel),
     ]
+}
+
+/// A figure drawn off the async threads, as `image/svg+xml`; nothing to draw yet is a 404
+/// naming `field`, with why.
+async fn svg_response(
+    field: &'static str,
+    draw: impl FnOnce() -> Result<String, crate::figures::FigureError> + Send + 'static,
+) -> Result<axum::response::Response, ApiError> {
+    use crate::figures::FigureError;
+    match tokio::task::spawn_blocking(draw).await {
+        Ok(Ok(svg)) => Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg).into_response()),
+        Ok(Err(FigureError::NoData(why))) => Err(ApiError::not_found(field, why)),
+        Ok(Err(e)) => Err(ApiError::Internal(e.to_string())),
+        Err(e) => Err(ApiError::Internal(format!("the figure's task failed: {e}"))),
+    }
 }
 
 /// Every route as (method, path), paths in OpenAPI's template syntax.
