@@ -19,7 +19,7 @@ fn calibrate(args: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn local_sweep_writes_the_csvs() {
+fn local_sweep_writes_the_csvs_and_figures() {
     let out = temp_dir("cli-calibrate");
     let o = calibrate(&[
         "--friction-deg",
@@ -45,6 +45,12 @@ fn local_sweep_writes_the_csvs() {
     let summary = csv_rows(&std::fs::read_to_string(out.join("summary.csv")).unwrap());
     assert_eq!(summary.len(), 2);
     assert!(out.join("job.json").exists());
+    // The material's figures beside the CSVs; no angles figure from runs without a deposit.
+    for figure in ["grading.svg", "restitution.svg"] {
+        let svg = std::fs::read_to_string(out.join(figure)).expect(figure);
+        assert!(svg.starts_with("<svg"), "{figure}");
+    }
+    assert!(!out.join("angles.svg").exists());
 }
 
 #[test]
@@ -92,4 +98,6 @@ fn unreachable_lab_angles_are_not_identified() {
     let job: serde_json::Value = serde_json::from_slice(&o.stdout).expect("job JSON on stdout");
     assert_eq!(job["summary"]["calibration"]["identified"], false, "{job}");
     assert_eq!(job["summary"]["design"]["stop"], "budget");
+    let angles = std::fs::read_to_string(out.join("angles.svg")).expect("angles.svg");
+    assert!(angles.contains("NOT IDENTIFIED:"), "the flag on the figure");
 }

@@ -51,3 +51,25 @@ fn population_reports_the_curve() {
     assert!(v["curve"].as_array().unwrap().len() >= 5);
     assert!(v["relative_errors"]["cc"].is_number());
 }
+
+/// `repose plot grading|restitution` write the material's figures (their content is checked in
+/// tests/figures.rs).
+#[test]
+fn plot_writes_the_material_figures() {
+    let m2 = format!("{}/examples/materials/m2.json", env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("repose-cli-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for figure in ["grading", "restitution"] {
+        let out = dir.join(format!("{figure}.svg"));
+        let (code, _) = repose(&[
+            "plot",
+            figure,
+            "--material",
+            &m2,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(0), "{figure}");
+        assert!(std::fs::read_to_string(&out).unwrap().starts_with("<svg"));
+    }
+}

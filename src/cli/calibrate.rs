@@ -194,6 +194,7 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
         eprintln!("{}", service::results::answer_text(a));
     }
     let succeeded = job.status == "succeeded";
+    let job_request = job.request.clone();
     let view = service::app::job_view(&state, job)
         .await
         .map_err(|e| fail(e.to_string()))?;
@@ -213,6 +214,14 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
         let path = args.out.join(name);
         std::fs::write(&path, content)
             .map_err(|e| fail(format!("cannot write {}: {e}", path.display())))?;
+    }
+    let spec: Option<service::request::JobSpec> = serde_json::from_str(&job_request).ok();
+    if let (Some(spec), Some(material)) = (spec, material::check(text).1) {
+        super::plot::write(
+            &args.out.join("angles.svg"),
+            service::results::angles_figure(&material.definition.name, &runs, &material, &spec),
+        );
+        super::plot::material_figures(&material, &args.out);
     }
     println!("{json}");
     Ok(succeeded)

@@ -6,6 +6,7 @@ mod engine;
 mod export;
 mod fidelity;
 mod material;
+mod plot;
 mod service;
 mod simulate;
 
@@ -59,8 +60,14 @@ pub enum Command {
     /// Run the calibration service: REST API, SQLite job queue and worker in one process.
     Serve(service::ServeArgs),
     /// Run a calibration (or a sweep) locally, without a server, through the worker's code
-    /// path; writes runs.csv, summary.csv and job.json.
+    /// path; writes runs.csv, summary.csv and job.json, and the figures (angles, grading,
+    /// restitution) as SVG.
     Calibrate(calibrate::CalibrateArgs),
+    /// The paper's figures of a material as SVG (grading, restitution).
+    Plot {
+        #[command(subcommand)]
+        which: plot::PlotCommand,
+    },
     /// Ask a running service for GET /health (exit 0 when healthy): the Docker healthcheck.
     Health {
         /// Address of the service; an unspecified IP (0.0.0.0) means this host.
@@ -143,6 +150,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Serve(args) => service::run_serve(args),
         Command::Calibrate(args) => calibrate::run_calibrate(&args),
         Command::Health { addr } => service::run_health(addr),
+        Command::Plot { which } => plot::run_plot(&which),
         Command::Bench {
             which: BenchCommand::Engine(args),
         } => engine::run_engine_bench(args),
