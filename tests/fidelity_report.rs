@@ -137,8 +137,27 @@ fn report_runs_every_setting_and_writes_its_files() {
         "{markdown}"
     );
     assert!(table[0].contains("\\|d\\| + 1.645 SE alpha1, alpha2"));
+    // The figure: every line and mark in the legend, a tick label on the time axis, an error
+    // bar per setting with an error.
     let svg = std::fs::read_to_string(dir.join("fidelity.svg")).expect("svg");
-    assert!(svg.contains("<svg") && svg.contains("reference"));
+    for entry in [
+        "Pareto front",
+        "accepted change, 0.5 deg",
+        "reference&apos;s spread",
+        "+/- the larger standard error",
+    ] {
+        assert!(svg.contains(entry), "no {entry:?} on the figure");
+    }
+    let ticks = svg
+        .split("</text>")
+        .filter_map(|t| t.rsplit('>').next())
+        .filter(|t| t.trim().parse::<f64>().is_ok())
+        .count();
+    assert!(ticks >= 4, "{ticks} numeric tick labels");
+    let plotted = report.rows.iter().filter(|r| r.error_deg.is_some()).count();
+    assert!(plotted >= 1);
+    // A bar is a vertical line and two caps: three polylines per setting at least.
+    assert!(svg.matches("<polyline").count() >= 3 * plotted);
 
     // Resume with the reference's seed 2 missing from the record: only that test runs, and
     // it gives the recorded result again.

@@ -3,30 +3,8 @@
 
 use plotters::prelude::*;
 
-use super::{CAPTION, FigureError, LABEL, SIZE, draw_legend};
+use super::{CAPTION, FigureError, LABEL, SIZE, draw_legend, log_ticks};
 use crate::material::{Grading, Population};
-
-/// Sieve sizes of the log axis' ticks [mm]: 1, 2 and 5 per decade over several decades, more
-/// over less than two (a gravel's grading spans about one).
-fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let steps: &[f64] = if hi / lo > 100.0 {
-        &[1.0, 2.0, 5.0]
-    } else {
-        &[1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0]
-    };
-    let mut out = Vec::new();
-    let mut decade = 10f64.powf(lo.log10().floor());
-    while decade <= hi {
-        for &m in steps {
-            let t = m * decade;
-            if (lo..=hi).contains(&t) {
-                out.push(t);
-            }
-        }
-        decade *= 10.0;
-    }
-    out
-}
 
 /// The population's curve: percent of its mass in grains of a sieve size at most d, at each
 /// grain's size (a step per grain), from (smallest, its share) to (largest, 100).
@@ -84,7 +62,7 @@ pub fn grading_svg(
             .x_label_area_size(48)
             .y_label_area_size(62)
             .build_cartesian_2d(
-                (lo..hi).log_scale().with_key_points(ticks(lo, hi)),
+                (lo..hi).log_scale().with_key_points(log_ticks(lo, hi)),
                 0.0..100.0,
             )?;
         chart

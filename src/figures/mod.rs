@@ -37,10 +37,10 @@ impl<E: std::error::Error + Send + Sync> From<plotters::drawing::DrawingAreaErro
 /// Figure size [px] and the fonts every figure uses.
 const SIZE: (u32, u32) = (900, 560);
 const CAPTION: (&str, u32) = ("sans-serif", 18);
-const LABEL: (&str, u32) = ("sans-serif", 13);
+pub(crate) const LABEL: (&str, u32) = ("sans-serif", 13);
 
 /// The legend of every series with a label, framed, at `position`.
-fn draw_legend<'a, DB, CT>(
+pub(crate) fn draw_legend<'a, DB, CT>(
     chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
     position: plotters::chart::SeriesLabelPosition,
 ) -> Result<(), FigureError>
@@ -74,4 +74,26 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
         }
     }
     lines
+}
+
+/// Ticks of a log axis from `lo` to `hi`: 1, 2 and 5 per decade over more than two decades,
+/// 1, 1.5, 2, 3, 4, 5, 6 and 8 over fewer (a gravel's grading spans about one).
+pub(crate) fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let steps: &[f64] = if hi / lo > 100.0 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0]
+    };
+    let mut out = Vec::new();
+    let mut decade = 10f64.powf(lo.log10().floor());
+    while decade <= hi {
+        for &m in steps {
+            let t = m * decade;
+            if (lo..=hi).contains(&t) {
+                out.push(t);
+            }
+        }
+        decade *= 10.0;
+    }
+    out
 }

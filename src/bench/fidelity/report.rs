@@ -4,6 +4,8 @@
 use std::path::Path;
 
 use plotters::prelude::*;
+
+use crate::figures::{LABEL, draw_legend, log_ticks};
 use serde::Serialize;
 
 use super::compare::{ACCEPTED_ERROR_DEG, SettingRow, TOST_Z, cheapest_accepted, compare};
@@ -126,8 +128,9 @@ pub fn write_fidelity_report(
     Ok(())
 }
 
-/// Wall time against error, the Pareto front joined, the 0.5 deg line and the reference's
-/// spread (the smaller of the two angles' sd) dashed.
+/// Wall time against error, each setting with its standard error as a bar (the larger of the
+/// two angles'), the Pareto front joined, the 0.5 deg line and the reference's spread (the
+/// smaller of the two angles' sd) dashed; every mark and line in the legend.
 fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let points: Vec<(&SettingRow, f64, f64)> = report
         .rows
@@ -135,6 +138,12 @@ fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::
         .filter(|r| r.wall_s.is_finite() && r.wall_s > 0.0)
         .filter_map(|r| r.error_deg.map(|e| (r, r.wall_s, e)))
         .collect();
+    let se = |r: &SettingRow| {
+        r.alpha1_se_deg
+            .into_iter()
+            .chain(r.alpha2_se_deg)
+            .fold(0.0, f64::max)
+    };
     let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
     root.fill(&WHITE)?;
     let (w_lo, w_hi) = points.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
@@ -152,10 +161,10 @@ fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::
         .map(|(a, b)| a.min(b));
     let e_hi = points
         .iter()
-        .map(|p| p.2)
+        .map(|p| p.2 + se(p.0))
         .chain(spread)
         .fold(ACCEPTED_ERROR_DEG, f64::max)
-        * 1.15;
+        * 1.35;
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
@@ -167,11 +176,18 @@ fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(60)
-        .build_cartesian_2d((w_lo..w_hi).log_scale(), 0.0..e_hi)?;
+        .build_cartesian_2d(
+            (w_lo..w_hi)
+                .log_scale()
+                .with_key_points(log_ticks(w_lo, w_hi)),
+            0.0..e_hi,
+        )?;
     chart
         .configure_mesh()
         .x_desc("median wall time of one test [s]")
         .y_desc("max |change| of mean alpha1, alpha2 [deg]")
+        .x_label_formatter(&|x| format!("{x}"))
+        .label_style(LABEL)
         .draw()?;
     let mut front: Vec<(f64, f64)> = points
         .iter()
@@ -179,28 +195,68 @@ fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::
         .map(|p| (p.1, p.2))
         .collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
-    chart.draw_series(LineSeries::new(front, RED.stroke_width(2)))?;
-    chart.draw_series(LineSeries::new(
-        [(w_lo, ACCEPTED_ERROR_DEG), (w_hi, ACCEPTED_ERROR_DEG)],
-        BLACK.mix(0.5),
-    ))?;
+    chart
+        .draw_series(LineSeries::new(front, RED.stroke_width(2)))?
+        .label("Pareto front: no setting both faster and closer")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED.stroke_width(2)));
+    let grey = BLACK.mix(0.5);
+    chart
+        .draw_series(LineSeries::new(
+            [(w_lo, ACCEPTED_ERROR_DEG), (w_hi, ACCEPTED_ERROR_DEG)],
+            grey,
+        ))?
+        .label(format!("accepted change, {ACCEPTED_ERROR_DEG} deg"))
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey));
     if let Some(sd) = spread {
-        chart.draw_series(DashedLineSeries::new(
-            [(w_lo, sd), (w_hi, sd)],
-            6,
-            4,
-            BLUE.mix(0.6).into(),
-        ))?;
+        let blue = BLUE.mix(0.6);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(w_lo, sd), (w_hi, sd)],
+                6,
+                4,
+                blue.into(),
+            ))?
+            .label(format!(
+                "reference's spread: smaller sd of the two angles, {sd:.2} deg"
+            ))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], blue));
     }
     chart.draw_series(points.iter().map(|p| {
         let colour = if p.0.pareto { RED } else { BLUE };
-        Circle::new((p.1, p.2), 5, colour.filled())
+        ErrorBar::new_vertical(
+            p.1,
+            p.2 - se(p.0),
+            p.2,
+            p.2 + se(p.0),
+            colour.stroke_width(1),
+            6,
+        )
     }))?;
+    chart
+        .draw_series(
+            points
+                .iter()
+                .filter(|p| p.0.pareto)
+                .map(|p| Circle::new((p.1, p.2), 5, RED.filled())),
+        )?
+        .label("setting on the front, +/- the larger standard error")
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.filled()));
+    chart
+        .draw_series(
+            points
+                .iter()
+                .filter(|p| !p.0.pareto)
+                .map(|p| Circle::new((p.1, p.2), 5, BLUE.filled())),
+        )?
+        .label("setting off the front, +/- the larger standard error")
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, BLUE.filled()));
+    // Names beside their points, not on them.
     chart.draw_series(
-        points
-            .iter()
-            .map(|p| Text::new(p.0.setting.clone(), (p.1, p.2), ("sans-serif", 12))),
+        points.iter().map(|p| {
+            EmptyElement::at((p.1, p.2)) + Text::new(p.0.setting.clone(), (9, -16), LABEL)
+        }),
     )?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
 }
