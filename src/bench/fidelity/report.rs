@@ -232,24 +232,30 @@ fn plot(report: &FidelityReport, path: &Path) -> Result<(), Box<dyn std::error::
             6,
         )
     }))?;
-    chart
-        .draw_series(
-            points
-                .iter()
-                .filter(|p| p.0.pareto)
-                .map(|p| Circle::new((p.1, p.2), 5, RED.filled())),
-        )?
-        .label("setting on the front, +/- the larger standard error")
-        .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.filled()));
-    chart
-        .draw_series(
-            points
-                .iter()
-                .filter(|p| !p.0.pareto)
-                .map(|p| Circle::new((p.1, p.2), 5, BLUE.filled())),
-        )?
-        .label("setting off the front, +/- the larger standard error")
-        .legend(|(x, y)| Circle::new((x + 10, y), 5, BLUE.filled()));
+    for (on_front, colour, label) in [
+        (
+            true,
+            RED,
+            "setting on the front, +/- the larger standard error",
+        ),
+        (
+            false,
+            BLUE,
+            "setting off the front, +/- the larger standard error",
+        ),
+    ] {
+        let marks: Vec<_> = points
+            .iter()
+            .filter(|p| p.0.pareto == on_front)
+            .map(|p| Circle::new((p.1, p.2), 5, colour.filled()))
+            .collect();
+        if !marks.is_empty() {
+            chart
+                .draw_series(marks)?
+                .label(label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, colour.filled()));
+        }
+    }
     // Names beside their points, not on them.
     chart.draw_series(
         points.iter().map(|p| {
