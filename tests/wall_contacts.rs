@@ -165,3 +165,58 @@ fn moving_shell_drags_by_coulomb_impulse() {
     );
     assert!((v.x + e * vn).abs() < 0.01 * e * vn, "{v:?}");
 }
+
+/// Analytic (geometry): `World::contact_points`, which the deposit's rest criterion reads,
+/// gives for two touching spheres the middle of their overlap on the line of centres (once for
+/// each body) and for a sphere on a plane the plane's closest point; a pair apart gives none.
+#[test]
+fn contact_points_lie_where_the_surfaces_meet() {
+    let mut w = world_with(
+        WallShape::Plane {
+            point: Vector3::zeros(),
+            normal: Vector3::z(),
+        },
+        0.3,
+        0.7,
+    );
+    let (sink, overlap) = (1e-4, 2e-4);
+    let a = common::add_sphere(
+        &mut w,
+        R,
+        Vector3::new(0.0, 0.0, R - sink),
+        Vector3::zeros(),
+    );
+    let b = common::add_sphere(
+        &mut w,
+        R,
+        Vector3::new(2.0 * R - overlap, 0.0, R - sink),
+        Vector3::zeros(),
+    );
+    common::add_sphere(
+        &mut w,
+        R,
+        Vector3::new(0.0, 5.0 * R, 3.0 * R),
+        Vector3::zeros(),
+    );
+    w.set_time_step(1e-7).unwrap();
+    w.step().unwrap();
+    let p = &w.spheres().position;
+    let (pa, pb) = (p[a], p[b]);
+    let gap = (pb - pa).norm();
+    let middle = pa + (pb - pa) * ((R - 0.5 * (2.0 * R - gap)) / gap);
+    let mut expected = vec![
+        (a, middle),
+        (b, middle),
+        (a, Vector3::new(pa.x, pa.y, 0.0)),
+        (b, Vector3::new(pb.x, pb.y, 0.0)),
+    ];
+    let mut points = w.contact_points();
+    let key = |q: &(usize, Vector3<f64>)| (q.0, (q.1.x * 1e9) as i64, (q.1.z * 1e9) as i64);
+    points.sort_by_key(key);
+    expected.sort_by_key(key);
+    assert_eq!(points.len(), expected.len(), "{points:?}");
+    for ((body, got), (want_body, want)) in points.iter().zip(&expected) {
+        assert_eq!(body, want_body);
+        assert!((got - want).norm() < 1e-12, "{got:?} against {want:?}");
+    }
+}
