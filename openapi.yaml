@@ -290,6 +290,39 @@ paths:
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Error" }
+  /v1/jobs/{id}/runs/{run}/deposit.svg:
+    get:
+      operationId: getRunDeposit
+      summary: A run's deposit from the side in the 8 directions, with what was measured on it
+      description: |
+        For each direction the profile the angles were read off (the silhouette by default;
+        the measured flank dark, the opposite direction's mirrored light), the steepest
+        fitted line whose slope is alpha1, and alpha2's triangle of height H over radius R;
+        equal scales on both axes, lengths in mm. `run` is `<friction_deg>_<seed>` as in
+        runs.csv, for example `30_2`.
+      parameters:
+        - $ref: "#/components/parameters/id"
+        - name: run
+          in: path
+          required: true
+          schema: { type: string, pattern: "^[0-9.eE+-]+_[0-9]+$" }
+      responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "400": { $ref: "#/components/responses/Malformed" }
+        "200":
+          description: SVG
+          content:
+            image/svg+xml:
+              schema: { type: string }
+        "404":
+          description: >-
+            No such job or run, or nothing to draw: the run failed, left no deposit, or was
+            stored by a build that did not keep its profiles
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
   /v1/jobs/{id}/cancel:
     post:
       operationId: cancelJob

@@ -2,16 +2,19 @@
 //! units, a legend entry for every mark and line, the number of boxes and points, the flags):
 //! the grading (Figure 2) and the restitution (Figure 5) from bundled M2, and the deposit
 //! angles (Figure 3) from real runs, a three-angle sweep of the heaping scene (8% of M2's
-//! fill, softened) calibrated against M2's lab angles. Cross-check tier for the numbers
-//! written on them: the d10, d30 and d60 labels and the calibration's answer against the
-//! reports they come from.
+//! fill, softened) calibrated against M2's lab angles, and one of its deposits from the side.
+//! Cross-check tier for the numbers written on them: the d10, d30 and d60 labels, the
+//! calibration's answer and the deposit's angles against the reports they come from, and the
+//! drawn alpha1 line's slope against alpha1.
 
 use rayon::prelude::*;
 use repose::calibration::{
     CalibrationSettings, LabTarget, Objective, RunAngles, calibrate, summarise_by_friction,
 };
-use repose::deposit::{Fidelity, TestInputs, run_test};
-use repose::figures::{angles_svg, grading_svg, restitution_svg};
+use std::sync::OnceLock;
+
+use repose::deposit::{Fidelity, ProfileMode, TestInputs, TestResult, run_test};
+use repose::figures::{angles_svg, deposit_svg, grading_svg, restitution_svg};
 use repose::material::{BundledMaterial, bundled_json, check};
 
 const FRICTIONS: [f64; 3] = [20.0, 30.0, 40.0];
@@ -103,29 +106,108 @@ fn restitution_figure_has_one_box_every_value_and_the_rejected_records() {
     assert_eq!(count(&svg, "<circle"), summary.n + 3);
 }
 
+/// The three runs of the heaping scene (8% of M2's fill, softened), run once for the tests
+/// that draw them.
+fn sweep() -> &'static [TestResult] {
+    static RUNS: OnceLock<Vec<TestResult>> = OnceLock::new();
+    RUNS.get_or_init(|| {
+        let material = m2();
+        let fidelity = Fidelity {
+            fill_mass_fraction: 0.08,
+            stiffness_scale: 3e-4,
+            lift_speed_m_s: 0.2,
+            rest_speed_m_s: 0.1,
+            ..Fidelity::default()
+        };
+        FRICTIONS
+            .par_iter()
+            .map(|&phi| {
+                let inputs = TestInputs::for_material(&material, phi, 1, fidelity);
+                run_test(&material, &inputs, &mut |_| {}, None).expect("the run")
+            })
+            .collect()
+    })
+}
+
+#[test]
+fn deposit_figure_shows_each_direction_with_what_was_measured() {
+    let r = &sweep()[1];
+    let plate = r.inputs.measure.plate_radius_m;
+    let svg = deposit_svg(
+        "M2",
+        &r.profiles,
+        &r.directions,
+        plate,
+        ProfileMode::Silhouette,
+    )
+    .expect("drawn");
+    keep("deposit.svg", &svg);
+    assert_eq!(count(&svg, "lateral position s [mm]"), 8);
+    assert_eq!(count(&svg, "height [mm]"), 8);
+    let measured: Vec<_> = r.directions.iter().flatten().collect();
+    assert!(
+        measured.len() >= 6,
+        "the heaping scene measured {} directions",
+        measured.len()
+    );
+    // Each direction's caption carries its measured angles.
+    for (p, a) in r.profiles.iter().zip(&r.directions) {
+        let caption = match a {
+            Some(a) => format!(
+                "direction {:.1} deg: alpha1 {:.1} deg, alpha2 {:.1} deg",
+                p.direction_deg, a.alpha1_deg, a.alpha2_deg
+            ),
+            None => format!("direction {:.1} deg: no flank to measure", p.direction_deg),
+        };
+        assert_eq!(count(&svg, &caption), 1, "{caption}");
+    }
+    // One fitted line (red, 3 px) and one triangle (blue, 2 px) per measured direction, and
+    // each once in the legend.
+    assert_eq!(
+        count(&svg, "stroke=\"#C81E1E\" stroke-width=\"3\""),
+        measured.len() + 1
+    );
+    assert_eq!(
+        count(&svg, "stroke=\"#1E5AAA\" stroke-width=\"2\""),
+        measured.len()
+    );
+    assert_eq!(count(&svg, "stroke=\"#1E5AAA\" stroke-width=\"3\""), 1);
+    // A bar per occupied bin of each profile, drawn once as its own flank and once mirrored
+    // as the opposite direction's, plus the legend's two swatches.
+    let bins: usize = r.profiles.iter().map(|p| p.s_m.len()).sum();
+    assert_eq!(
+        count(&svg, "<rect") - 2,
+        2 * bins + 1,
+        "bars, plus the background"
+    );
+    // The fitted line's slope is the direction's alpha1 (cross-check of the drawn line).
+    for a in &measured {
+        let l = a.alpha1_line;
+        let slope = (l.h_m[0] - l.h_m[1]) / (l.s_m[1] - l.s_m[0]);
+        assert!((slope.atan().to_degrees() - a.alpha1_deg).abs() < 1e-9);
+        assert!(l.s_m[0] >= 0.0 && l.s_m[1] <= a.silhouette_radius_m);
+    }
+    for legend in [
+        "alpha1: steepest fitted line",
+        "alpha2: triangle H over R",
+        "plate",
+    ] {
+        assert_eq!(count(&svg, &format!("\n{legend}\n")), 1, "{legend}");
+    }
+}
+
 #[test]
 fn angle_figure_of_a_small_calibration() {
     let material = m2();
-    let fidelity = Fidelity {
-        fill_mass_fraction: 0.08,
-        stiffness_scale: 3e-4,
-        lift_speed_m_s: 0.2,
-        rest_speed_m_s: 0.1,
-        ..Fidelity::default()
-    };
-    let runs: Vec<RunAngles> = FRICTIONS
-        .par_iter()
-        .map(|&phi| {
-            let inputs = TestInputs::for_material(&material, phi, 1, fidelity);
-            let r = run_test(&material, &inputs, &mut |_| {}, None).expect("the run");
-            RunAngles {
-                friction_deg: phi,
-                seed: 1,
-                alpha1_deg: r.alpha1_deg,
-                alpha2_deg: r.alpha2_deg,
-                alpha1_mean_deg: r.alpha1_mean_deg,
-                alpha2_mean_deg: r.alpha2_mean_deg,
-            }
+    let runs: Vec<RunAngles> = sweep()
+        .iter()
+        .map(|r| RunAngles {
+            friction_deg: r.inputs.friction_deg,
+            seed: 1,
+            alpha1_deg: r.alpha1_deg.clone(),
+            alpha2_deg: r.alpha2_deg.clone(),
+            alpha1_mean_deg: r.alpha1_mean_deg,
+            alpha2_mean_deg: r.alpha2_mean_deg,
         })
         .collect();
     let frictions = summarise_by_friction(&runs);

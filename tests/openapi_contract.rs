@@ -197,6 +197,7 @@ async fn every_response_matches_its_schema() {
         format!("/v1/materials/{m2_id}/grading.svg"),
         format!("/v1/materials/{m2_id}/restitution.svg"),
         format!("/v1/jobs/{calibration}/angles.svg"),
+        format!("/v1/jobs/{calibration}/runs/20_1/deposit.svg"),
     ] {
         let r = get(addr, &path).await;
         assert_eq!(r.status, 200, "{path}: {}", r.text());
@@ -210,6 +211,17 @@ async fn every_response_matches_its_schema() {
     }
     let no_deposit = get(addr, &format!("/v1/jobs/{sweep_id}/angles.svg")).await;
     contract.expect("get", "/v1/jobs/{id}/angles.svg", 404, &no_deposit);
+    let deposit = "/v1/jobs/{id}/runs/{run}/deposit.svg";
+    for (path, status) in [
+        (format!("/v1/jobs/{sweep_id}/runs/30_1/deposit.svg"), 404),
+        (format!("/v1/jobs/{calibration}/runs/25_1/deposit.svg"), 404),
+        (format!("/v1/jobs/{calibration}/runs/20-1/deposit.svg"), 400),
+        ("/v1/jobs/j-000000000000/runs/20_1/deposit.svg".into(), 404),
+    ] {
+        let r = get(addr, &path).await;
+        contract.expect("get", deposit, status, &r);
+        assert!(r.json()["field"].as_str().is_some(), "{path}: {}", r.text());
+    }
     let jobs = get(addr, "/v1/jobs?limit=10").await;
     contract.check("get", "/v1/jobs", jobs.status, &jobs.json());
 

@@ -219,7 +219,12 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
     if let (Some(spec), Some(material)) = (spec, material::check(text).1) {
         super::plot::write(
             &args.out.join("angles.svg"),
-            service::results::angles_figure(&material.definition.name, &runs, &material, &spec),
+            service::results::angles_figure(
+                &material.definition.name,
+                &service::results::angles(&runs),
+                &material,
+                &service::results::AnglesPlan::of(&spec),
+            ),
         );
         super::plot::material_figures(&material, &args.out);
     }

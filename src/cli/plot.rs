@@ -1,5 +1,5 @@
-//! `repose plot`: the paper's figures of a material as SVG files (the same drawings the service
-//! serves).
+//! `repose plot`: the paper's figures of a material, a job's runs and a deposit as SVG files
+//! (the same drawings the service serves).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -7,8 +7,11 @@ use std::process::ExitCode;
 use clap::Subcommand;
 
 use super::load_material;
+use crate::calibration::Objective;
+use crate::deposit::{DEFAULT_WINDOW_GRAINS, MeasureConfig, ProfileMode, measure, read_spheres};
 use crate::figures::{self, FigureError};
 use crate::material::Material;
+use crate::service::results::{AnglesPlan, angles_figure, run_angles_from_csv};
 
 #[derive(Debug, Subcommand)]
 pub enum PlotCommand {
@@ -26,6 +29,48 @@ pub enum PlotCommand {
         #[arg(long, default_value = "grading.svg")]
         out: PathBuf,
     },
+    /// Figure 3: alpha1 and alpha2 per friction angle from a runs.csv (of `repose calibrate`
+    /// or the service), the lab's angles from the material; with --objective (or a range) also
+    /// the calibration's fit, estimate, interval and flags.
+    Angles {
+        /// Material file (JSON): its lab angles and default friction range.
+        #[arg(long)]
+        material: PathBuf,
+        /// runs.csv as `repose calibrate` or `GET /v1/jobs/{id}/runs.csv` write it.
+        #[arg(long)]
+        runs: PathBuf,
+        /// Draw as a calibration with this objective.
+        #[arg(long, value_enum)]
+        objective: Option<Objective>,
+        /// The calibration's range, LO,HI [deg] (default the material's
+        /// test.friction_range_deg); implies a calibration.
+        #[arg(long, value_delimiter = ',')]
+        friction_range_deg: Vec<f64>,
+        #[arg(long, default_value = "angles.svg")]
+        out: PathBuf,
+    },
+    /// A deposit from the side in the 8 directions, with the fitted alpha1 line and the alpha2
+    /// triangle on each: from spheres.csv of `repose simulate --out`, measured as
+    /// `repose measure` does.
+    Deposit {
+        /// CSV with header x,y,z,r (metres), the plate centred at the origin, its face at z = 0.
+        #[arg(long)]
+        spheres: PathBuf,
+        /// Grain diameter the window is expressed in (the material's d50) [m].
+        #[arg(long)]
+        grain_diameter_m: f64,
+        /// alpha1 fitting window, in grain diameters.
+        #[arg(long, default_value_t = DEFAULT_WINDOW_GRAINS)]
+        window_grains: f64,
+        #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
+        profile: ProfileMode,
+        /// Diameter of the plate [mm] (the material's test.plate_diameter_mm); default none
+        /// known.
+        #[arg(long)]
+        plate_diameter_mm: Option<f64>,
+        #[arg(long, default_value = "deposit.svg")]
+        out: PathBuf,
+    },
     /// Figure 5: the accepted restitution coefficients, the rejected records listed.
     Restitution {
         /// Material file (JSON).
@@ -38,9 +83,10 @@ pub enum PlotCommand {
 
 pub fn run_plot(which: &PlotCommand) -> ExitCode {
     let (file, out) = match which {
-        PlotCommand::Grading { material, out, .. } | PlotCommand::Restitution { material, out } => {
-            (material, out)
-        }
+        PlotCommand::Deposit { out, .. } => return write(out, deposit(which)),
+        PlotCommand::Grading { material, out, .. }
+        | PlotCommand::Angles { material, out, .. }
+        | PlotCommand::Restitution { material, out } => (material, out),
     };
     let material = match load_material(file) {
         Ok((_, m)) => m,
@@ -54,9 +100,82 @@ pub fn run_plot(which: &PlotCommand) -> ExitCode {
             fill_mass_kg.unwrap_or(material.definition.test.fill_mass_kg),
             *seed,
         ),
+        PlotCommand::Angles {
+            runs,
+            objective,
+            friction_range_deg,
+            ..
+        } => angles(&material, runs, *objective, friction_range_deg),
         PlotCommand::Restitution { .. } => restitution(&material),
+        PlotCommand::Deposit { .. } => unreachable!("drawn above"),
     };
     write(out, svg)
+}
+
+fn angles(
+    material: &Material,
+    runs: &Path,
+    objective: Option<Objective>,
+    range: &[f64],
+) -> Result<String, FigureError> {
+    let no_data = |e: String| FigureError::NoData(format!("--runs {}: {e}", runs.display()));
+    let text = std::fs::read_to_string(runs).map_err(|e| no_data(e.to_string()))?;
+    let angles = run_angles_from_csv(&text).map_err(no_data)?;
+    let plan = match (objective, range) {
+        (None, []) => AnglesPlan::Sweep { friction_deg: None },
+        (objective, [] | [_, _]) => AnglesPlan::Calibration {
+            objective: objective.unwrap_or_default(),
+            friction_range_deg: match range {
+                [lo, hi] => [*lo, *hi],
+                _ => material.definition.test.friction_range_deg,
+            },
+        },
+        _ => {
+            return Err(FigureError::NoData(
+                "--friction-range-deg: give two angles, LO,HI".into(),
+            ));
+        }
+    };
+    angles_figure(&material.definition.name, &angles, material, &plan)
+}
+
+fn deposit(which: &PlotCommand) -> Result<String, FigureError> {
+    let PlotCommand::Deposit {
+        spheres,
+        grain_diameter_m,
+        window_grains,
+        profile,
+        plate_diameter_mm,
+        ..
+    } = which
+    else {
+        unreachable!("a deposit plot")
+    };
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !positive(*grain_diameter_m) || !plate_diameter_mm.is_none_or(positive) {
+        return Err(FigureError::NoData(
+            "--grain-diameter-m and --plate-diameter-mm must be positive".into(),
+        ));
+    }
+    let balls = read_spheres(spheres)
+        .map_err(|e| FigureError::NoData(format!("--spheres {}: {e}", spheres.display())))?;
+    let config = MeasureConfig {
+        window_grains: *window_grains,
+        mode: *profile,
+        plate_radius_m: plate_diameter_mm.map(|d| 0.5e-3 * d),
+        ..MeasureConfig::new(*grain_diameter_m)
+    };
+    let (profiles, directions): (Vec<_>, Vec<_>) = measure(&balls, (0.0, 0.0), 0.0, &config)
+        .into_iter()
+        .unzip();
+    let title = spheres.display().to_string();
+    figures::deposit_svg(
+        &title,
+        &profiles,
+        &directions,
+        config.plate_radius_m,
+        *profile,
+    )
 }
 
 fn grading(material: &Material, fill_mass_kg: f64, seed: u64) -> Result<String, FigureError> {

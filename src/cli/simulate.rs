@@ -90,7 +90,8 @@ pub fn progress_line(quiet: bool) -> impl FnMut(&ProgressUpdate) {
 pub struct SimulateArgs {
     #[command(flatten)]
     pub test: TestArgs,
-    /// Folder for the final state (clumps.csv, spheres.csv, spheres.vtk, profiles.csv).
+    /// Folder for the final state (clumps.csv, spheres.csv, spheres.vtk, profiles.csv) and
+    /// its figure (deposit.svg).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// alpha1 fitting window, in grain diameters (d50).
@@ -140,11 +141,25 @@ pub fn run_simulate(args: &SimulateArgs) -> ExitCode {
     let mut progress = progress_line(args.quiet);
     match deposit::run_test(&material, &inputs, &mut progress, None) {
         Ok(result) => {
-            if let Some(dir) = &args.out
-                && let Err(e) = deposit::write_state(&result, dir)
-            {
-                eprintln!("cannot write {}: {e}", dir.display());
-                return ExitCode::from(1);
+            if let Some(dir) = &args.out {
+                if let Err(e) = deposit::write_state(&result, dir) {
+                    eprintln!("cannot write {}: {e}", dir.display());
+                    return ExitCode::from(1);
+                }
+                let title = format!(
+                    "{}, phi_mu {} deg, seed {}",
+                    material.definition.name, inputs.friction_deg, inputs.seed
+                );
+                super::plot::write(
+                    &dir.join("deposit.svg"),
+                    crate::figures::deposit_svg(
+                        &title,
+                        &result.profiles,
+                        &result.directions,
+                        result.inputs.measure.plate_radius_m,
+                        inputs.measure.mode,
+                    ),
+                );
             }
             println!(
                 "{}",

@@ -37,6 +37,25 @@ pub fn engine_fingerprint(material: &Material) -> String {
         let inputs = TestInputs::for_material(material, 30.0, 0, fidelity);
         match run_test(material, &inputs, &mut |_| {}, None) {
             Ok(r) => {
+                // The fields measured before the drawn fit line was reported: a new output
+                // field is not another engine.
+                let directions: Vec<_> = r
+                    .directions
+                    .iter()
+                    .map(|d| {
+                        d.map(|d| {
+                            serde_json::json!({
+                                "direction_deg": d.direction_deg,
+                                "alpha1_deg": d.alpha1_deg,
+                                "alpha2_deg": d.alpha2_deg,
+                                "height_m": d.height_m,
+                                "radius_m": d.radius_m,
+                                "silhouette_radius_m": d.silhouette_radius_m,
+                                "radius_source": d.radius_source,
+                            })
+                        })
+                    })
+                    .collect();
                 let positions: Vec<[u64; 3]> = r
                     .state
                     .clumps
@@ -48,7 +67,7 @@ pub fn engine_fingerprint(material: &Material) -> String {
                     "alpha2": r.alpha2_deg,
                     // Heights and radii with their source: the tiny scenes do not reach the
                     // plate's rim, so alpha2 alone would not tell how the radius is taken.
-                    "directions": r.directions,
+                    "directions": directions,
                     "on_plate_kg": r.mass_on_plate_kg,
                     "steps": [r.fill.steps, r.lift.steps, r.rest.steps],
                     "sleeping": [r.fill.sleeping, r.lift.sleeping, r.rest.sleeping],

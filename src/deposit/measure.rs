@@ -19,10 +19,10 @@
 //! from the peak to the foot.
 
 use nalgebra::Vector3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How the profile of a direction is built.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum ProfileMode {
     Silhouette,
@@ -76,7 +76,7 @@ impl MeasureConfig {
 
 /// The profile of one direction: bin centres s [m] and heights h [m] (NaN-free: empty bins
 /// are absent).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Profile {
     pub direction_deg: f64,
     pub s_m: Vec<f64>,
@@ -84,7 +84,7 @@ pub struct Profile {
 }
 
 /// Which radius alpha2 of a direction uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RadiusSource {
     /// The plate's: the deposit covers it.
@@ -94,7 +94,7 @@ pub enum RadiusSource {
 }
 
 /// The angles of one direction.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DirectionAngles {
     pub direction_deg: f64,
     pub alpha1_deg: f64,
@@ -107,6 +107,31 @@ pub struct DirectionAngles {
     /// The profile's foot [m]: the silhouette's (in `Sector` mode the sector profile's).
     pub silhouette_radius_m: f64,
     pub radius_source: RadiusSource,
+    /// The least-squares line alpha1 is the slope of, over the steepest window (the whole
+    /// flank when it is shorter than the window), for drawing what was measured.
+    pub alpha1_line: FitLine,
+}
+
+/// A fitted line over a stretch of a profile: its ends at lateral positions `s_m` [m], with
+/// the line's heights there `h_m` [m].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FitLine {
+    pub s_m: [f64; 2],
+    pub h_m: [f64; 2],
+}
+
+impl FitLine {
+    /// The least-squares line of h against s over these points, and its slope dh/ds [-]
+    /// (as fitted, not from the rounded ends).
+    fn fit(s: &[f64], h: &[f64]) -> (Self, f64) {
+        let (slope, intercept) = fit_line(s, h);
+        let ends = [s[0], s[s.len() - 1]];
+        let line = Self {
+            s_m: ends,
+            h_m: ends.map(|x| intercept + slope * x),
+        };
+        (line, slope)
+    }
 }
 
 /// Profiles and angles of the 8 directions, for spheres (centre, radius) [m] of a deposit
@@ -217,7 +242,7 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
         _ => (foot, RadiusSource::Silhouette),
     };
     let window = config.window_grains * config.grain_diameter_m;
-    let mut steepest = f64::NEG_INFINITY;
+    let mut steepest: Option<(FitLine, f64)> = None;
     for start in peak..edge {
         let end = (start..=edge)
             // Half a bin of slack: bin centres sit exactly a window apart, and rounding must
@@ -228,21 +253,23 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
         if p.s_m[end] - p.s_m[start] < 0.75 * window || end < start + 2 {
             continue;
         }
-        let slope = fit_slope(&p.s_m[start..=end], &p.h_m[start..=end]);
-        steepest = steepest.max(-slope);
+        let fit = FitLine::fit(&p.s_m[start..=end], &p.h_m[start..=end]);
+        if steepest.is_none_or(|(_, slope)| -fit.1 > -slope) {
+            steepest = Some(fit);
+        }
     }
-    if !steepest.is_finite() {
-        // The flank is shorter than the window: fit the whole flank.
-        steepest = -fit_slope(&p.s_m[peak..=edge], &p.h_m[peak..=edge]);
-    }
+    // The flank is shorter than the window: fit the whole flank.
+    let (line, slope) =
+        steepest.unwrap_or_else(|| FitLine::fit(&p.s_m[peak..=edge], &p.h_m[peak..=edge]));
     Some(DirectionAngles {
         direction_deg: p.direction_deg,
-        alpha1_deg: steepest.atan().to_degrees(),
+        alpha1_deg: (-slope).atan().to_degrees(),
         alpha2_deg: (height / radius).atan().to_degrees(),
         height_m: height,
         radius_m: radius,
         silhouette_radius_m: foot,
         radius_source,
+        alpha1_line: line,
     })
 }
 
@@ -293,12 +320,13 @@ pub fn mean_angle(angles: &[Option<f64>]) -> Option<f64> {
         .then(|| known.iter().sum::<f64>() / known.len() as f64)
 }
 
-/// Least-squares slope of h against s.
-fn fit_slope(s: &[f64], h: &[f64]) -> f64 {
+/// Least-squares slope and intercept of h against s.
+fn fit_line(s: &[f64], h: &[f64]) -> (f64, f64) {
     let n = s.len() as f64;
     let ms = s.iter().sum::<f64>() / n;
     let mh = h.iter().sum::<f64>() / n;
     let sxy: f64 = s.iter().zip(h).map(|(a, b)| (a - ms) * (b - mh)).sum();
     let sxx: f64 = s.iter().map(|a| (a - ms) * (a - ms)).sum();
-    sxy / sxx
+    let slope = sxy / sxx;
+    (slope, mh - slope * ms)
 }

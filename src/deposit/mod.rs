@@ -19,7 +19,7 @@ pub use fill::{ColumnShape, Placement, column_shape, fill_column, placed_spheres
 pub use fingerprint::engine_fingerprint;
 pub(crate) use fingerprint::short_hash;
 pub use measure::{
-    DEFAULT_WINDOW_GRAINS, DirectionAngles, MeasureConfig, Profile, ProfileMode,
+    DEFAULT_WINDOW_GRAINS, DirectionAngles, FitLine, MeasureConfig, Profile, ProfileMode,
     RIM_TOLERANCE_GRAINS, RadiusSource, dense_mean_angles, mean_angle, mean_angles, measure,
 };
 pub use output::{read_spheres, write_state};

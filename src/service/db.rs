@@ -465,6 +465,25 @@ impl Store {
         Ok(rows.iter().map(run_row).collect::<Result<_, _>>()?)
     }
 
+    /// The job's run at `friction_deg` and `seed`, if stored.
+    pub async fn run(
+        &self,
+        job_id: &str,
+        friction_deg: f64,
+        seed: u64,
+    ) -> Result<Option<RunRow>, StoreError> {
+        let sql = sqlx::AssertSqlSafe(format!(
+            "SELECT {RUN_COLUMNS} FROM runs WHERE job_id = ? AND friction_deg = ? AND seed = ?"
+        ));
+        let row = sqlx::query(sql)
+            .bind(job_id)
+            .bind(friction_deg)
+            .bind(seed as i64)
+            .fetch_optional(&self.pool)
+            .await?;
+        Ok(row.as_ref().map(run_row).transpose()?)
+    }
+
     /// Moves the job's runs computed by another engine than `engine` (or by an unrecorded
     /// one) to `superseded_runs`, so that they are recomputed and never mixed with this
     /// engine's; returns how many moved.

@@ -5,10 +5,11 @@ use serde::{Deserialize, Serialize};
 use super::db::RunRow;
 use super::request::{JobKind, JobSpec, Plan};
 use crate::calibration::{
-    Calibration, CalibrationSettings, DesignSettings, FrictionSummary, LabTarget, RunAngles,
-    StopReason, calibrate, summarise_by_friction,
+    Calibration, CalibrationSettings, DesignSettings, FrictionSummary, LabTarget, Objective,
+    RunAngles, StopReason, calibrate, summarise_by_friction,
 };
-use crate::figures::FigureError;
+use crate::deposit::{DirectionAngles, Profile, ProfileMode, TestResult};
+use crate::figures::{FigureError, deposit_svg};
 use crate::material::{Material, Summary};
 
 /// Observation directions of a deposit (the lab's eight).
@@ -120,6 +121,62 @@ pub fn answer_of(summary_json: &str) -> Option<Answer> {
     serde_json::from_str::<Stored>(summary_json)
         .ok()?
         .calibration
+}
+
+/// A succeeded run's result as stored: the `TestResult`'s JSON with the 8 profiles the angles
+/// were read off added (`profiles`), so that its deposit can be drawn later.
+pub fn stored_result(result: &TestResult) -> Option<String> {
+    let mut json = serde_json::to_value(result).ok()?;
+    json.as_object_mut()?.insert(
+        "profiles".into(),
+        serde_json::to_value(&result.profiles).ok()?,
+    );
+    serde_json::to_string(&json).ok()
+}
+
+/// What the deposit figure reads from a stored result.
+#[derive(Deserialize)]
+struct StoredDeposit {
+    inputs: StoredInputs,
+    directions: Vec<Option<DirectionAngles>>,
+    /// Absent in runs stored before the profiles were kept.
+    profiles: Option<Vec<Profile>>,
+}
+
+#[derive(Deserialize)]
+struct StoredInputs {
+    measure: StoredMeasure,
+}
+
+#[derive(Deserialize)]
+struct StoredMeasure {
+    mode: ProfileMode,
+    plate_radius_m: Option<f64>,
+}
+
+/// The deposit figure of a stored run: its 8 profiles with the fitted lines and triangles.
+/// Nothing to draw (a failed run, no deposit, a run stored before the profiles were kept) is
+/// [`FigureError::NoData`] with why.
+pub fn deposit_figure(title: &str, run: &RunRow) -> Result<String, FigureError> {
+    let no_data = |why: &str| Err(FigureError::NoData(why.to_string()));
+    let Some(json) = run.result.as_deref() else {
+        return no_data("the run failed: no deposit to draw");
+    };
+    if run.no_deposit == Some(true) {
+        return no_data("the run left no deposit");
+    }
+    let stored: StoredDeposit = serde_json::from_str(json)
+        .map_err(|e| FigureError::Draw(format!("the stored result is unreadable: {e}")))?;
+    let Some(profiles) = stored.profiles else {
+        return no_data("the run was stored by a build that did not keep its profiles");
+    };
+    deposit_svg(
+        title,
+        &profiles,
+        &stored.directions,
+        stored.inputs.measure.plate_radius_m,
+        stored.inputs.measure.mode,
+    )
 }
 
 /// The per-direction angles inside a stored result.
@@ -286,28 +343,57 @@ fn into_string(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error> {
     String::from_utf8(bytes).map_err(|e| csv::Error::from(std::io::Error::other(e)))
 }
 
-/// The deposit-angle figure of a job from the runs stored so far (so it grows while the job
-/// runs): the boxes per friction angle, the material's lab angles, and for a calibration the
-/// fit, estimate and flags of the runs so far (none while fewer than two angles have a
-/// deposit). The x axis spans the calibration's range or the sweep's angles.
+/// How a job's angles are drawn: a calibration's objective and range (its fit, estimate and
+/// flags are drawn), or a sweep's friction angles (None: the runs').
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnglesPlan {
+    Calibration {
+        objective: Objective,
+        friction_range_deg: [f64; 2],
+    },
+    Sweep {
+        friction_deg: Option<Vec<f64>>,
+    },
+}
+
+impl AnglesPlan {
+    pub fn of(spec: &JobSpec) -> Self {
+        match &spec.plan {
+            Plan::Calibration {
+                objective,
+                friction_range_deg,
+                ..
+            } => Self::Calibration {
+                objective: *objective,
+                friction_range_deg: *friction_range_deg,
+            },
+            Plan::Sweep { friction_deg } => Self::Sweep {
+                friction_deg: Some(friction_deg.clone()),
+            },
+        }
+    }
+}
+
+/// The deposit-angle figure of a job from the runs so far (so it grows while the job runs):
+/// the boxes per friction angle, the material's lab angles, and for a calibration the fit,
+/// estimate and flags of the runs so far (none while fewer than two angles have a deposit).
+/// The x axis spans the calibration's range or the sweep's angles.
 pub fn angles_figure(
     title: &str,
-    runs: &[RunRow],
+    angles: &[RunAngles],
     material: &Material,
-    spec: &JobSpec,
+    plan: &AnglesPlan,
 ) -> Result<String, FigureError> {
-    let angles = angles(runs);
-    let frictions = summarise_by_friction(&angles);
+    let frictions = summarise_by_friction(angles);
     let lab = material.report().deposit;
-    let (calibration, range) = match &spec.plan {
-        Plan::Calibration {
+    let (calibration, range) = match plan {
+        AnglesPlan::Calibration {
             objective,
             friction_range_deg,
-            ..
         } => {
             let calibration = LabTarget::from_tests(&material.definition.deposit).and_then(|t| {
                 calibrate(
-                    &angles,
+                    angles,
                     &t,
                     &CalibrationSettings::new(*objective, *friction_range_deg),
                 )
@@ -315,8 +401,11 @@ pub fn angles_figure(
             });
             (calibration, *friction_range_deg)
         }
-        Plan::Sweep { friction_deg } => {
+        AnglesPlan::Sweep { friction_deg } => {
+            let run: Vec<f64> = angles.iter().map(|a| a.friction_deg).collect();
             let (lo, hi) = friction_deg
+                .as_deref()
+                .unwrap_or(&run)
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
                     (lo.min(x), hi.max(x))
@@ -325,4 +414,56 @@ pub fn angles_figure(
         }
     };
     crate::figures::angles_svg(title, &frictions, lab.as_ref(), calibration.as_ref(), range)
+}
+
+/// The runs of a `runs.csv` (as [`runs_csv`] writes it) as the calibration reads them: the
+/// per-direction and mean angles of every succeeded run. A missing column or an unreadable
+/// cell is an error naming its row and column.
+pub fn run_angles_from_csv(text: &str) -> Result<Vec<RunAngles>, String> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| e.to_string())?.clone();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("no column `{name}`"))
+    };
+    let direction_columns = |angle: &str| -> Result<Vec<usize>, String> {
+        (1..=DIRECTIONS)
+            .map(|d| column(&format!("{angle}_{d}_deg")))
+            .collect()
+    };
+    let (friction, seed, status) = (column("friction_deg")?, column("seed")?, column("status")?);
+    let (alpha1, alpha2) = (direction_columns("alpha1")?, direction_columns("alpha2")?);
+    let (mean1, mean2) = (column("alpha1_mean_deg")?, column("alpha2_mean_deg")?);
+    let mut runs = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        let row = k + 2;
+        let record = record.map_err(|e| format!("row {row}: {e}"))?;
+        let cell = |c: usize| -> Result<Option<f64>, String> {
+            let v = record.get(c).unwrap_or("").trim();
+            if v.is_empty() {
+                return Ok(None);
+            }
+            v.parse::<f64>()
+                .map(Some)
+                .map_err(|_| format!("row {row}, column `{}`: not a number: `{v}`", &header[c]))
+        };
+        if record.get(status) != Some("succeeded") {
+            continue;
+        }
+        let directions = |cols: &[usize]| cols.iter().map(|&c| cell(c)).collect::<Result<_, _>>();
+        runs.push(RunAngles {
+            friction_deg: cell(friction)?.ok_or_else(|| format!("row {row}: no friction_deg"))?,
+            seed: record
+                .get(seed)
+                .and_then(|v| v.trim().parse().ok())
+                .ok_or_else(|| format!("row {row}, column `seed`: not an integer"))?,
+            alpha1_deg: directions(&alpha1)?,
+            alpha2_deg: directions(&alpha2)?,
+            alpha1_mean_deg: cell(mean1)?,
+            alpha2_mean_deg: cell(mean2)?,
+        });
+    }
+    Ok(runs)
 }

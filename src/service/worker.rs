@@ -28,7 +28,9 @@ use tracing::{Instrument, info, info_span, warn};
 use super::config::RunThreads;
 use super::db::{JobRow, RunRow, Store, StoreError};
 use super::request::{JobSpec, Plan, design};
-use super::results::{CalibrationOutcome, DesignReport, DesignStep, JobSummary, angles};
+use super::results::{
+    CalibrationOutcome, DesignReport, DesignStep, JobSummary, angles, stored_result,
+};
 use crate::calibration::{
     Calibration, CalibrationSettings, LabTarget, NextStep, calibrate, next_step, step_seeds,
 };
@@ -658,7 +660,7 @@ fn succeeded_row(outcome: &Outcome, result: &TestResult) -> RunRow {
         friction_deg: outcome.friction_deg,
         seed: outcome.seed,
         status: "succeeded".to_string(),
-        result: serde_json::to_string(result).ok(),
+        result: stored_result(result),
         alpha1_mean_deg: result.alpha1_mean_deg,
         alpha2_mean_deg: result.alpha2_mean_deg,
         no_deposit: Some(result.no_deposit),

@@ -10,7 +10,8 @@ use crate::service::db::{JobRow, STATUSES};
 use crate::service::error::{ApiError, FieldError};
 use crate::service::request::{JobRequest, JobSpec, parse_json};
 use crate::service::results::{
-    JobSummary, angles_figure, answer_of, runs_csv as write_runs, summary_csv as write_summary,
+    AnglesPlan, JobSummary, angles, angles_figure, answer_of, deposit_figure,
+    runs_csv as write_runs, summary_csv as write_summary,
 };
 
 async fn find(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
@@ -125,11 +126,46 @@ pub async fn angles_svg(
     let spec: JobSpec = serde_json::from_str(&job.request)
         .map_err(|e| ApiError::Internal(format!("stored job request unreadable: {e}")))?;
     let (row, material) = load_material(&state.store, &job.material_id, "material_id").await?;
-    let runs = state.store.runs(&id).await?;
+    let runs = angles(&state.store.runs(&id).await?);
     svg_response("id", move || {
-        angles_figure(&format!("{} (job {id})", row.name), &runs, &material, &spec)
+        let title = format!("{} (job {id})", row.name);
+        angles_figure(&title, &runs, &material, &AnglesPlan::of(&spec))
     })
     .await
+}
+
+/// `GET /v1/jobs/{id}/runs/{run}/deposit.svg`: a run's deposit from the side in the 8
+/// directions with the fitted alpha1 lines and alpha2 triangles; `run` is
+/// `<friction_deg>_<seed>` as in runs.csv (`30_2`, `27.5_1`).
+pub async fn deposit_svg(
+    State(state): State<AppState>,
+    Path((id, run)): Path<(String, String)>,
+) -> Result<Response, ApiError> {
+    let rule = "must be <friction_deg>_<seed> as in runs.csv, for example 30_2";
+    let (friction_deg, seed) = run
+        .split_once('_')
+        .and_then(|(f, s)| Some((f.parse::<f64>().ok()?, s.parse::<u64>().ok()?)))
+        .filter(|(f, _)| f.is_finite())
+        .ok_or_else(|| ApiError::malformed("run", format!("{rule}, got `{run}`")))?;
+    let job = find(&state, &id).await?;
+    let row = state
+        .store
+        .run(&id, friction_deg, seed)
+        .await?
+        .ok_or_else(|| {
+            ApiError::not_found(
+                "run",
+                format!(
+                    "job `{id}` has no finished run at friction {friction_deg} deg, seed {seed}"
+                ),
+            )
+        })?;
+    let (material, _) = load_material(&state.store, &job.material_id, "material_id").await?;
+    let title = format!(
+        "{}, phi_mu {friction_deg} deg, seed {seed} (job {id})",
+        material.name
+    );
+    svg_response("run", move || deposit_figure(&title, &row)).await
 }
 
 /// `POST /v1/jobs/{id}/cancel`: a queued job is cancelled at once; a running one stops within

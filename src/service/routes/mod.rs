@@ -64,6 +64,11 @@ fn table() -> Vec<Entry> {
         entry("GET", "/v1/jobs/{id}/runs.csv", jobs::runs_csv),
         entry("GET", "/v1/jobs/{id}/summary.csv", jobs::summary_csv),
         entry("GET", "/v1/jobs/{id}/angles.svg", jobs::angles_svg),
+        entry(
+            "GET",
+            "/v1/jobs/{id}/runs/{run}/deposit.svg",
+            jobs::deposit_svg,
+        ),
         entry("POST", "/v1/jobs/{id}/cancel", jobs::cancel),
     ]
 }
