@@ -100,4 +100,40 @@ fn unreachable_lab_angles_are_not_identified() {
     assert_eq!(job["summary"]["design"]["stop"], "budget");
     let angles = std::fs::read_to_string(out.join("angles.svg")).expect("angles.svg");
     assert!(angles.contains("NOT IDENTIFIED:"), "the flag on the figure");
+    // Each run's deposit beside them, named by its run key.
+    for run in job["summary"]["frictions"].as_array().expect("frictions") {
+        let name = format!("{}_1.svg", run["friction_deg"].as_f64().expect("an angle"));
+        let svg = std::fs::read_to_string(out.join("deposits").join(&name));
+        assert!(svg.is_ok_and(|s| s.contains("alpha1: steepest")), "{name}");
+    }
+
+    // `repose plot angles` draws the same figure again from runs.csv alone.
+    let runs = out.join("runs.csv");
+    let plot = |extra: &[&str], file: &str| {
+        let svg = out.join(file);
+        let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+            .args(["plot", "angles", "--material", material.to_str().unwrap()])
+            .args([
+                "--runs",
+                runs.to_str().unwrap(),
+                "--out",
+                svg.to_str().unwrap(),
+            ])
+            .args(extra)
+            .output()
+            .expect("repose plot runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(svg).expect("written")
+    };
+    let again = plot(&["--objective", "combined"], "again.svg");
+    assert_eq!(
+        again, angles,
+        "the same drawing from runs.csv as from the job"
+    );
+    let sweep = plot(&[], "sweep.svg");
+    assert!(!sweep.contains("NOT IDENTIFIED") && !sweep.contains("estimate "));
+    assert!(
+        sweep.contains(" of 2 runs with a deposit"),
+        "both runs counted"
+    );
 }

@@ -46,7 +46,8 @@ pub struct CalibrateArgs {
     /// while runs wait (auto).
     #[arg(long, value_enum, default_value_t = RunThreads::Shared)]
     pub run_threads: RunThreads,
-    /// Folder for runs.csv, summary.csv and job.json.
+    /// Folder for runs.csv, summary.csv, job.json, the figures (angles.svg, grading.svg,
+    /// restitution.svg) and each run's deposit (deposits/<friction_deg>_<seed>.svg).
     #[arg(long, default_value = "out/calibration")]
     pub out: PathBuf,
     #[arg(long, value_enum, default_value_t = LogFormat::Text)]
@@ -126,6 +127,28 @@ pub fn run_calibrate(args: &CalibrateArgs) -> ExitCode {
             Err(code) => code,
         }
     })
+}
+
+fn material_name(text: &str) -> String {
+    material::check(text)
+        .1
+        .map_or_else(|| "material".into(), |m| m.definition.name)
+}
+
+/// Each run's deposit figure as `<friction_deg>_<seed>.svg` (the service's run key) in `dir`;
+/// runs without a deposit are skipped, named on stderr.
+fn write_deposit_figures(name: &str, runs: &[service::db::RunRow], dir: &std::path::Path) {
+    if let Err(e) = std::fs::create_dir_all(dir) {
+        eprintln!("cannot create {}: {e}", dir.display());
+        return;
+    }
+    for run in runs {
+        let title = format!("{name}, phi_mu {} deg, seed {}", run.friction_deg, run.seed);
+        super::plot::write(
+            &dir.join(format!("{}_{}.svg", run.friction_deg, run.seed)),
+            service::results::deposit_figure(&title, run),
+        );
+    }
 }
 
 /// Submits the job to an in-memory store and executes it with the service's worker; writes
@@ -228,6 +251,7 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
         );
         super::plot::material_figures(&material, &args.out);
     }
+    write_deposit_figures(&material_name(text), &runs, &args.out.join("deposits"));
     println!("{json}");
     Ok(succeeded)
 }
