@@ -146,6 +146,33 @@ pub async fn submit_job(state: &AppState, request: &JobRequest) -> Result<JobRow
         .ok_or_else(|| ApiError::not_found("id", "the job vanished after it was queued"))
 }
 
+/// Cancels a job: a queued one at once; a running one stops within about a second (the engine
+/// checks the flag every step) and keeps its finished runs. A finished job is a 409.
+pub async fn cancel_job(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
+    let find = || async {
+        state
+            .store
+            .job(id)
+            .await?
+            .ok_or_else(|| ApiError::not_found("id", format!("no job with id `{id}`")))
+    };
+    let job = find().await?;
+    if !state.store.cancel_queued(id).await? {
+        if job.status != "running" && job.status != "queued" {
+            return Err(ApiError::Conflict(FieldError::new(
+                "id",
+                format!("the job is already {} and cannot be cancelled", job.status),
+            )));
+        }
+        state.store.request_cancel(id).await?;
+        if let Some(live) = state.worker.live.get(id) {
+            live.cancel
+                .store(true, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+    find().await
+}
+
 /// Progress of a job.
 #[derive(Debug, Clone, Serialize)]
 pub struct Progress {

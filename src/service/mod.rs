@@ -1,7 +1,7 @@
 //! The calibration service: a REST API over an SQLite job queue, with a worker in the same
 //! process that runs the jobs' simulations on a rayon pool.
 //!
-//! Layers: `routes` (HTTP, thin) -> `app` (operations shared with `repose calibrate`) ->
+//! Layers: `routes` (HTTP, thin; `page` the browser's HTML over the same operations) -> `app` (operations shared with `repose calibrate`) ->
 //! `request` (reading and checking job requests), `worker` (executing jobs) -> `db` (the
 //! store) and `results` (summaries, CSV). The calibration's mathematics is in
 //! [`crate::calibration`], pure.
@@ -11,6 +11,7 @@ pub mod client;
 pub mod config;
 pub mod db;
 pub mod error;
+pub mod page;
 pub mod request;
 pub mod results;
 pub mod routes;

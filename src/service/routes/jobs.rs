@@ -5,9 +5,9 @@ use axum::response::{IntoResponse, Response};
 use serde_json::json;
 
 use super::{Body, page, query, svg_response};
-use crate::service::app::{AppState, job_view, load_material, submit_job};
+use crate::service::app::{AppState, cancel_job, job_view, load_material, submit_job};
 use crate::service::db::{JobRow, STATUSES};
-use crate::service::error::{ApiError, FieldError};
+use crate::service::error::ApiError;
 use crate::service::request::{JobRequest, JobSpec, parse_json};
 use crate::service::results::{
     AnglesPlan, JobSummary, angles, angles_figure, answer_of, deposit_figure,
@@ -174,20 +174,6 @@ pub async fn cancel(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<impl IntoResponse, ApiError> {
-    let job = find(&state, &id).await?;
-    if !state.store.cancel_queued(&id).await? {
-        if job.status != "running" && job.status != "queued" {
-            return Err(ApiError::Conflict(FieldError::new(
-                "id",
-                format!("the job is already {} and cannot be cancelled", job.status),
-            )));
-        }
-        state.store.request_cancel(&id).await?;
-        if let Some(live) = state.worker.live.get(&id) {
-            live.cancel
-                .store(true, std::sync::atomic::Ordering::Relaxed);
-        }
-    }
-    let job = find(&state, &id).await?;
+    let job = cancel_job(&state, &id).await?;
     Ok((StatusCode::ACCEPTED, Json(job_view(&state, job).await?)))
 }

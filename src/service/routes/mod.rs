@@ -103,11 +103,13 @@ pub fn router(state: AppState) -> Router {
         };
         paths.insert(e.path, merged);
     }
+    let max_body_bytes = state.limits.max_body_bytes;
     paths
         .into_iter()
         .fold(Router::new(), |r, (path, m)| {
             r.route(path, m.fallback(method_not_allowed))
         })
+        .merge(super::page::router(max_body_bytes))
         .fallback(not_found)
         .layer(axum::middleware::from_fn_with_state(
             state.clone(),
