@@ -35,7 +35,8 @@ pub async fn request(
     request_with_headers(addr, method, path, body, &[]).await
 }
 
-/// [`request`] with extra `headers` (name, value).
+/// [`request`] with extra `headers` (name, value); a `Content-Type` among them replaces the
+/// default `application/json`.
 pub async fn request_with_headers(
     addr: SocketAddr,
     method: &str,
@@ -49,9 +50,17 @@ pub async fn request_with_headers(
         .iter()
         .map(|(name, value)| format!("{name}: {value}\r\n"))
         .collect();
+    let typed = headers
+        .iter()
+        .any(|(name, _)| name.eq_ignore_ascii_case("content-type"));
+    let json = if typed {
+        ""
+    } else {
+        "Content-Type: application/json\r\n"
+    };
     let head = format!(
         "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\
-         Content-Type: application/json\r\n{extra}Content-Length: {}\r\n\r\n",
+         {json}{extra}Content-Length: {}\r\n\r\n",
         body.len()
     );
     stream.write_all(head.as_bytes()).await?;
