@@ -305,7 +305,7 @@ paths:
         - name: run
           in: path
           required: true
-          schema: { type: string, pattern: "^[0-9.eE+-]+_[0-9]+$" }
+          schema: { type: string, pattern: "^[0-9]+(\\.[0-9]+)?_[0-9]+$" }
       responses:
         "405": { $ref: "#/components/responses/MethodNotAllowed" }
         "500": { $ref: "#/components/responses/Internal" }

@@ -171,5 +171,5 @@ async fn the_page_lists_registers_queues_and_cancels() {
     let missing = get(addr, "/jobs/j-000000000000").await;
     assert_eq!(missing.status, 404);
     assert!(missing.text().contains("<b>id</b>"));
-    server.stop().await;
+    server.stop().await.expect("the server stops");
 }
