@@ -10,6 +10,7 @@ pub mod dem;
 pub mod deposit;
 pub mod figures;
 pub mod material;
+pub mod mesh;
 pub mod service;
 pub mod tables;
 pub mod verify;

@@ -25,7 +25,7 @@ pub use schema::{
     ClumpShape, DepositTest, MaterialDefinition, PendulumRecord, RestitutionData, SCHEMA_VERSION,
     SievePoint, TestGeometry, WallProperties,
 };
-pub use shape::{GrainStyle, generate_grain, is_connected, sieve_size};
+pub use shape::{GrainStyle, generate_grain, is_connected, sieve_size, sieve_size_of_points};
 pub use stats::{Summary, quantile};
 pub use validate::{ValidationError, parse, validate};
 

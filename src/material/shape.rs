@@ -41,16 +41,26 @@ pub fn is_connected(spheres: &[Sphere]) -> bool {
 
 /// Sieve size of a template, in the template's length unit (see the module notes).
 pub fn sieve_size(template: &ClumpTemplate) -> f64 {
-    let spheres = &template.spheres;
+    let balls: Vec<(Vector3<f64>, f64)> = template
+        .spheres
+        .iter()
+        .map(|s| (s.centre, s.radius))
+        .collect();
+    sieve_size_of_points(&balls)
+}
+
+/// Sieve size of a union of balls (centre, radius) given in their principal frame, in their
+/// length unit (see the module notes); radius 0 for the vertices of a mesh.
+pub fn sieve_size_of_points(spheres: &[(Vector3<f64>, f64)]) -> f64 {
     // Extents along the principal axes; the longest one goes through the mesh.
     let extent = |k: usize| {
         let hi = spheres
             .iter()
-            .map(|s| s.centre[k] + s.radius)
+            .map(|s| s.0[k] + s.1)
             .fold(f64::MIN, f64::max);
         let lo = spheres
             .iter()
-            .map(|s| s.centre[k] - s.radius)
+            .map(|s| s.0[k] - s.1)
             .fold(f64::MAX, f64::min);
         hi - lo
     };
@@ -61,14 +71,14 @@ pub fn sieve_size(template: &ClumpTemplate) -> f64 {
     let width = |angle: f64| {
         let (s, c) = angle.sin_cos();
         let span = |dx: f64, dy: f64| {
-            let proj = |p: &Sphere| p.centre[u] * dx + p.centre[v] * dy;
+            let proj = |p: &(Vector3<f64>, f64)| p.0[u] * dx + p.0[v] * dy;
             let hi = spheres
                 .iter()
-                .map(|p| proj(p) + p.radius)
+                .map(|p| proj(p) + p.1)
                 .fold(f64::MIN, f64::max);
             let lo = spheres
                 .iter()
-                .map(|p| proj(p) - p.radius)
+                .map(|p| proj(p) - p.1)
                 .fold(f64::MAX, f64::min);
             hi - lo
         };

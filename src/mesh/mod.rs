@@ -1,0 +1,79 @@
+//! Surface meshes of scanned grains: reading STL (ASCII and binary), OBJ and PLY, checking that
+//! a mesh bounds one solid (closed, manifold, consistently and outwardly oriented, with volume),
+//! and its exact mass properties and shape measures. Pure: bytes in, numbers out.
+
+mod properties;
+mod read;
+mod topology;
+
+use nalgebra::Vector3;
+
+pub use properties::{MeshProperties, mesh_properties};
+pub use read::{LengthUnit, MeshFormat, parse_mesh};
+pub use topology::{Notes, check_solid};
+
+/// A triangle mesh: vertices and triangles as indices into them, counter-clockwise seen from
+/// outside once checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TriMesh {
+    pub vertices: Vec<Vector3<f64>>,
+    pub triangles: Vec<[usize; 3]>,
+}
+
+impl TriMesh {
+    /// The axis-aligned bounding box's corners (zeros for a mesh without vertices).
+    pub fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
+        if self.vertices.is_empty() {
+            return (Vector3::zeros(), Vector3::zeros());
+        }
+        self.vertices.iter().fold(
+            (
+                Vector3::repeat(f64::INFINITY),
+                Vector3::repeat(f64::NEG_INFINITY),
+            ),
+            |(lo, hi), v| (lo.inf(v), hi.sup(v)),
+        )
+    }
+
+    /// The same mesh with every coordinate multiplied by `factor`.
+    pub fn scaled(mut self, factor: f64) -> Self {
+        for v in &mut self.vertices {
+            *v *= factor;
+        }
+        self
+    }
+}
+
+/// Why a mesh cannot be a grain.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    #[error("cannot read the file as {format}: {message}")]
+    Unreadable { format: String, message: String },
+    #[error("the mesh has no triangles")]
+    Empty,
+    #[error(
+        "the mesh has {triangles} triangles, more than the budget of {max} (decimate it first)"
+    )]
+    TooManyTriangles { triangles: usize, max: usize },
+    #[error("{triangles} triangles have a repeated vertex (zero area)")]
+    Degenerate { triangles: usize },
+    #[error(
+        "the mesh is not closed: {edges} boundary edges (edges of only one triangle): fill its \
+         holes first"
+    )]
+    NotClosed { edges: usize },
+    #[error("the mesh is not manifold: {edges} edges are shared by more than two triangles")]
+    NonManifold { edges: usize },
+    #[error(
+        "the triangles are not consistently oriented: {edges} edges are traversed the same way \
+         by both of their triangles"
+    )]
+    Inconsistent { edges: usize },
+    #[error("the mesh has {shells} separate closed surfaces; give one grain per file")]
+    SeveralShells { shells: usize },
+    #[error(
+        "the mesh encloses no volume ({volume:e} in its unit cubed): it is flat or folded onto \
+         itself"
+    )]
+    ZeroVolume { volume: f64 },
+}

@@ -1,0 +1,235 @@
+//! Closed meshes with known exact properties, made by the tests: a box, a tetrahedron, an
+//! L-shaped prism (non-convex), an icosphere and its stretch into an ellipsoid, and random
+//! star-shaped "gravel" (an icosphere with each vertex's radius drawn); and a voxel count
+//! of any closed mesh's volume, centroid and inertia (an independent route to them).
+#![allow(dead_code)] // each test file uses its own share of the shapes
+
+use nalgebra::{Matrix3, Vector3};
+use repose::mesh::TriMesh;
+
+fn mesh(vertices: &[[f64; 3]], triangles: &[[usize; 3]]) -> TriMesh {
+    TriMesh {
+        vertices: vertices.iter().map(|v| Vector3::from(*v)).collect(),
+        triangles: triangles.to_vec(),
+    }
+}
+
+/// The box [0, a] x [0, b] x [0, c], outward.
+pub fn cuboid(a: f64, b: f64, c: f64) -> TriMesh {
+    let v = [
+        [0.0, 0.0, 0.0],
+        [a, 0.0, 0.0],
+        [a, b, 0.0],
+        [0.0, b, 0.0],
+        [0.0, 0.0, c],
+        [a, 0.0, c],
+        [a, b, c],
+        [0.0, b, c],
+    ];
+    let quads = [
+        [0, 3, 2, 1],
+        [4, 5, 6, 7],
+        [0, 1, 5, 4],
+        [1, 2, 6, 5],
+        [2, 3, 7, 6],
+        [3, 0, 4, 7],
+    ];
+    let t: Vec<[usize; 3]> = quads
+        .iter()
+        .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+        .collect();
+    mesh(&v, &t)
+}
+
+/// The tetrahedron with corners `p`, outward.
+pub fn tetrahedron(p: [[f64; 3]; 4]) -> TriMesh {
+    let mut m = mesh(&p, &[[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]]);
+    let [a, b, c, d] = p.map(Vector3::from);
+    if (b - a).cross(&(c - a)).dot(&(d - a)) < 0.0 {
+        for t in &mut m.triangles {
+            t.swap(1, 2);
+        }
+    }
+    m
+}
+
+/// The prism of height `h` over the L polygon (0,0) (2,0) (2,1) (1,1) (1,2) (0,2), scaled by
+/// `s`: three unit squares of area, non-convex.
+pub fn l_prism(s: f64, h: f64) -> TriMesh {
+    let outline = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 1.0],
+        [1.0, 1.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+    ];
+    let n = outline.len();
+    let mut v: Vec<[f64; 3]> = outline.iter().map(|p| [s * p[0], s * p[1], 0.0]).collect();
+    v.extend(outline.iter().map(|p| [s * p[0], s * p[1], h]));
+    // The L as four triangles around the inner corner (vertex 3), which sees every edge.
+    let fan = [[3, 0, 1], [3, 1, 2], [3, 4, 5], [3, 5, 0]];
+    let mut t: Vec<[usize; 3]> = fan.iter().map(|f| [f[0], f[2], f[1]]).collect();
+    t.extend(fan.iter().map(|f| [f[0] + n, f[1] + n, f[2] + n]));
+    for k in 0..n {
+        let (a, b) = (k, (k + 1) % n);
+        t.push([a, b, b + n]);
+        t.push([a, b + n, a + n]);
+    }
+    mesh(&v, &t)
+}
+
+/// An icosphere of radius `r` after `levels` subdivisions (20 x 4^levels triangles).
+pub fn icosphere(r: f64, levels: u32) -> TriMesh {
+    let g = 0.5 * (1.0 + 5f64.sqrt());
+    let mut v: Vec<Vector3<f64>> = [
+        [-1.0, g, 0.0],
+        [1.0, g, 0.0],
+        [-1.0, -g, 0.0],
+        [1.0, -g, 0.0],
+        [0.0, -1.0, g],
+        [0.0, 1.0, g],
+        [0.0, -1.0, -g],
+        [0.0, 1.0, -g],
+        [g, 0.0, -1.0],
+        [g, 0.0, 1.0],
+        [-g, 0.0, -1.0],
+        [-g, 0.0, 1.0],
+    ]
+    .iter()
+    .map(|p| Vector3::from(*p).normalize())
+    .collect();
+    let mut t: Vec<[usize; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..levels {
+        let mut middle = std::collections::HashMap::new();
+        let mut split = |a: usize, b: usize, v: &mut Vec<Vector3<f64>>| {
+            *middle.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                v.push((0.5 * (v[a] + v[b])).normalize());
+                v.len() - 1
+            })
+        };
+        t = t
+            .iter()
+            .flat_map(|&[a, b, c]| {
+                let (ab, bc, ca) = (
+                    split(a, b, &mut v),
+                    split(b, c, &mut v),
+                    split(c, a, &mut v),
+                );
+                [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
+            })
+            .collect();
+    }
+    TriMesh {
+        vertices: v.into_iter().map(|p| r * p).collect(),
+        triangles: t,
+    }
+}
+
+/// The icosphere of radius 1 stretched to semi-axes (a, b, c).
+pub fn ellipsoid(a: f64, b: f64, c: f64, levels: u32) -> TriMesh {
+    let mut m = icosphere(1.0, levels);
+    for p in &mut m.vertices {
+        *p = Vector3::new(a * p.x, b * p.y, c * p.z);
+    }
+    m
+}
+
+/// A random star-shaped stone: the icosphere's vertices at radii drawn in [0.7, 1.0] r and
+/// smoothed once over their neighbours, deterministic for `seed`.
+pub fn gravel(r: f64, seed: u64) -> TriMesh {
+    let mut m = icosphere(1.0, 2);
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut draw = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        0.7 + 0.3 * ((state >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let radii: Vec<f64> = m.vertices.iter().map(|_| draw()).collect();
+    let mut sum = vec![0.0; radii.len()];
+    let mut count = vec![0.0; radii.len()];
+    for t in &m.triangles {
+        for k in 0..3 {
+            sum[t[k]] += radii[t[(k + 1) % 3]];
+            count[t[k]] += 1.0;
+        }
+    }
+    for (i, p) in m.vertices.iter_mut().enumerate() {
+        *p *= r * 0.5 * (radii[i] + sum[i] / count[i]);
+    }
+    m
+}
+
+/// Volume, centroid and inertia tensor about it (unit density) of a closed mesh, by counting
+/// the centres of an `n`-per-axis grid of cubes over its bounding box that lie inside (a ray
+/// along +x through each row, crossings counted by parity).
+pub fn voxel_properties(m: &TriMesh, n: usize) -> (f64, Vector3<f64>, Matrix3<f64>) {
+    let (lo, hi) = m.bounds();
+    let h = (hi - lo) / n as f64;
+    let cell = h.x * h.y * h.z;
+    let (mut volume, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
+    for j in 0..n {
+        for k in 0..n {
+            // Rows off the cell centres by an irrational sliver, so that no ray runs exactly
+            // along an edge (where two triangles would both count the crossing).
+            let (y, z) = (
+                lo.y + (j as f64 + 0.5 + 1e-6 * std::f64::consts::PI) * h.y,
+                lo.z + (k as f64 + 0.5 + 1e-6 * std::f64::consts::E) * h.z,
+            );
+            let mut xs: Vec<f64> = m
+                .triangles
+                .iter()
+                .filter_map(|t| {
+                    let [a, b, c] = t.map(|i| m.vertices[i]);
+                    // Barycentric coordinates of (y, z) in the triangle's yz projection.
+                    let d = (b.y - a.y) * (c.z - a.z) - (c.y - a.y) * (b.z - a.z);
+                    if d == 0.0 {
+                        return None;
+                    }
+                    let u = ((y - a.y) * (c.z - a.z) - (c.y - a.y) * (z - a.z)) / d;
+                    let w = ((b.y - a.y) * (z - a.z) - (y - a.y) * (b.z - a.z)) / d;
+                    (u >= 0.0 && w >= 0.0 && u + w <= 1.0)
+                        .then(|| a.x + u * (b.x - a.x) + w * (c.x - a.x))
+                })
+                .collect();
+            xs.sort_by(f64::total_cmp);
+            for i in 0..n {
+                let x = lo.x + (i as f64 + 0.5) * h.x;
+                let crossings = xs.iter().filter(|&&c| c > x).count();
+                if crossings % 2 == 1 {
+                    let p = Vector3::new(x, y, z);
+                    volume += cell;
+                    first += cell * p;
+                    second += cell * p * p.transpose();
+                }
+            }
+        }
+    }
+    let centre = first / volume;
+    let about = second - volume * centre * centre.transpose();
+    (volume, centre, Matrix3::identity() * about.trace() - about)
+}
