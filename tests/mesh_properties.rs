@@ -25,11 +25,8 @@ fn box_tetrahedron_and_l_prism_match_their_closed_forms() {
     assert!((Vector3::from(p.centroid) - Vector3::new(a / 2.0, b / 2.0, c / 2.0)).norm() < 1e-12);
     // Ascending principal moments: m (b^2 + c^2) / 12 is the smallest (about the long axis).
     let moments = [b * b + c * c, a * a + c * c, a * a + b * b].map(|s| v * s / 12.0);
-    for k in 0..3 {
-        assert!(
-            close(p.principal_moments[k], moments[k], 1e-12),
-            "{k}: {p:?}"
-        );
+    for (got, want) in p.principal_moments.iter().zip(moments) {
+        assert!(close(*got, want, 1e-12), "{p:?}");
     }
     assert_eq!(p.dimensions.map(|d| (d * 1e9).round() / 1e9), [a, b, c]);
     assert!(close(p.elongation, b / a, 1e-9) && close(p.flatness, c / b, 1e-9));
