@@ -1,16 +1,25 @@
 //! Surface meshes of scanned grains: reading STL (ASCII and binary), OBJ and PLY, checking that
 //! a mesh bounds one solid (closed, manifold, consistently and outwardly oriented, with volume),
-//! and its exact mass properties and shape measures. Pure: bytes in, numbers out.
+//! its exact mass properties and shape measures, clumps of spheres made from it, and how
+//! accurate they are. Pure: bytes in, numbers out.
 
+mod accuracy;
+mod clump;
 mod properties;
 mod read;
 mod topology;
+mod voxel;
 
 use nalgebra::Vector3;
 
+pub use accuracy::{ClumpAccuracy, clump_accuracy};
+pub use clump::{
+    ClumpTarget, DEFAULT_RESOLUTION, MAX_SPHERES, Selection, generate_clump, sphere_rows,
+};
 pub use properties::{MeshProperties, mesh_properties};
 pub use read::{LengthUnit, MeshFormat, parse_mesh};
 pub use topology::{Notes, check_solid};
+pub use voxel::Voxels;
 
 /// A triangle mesh: vertices and triangles as indices into them, counter-clockwise seen from
 /// outside once checked.

@@ -185,49 +185,22 @@ pub fn gravel(r: f64, seed: u64) -> TriMesh {
 }
 
 /// Volume, centroid and inertia tensor about it (unit density) of a closed mesh, by counting
-/// the centres of an `n`-per-axis grid of cubes over its bounding box that lie inside (a ray
-/// along +x through each row, crossings counted by parity).
+/// the cube centres of a grid of `n` cubes along its longest edge that lie inside
+/// (`repose::mesh::Voxels`: rays and crossings, no divergence theorem).
 pub fn voxel_properties(m: &TriMesh, n: usize) -> (f64, Vector3<f64>, Matrix3<f64>) {
-    let (lo, hi) = m.bounds();
-    let h = (hi - lo) / n as f64;
-    let cell = h.x * h.y * h.z;
+    let grid = repose::mesh::Voxels::of(m, n);
+    let cell = grid.h.powi(3);
     let (mut volume, mut first, mut second) = (0.0, Vector3::zeros(), Matrix3::zeros());
-    for j in 0..n {
-        for k in 0..n {
-            // Rows off the cell centres by an irrational sliver, so that no ray runs exactly
-            // along an edge (where two triangles would both count the crossing).
-            let (y, z) = (
-                lo.y + (j as f64 + 0.5 + 1e-6 * std::f64::consts::PI) * h.y,
-                lo.z + (k as f64 + 0.5 + 1e-6 * std::f64::consts::E) * h.z,
-            );
-            let mut xs: Vec<f64> = m
-                .triangles
-                .iter()
-                .filter_map(|t| {
-                    let [a, b, c] = t.map(|i| m.vertices[i]);
-                    // Barycentric coordinates of (y, z) in the triangle's yz projection.
-                    let d = (b.y - a.y) * (c.z - a.z) - (c.y - a.y) * (b.z - a.z);
-                    if d == 0.0 {
-                        return None;
-                    }
-                    let u = ((y - a.y) * (c.z - a.z) - (c.y - a.y) * (z - a.z)) / d;
-                    let w = ((b.y - a.y) * (z - a.z) - (y - a.y) * (b.z - a.z)) / d;
-                    (u >= 0.0 && w >= 0.0 && u + w <= 1.0)
-                        .then(|| a.x + u * (b.x - a.x) + w * (c.x - a.x))
-                })
-                .collect();
-            xs.sort_by(f64::total_cmp);
-            for i in 0..n {
-                let x = lo.x + (i as f64 + 0.5) * h.x;
-                let crossings = xs.iter().filter(|&&c| c > x).count();
-                if crossings % 2 == 1 {
-                    let p = Vector3::new(x, y, z);
-                    volume += cell;
-                    first += cell * p;
-                    second += cell * p * p.transpose();
-                }
-            }
-        }
+    for (idx, _) in grid
+        .inside
+        .iter()
+        .enumerate()
+        .filter(|(_, inside)| **inside)
+    {
+        let p = grid.centre(idx);
+        volume += cell;
+        first += cell * p;
+        second += cell * p * p.transpose();
     }
     let centre = first / volume;
     let about = second - volume * centre * centre.transpose();
