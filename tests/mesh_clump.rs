@@ -37,7 +37,12 @@ fn spheres_lie_inside_and_generation_is_deterministic() {
     let (a, b, c) = (0.03, 0.02, 0.01);
     let cube = solid(cuboid(a, b, c));
     let h = a / CELLS as f64;
-    let spheres = generate_clump(&cube, ClumpTarget::Spheres(20), Selection::MostVolume, CELLS);
+    let spheres = generate_clump(
+        &cube,
+        ClumpTarget::Spheres(20),
+        Selection::MostVolume,
+        CELLS,
+    );
     assert_eq!(spheres.len(), 20);
     for s in &spheres {
         for p in surface(s.centre, s.radius) {
@@ -54,7 +59,8 @@ fn spheres_lie_inside_and_generation_is_deterministic() {
         for s in &spheres {
             for p in surface(s.centre, s.radius) {
                 // Inside the ellipsoid grown by h along every axis.
-                let f = (p.x / (ea + h)).powi(2) + (p.y / (eb + h)).powi(2) + (p.z / (ec + h)).powi(2);
+                let f =
+                    (p.x / (ea + h)).powi(2) + (p.y / (eb + h)).powi(2) + (p.z / (ec + h)).powi(2);
                 assert!(f <= 1.0, "{selection:?}: {s:?} leaves the ellipsoid ({f})");
             }
         }
@@ -71,25 +77,57 @@ fn errors_shrink_as_spheres_are_added_and_targets_are_met() {
         ("gravel", solid(gravel(0.01, 1))),
     ] {
         let exact = mesh_properties(&mesh);
-        let all = generate_clump(&mesh, ClumpTarget::Spheres(24), Selection::MostVolume, CELLS);
+        let all = generate_clump(
+            &mesh,
+            ClumpTarget::Spheres(24),
+            Selection::MostVolume,
+            CELLS,
+        );
         let at = |n: usize| clump_accuracy(&mesh, &exact, &all[..n], CELLS);
         let (one, six, all_of) = (at(1), at(6), at(all.len()));
         for (x, y) in [(&one, &six), (&six, &all_of)] {
-            assert!(y.volume_error.abs() < x.volume_error.abs(), "{name}: volume {x:?} {y:?}");
+            assert!(
+                y.volume_error.abs() < x.volume_error.abs(),
+                "{name}: volume {x:?} {y:?}"
+            );
             assert!(y.dice > x.dice, "{name}: Dice");
-            assert!(y.surface_deviation_mean < x.surface_deviation_mean, "{name}: surface");
+            assert!(
+                y.surface_deviation_mean < x.surface_deviation_mean,
+                "{name}: surface"
+            );
             let worst = |a: &repose::mesh::ClumpAccuracy| {
-                a.principal_moment_errors.iter().fold(0.0f64, |m, e| m.max(e.abs()))
+                a.principal_moment_errors
+                    .iter()
+                    .fold(0.0f64, |m, e| m.max(e.abs()))
             };
             assert!(worst(y) < worst(x), "{name}: moments");
         }
         // Inscribed spheres never overshoot the solid by more than the grid's margin.
-        assert!(all_of.volume_error < 0.02, "{name}: {}", all_of.volume_error);
+        assert!(
+            all_of.volume_error < 0.02,
+            "{name}: {}",
+            all_of.volume_error
+        );
 
         // A target: the first clump within it on the grid, and a tighter one needs more.
-        let loose = generate_clump(&mesh, ClumpTarget::VolumeError(0.4), Selection::MostVolume, CELLS);
-        let tight = generate_clump(&mesh, ClumpTarget::VolumeError(0.25), Selection::MostVolume, CELLS);
-        assert!(loose.len() < tight.len(), "{name}: {} {}", loose.len(), tight.len());
+        let loose = generate_clump(
+            &mesh,
+            ClumpTarget::VolumeError(0.4),
+            Selection::MostVolume,
+            CELLS,
+        );
+        let tight = generate_clump(
+            &mesh,
+            ClumpTarget::VolumeError(0.25),
+            Selection::MostVolume,
+            CELLS,
+        );
+        assert!(
+            loose.len() < tight.len(),
+            "{name}: {} {}",
+            loose.len(),
+            tight.len()
+        );
         let reached = clump_accuracy(&mesh, &exact, &tight, CELLS).volume_error;
         assert!(reached.abs() < 0.25 + 0.05, "{name}: {reached}");
         assert_eq!(tight[..loose.len()], loose[..], "{name}: the greedy prefix");

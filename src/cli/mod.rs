@@ -2,6 +2,7 @@
 //! the library: each submodule holds one concern's commands with their arguments.
 
 mod calibrate;
+mod clump;
 mod engine;
 mod export;
 mod fidelity;
@@ -63,7 +64,10 @@ pub enum Command {
     /// path; writes runs.csv, summary.csv and job.json, and the figures (angles, grading,
     /// restitution) as SVG.
     Calibrate(calibrate::CalibrateArgs),
-    /// The paper's figures of a material as SVG (grading, restitution).
+    /// A clump of spheres from a scanned grain's closed surface mesh (STL, OBJ, PLY), with
+    /// the mesh's exact properties and the clump's accuracy, as JSON.
+    Clump(clump::ClumpArgs),
+    /// The paper's figures as SVG (grading, angles, restitution, a deposit).
     Plot {
         #[command(subcommand)]
         which: plot::PlotCommand,
@@ -151,6 +155,7 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Calibrate(args) => calibrate::run_calibrate(&args),
         Command::Health { addr } => service::run_health(addr),
         Command::Plot { which } => plot::run_plot(&which),
+        Command::Clump(args) => clump::run_clump(&args),
         Command::Bench {
             which: BenchCommand::Engine(args),
         } => engine::run_engine_bench(args),

@@ -7,6 +7,7 @@ mod accuracy;
 mod clump;
 mod properties;
 mod read;
+mod report;
 mod topology;
 mod voxel;
 
@@ -18,6 +19,7 @@ pub use clump::{
 };
 pub use properties::{MeshProperties, mesh_properties};
 pub use read::{LengthUnit, MeshFormat, parse_mesh};
+pub use report::{ClumpAnswer, ClumpReport, ClumpSettings, clump_mesh};
 pub use topology::{Notes, check_solid};
 pub use voxel::Voxels;
 

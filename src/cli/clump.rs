@@ -1,0 +1,97 @@
+//! `repose clump`: a clump of spheres from a scanned grain's surface mesh, with its accuracy.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::mesh::{
+    ClumpSettings, ClumpTarget, DEFAULT_RESOLUTION, LengthUnit, MAX_SPHERES, MeshFormat, Selection,
+    clump_mesh,
+};
+
+#[derive(Debug, clap::Args)]
+pub struct ClumpArgs {
+    /// Closed surface mesh: STL (ASCII or binary), OBJ or PLY.
+    #[arg(long)]
+    pub mesh: PathBuf,
+    /// The file's format; default from its extension.
+    #[arg(long, value_enum)]
+    pub format: Option<MeshFormat>,
+    /// The unit of the mesh's coordinates (the answer's lengths are in it too).
+    #[arg(long, value_enum, default_value_t = LengthUnit::Mm)]
+    pub units: LengthUnit,
+    /// This many spheres.
+    #[arg(long, conflicts_with = "volume_error")]
+    pub spheres: Option<usize>,
+    /// The fewest spheres whose volume misses the mesh's by at most this fraction (on the
+    /// grid), e.g. 0.05.
+    #[arg(long)]
+    pub volume_error: Option<f64>,
+    /// How the next sphere is chosen.
+    #[arg(long, value_enum, default_value_t = Selection::MostVolume)]
+    pub selection: Selection,
+    /// Grid cubes along the mesh's longest edge.
+    #[arg(long, default_value_t = DEFAULT_RESOLUTION)]
+    pub resolution: usize,
+    /// Most triangles a mesh may have.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub max_triangles: usize,
+    /// Write the JSON here instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+fn refuse(problem: String) -> ExitCode {
+    println!("{}", serde_json::json!({ "error": problem }));
+    ExitCode::from(2)
+}
+
+pub fn run_clump(args: &ClumpArgs) -> ExitCode {
+    let target = match (args.spheres, args.volume_error) {
+        (Some(n), None) if (1..=MAX_SPHERES).contains(&n) => ClumpTarget::Spheres(n),
+        (Some(n), None) => return refuse(format!("--spheres: must be 1..={MAX_SPHERES}, got {n}")),
+        (None, Some(e)) if e > 0.0 && e < 1.0 => ClumpTarget::VolumeError(e),
+        (None, Some(e)) => return refuse(format!("--volume-error: must lie in (0, 1), got {e}")),
+        _ => return refuse("give --spheres N or --volume-error E".into()),
+    };
+    if !(8..=400).contains(&args.resolution) {
+        return refuse(format!(
+            "--resolution: must be 8..=400, got {}",
+            args.resolution
+        ));
+    }
+    let name = args.mesh.display().to_string();
+    let Some(format) = args.format.or_else(|| MeshFormat::from_name(&name)) else {
+        return refuse(format!(
+            "--format: `{name}` has no .stl, .obj or .ply extension; name the format"
+        ));
+    };
+    let bytes = match std::fs::read(&args.mesh) {
+        Ok(b) => b,
+        Err(e) => return refuse(format!("--mesh: cannot read {name}: {e}")),
+    };
+    let settings = ClumpSettings {
+        format,
+        units: args.units,
+        target,
+        selection: args.selection,
+        resolution: args.resolution,
+        max_triangles: args.max_triangles,
+    };
+    match clump_mesh(&bytes, settings) {
+        Ok(answer) => {
+            let json = serde_json::to_string_pretty(&answer).unwrap_or_default();
+            match &args.out {
+                Some(path) => {
+                    if let Err(e) = std::fs::write(path, json + "\n") {
+                        eprintln!("cannot write {}: {e}", path.display());
+                        return ExitCode::from(1);
+                    }
+                    eprintln!("wrote {}", path.display());
+                }
+                None => println!("{json}"),
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => refuse(format!("--mesh: {e}")),
+    }
+}
