@@ -84,10 +84,9 @@ impl Voxels {
             .collect();
         let [nx, ny, _] = self.n;
         let strides = [1, nx, nx * ny];
-        for axis in 0..3 {
-            let len = self.n[axis];
+        for (axis, (&len, &stride)) in self.n.iter().zip(&strides).enumerate() {
             let mut line = vec![0.0; len];
-            let (others, stride) = (d.len() / len, strides[axis]);
+            let others = d.len() / len;
             for o in 0..others {
                 // The first cube of line `o` along `axis`.
                 let start = match axis {
