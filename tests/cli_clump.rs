@@ -98,3 +98,63 @@ fn clump_prints_spheres_and_the_report_or_names_the_problem() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A material built from a folder of meshes is valid and runs a deposit test.
+#[test]
+fn material_from_meshes_runs_a_deposit_test() {
+    let dir = std::env::temp_dir().join(format!("repose-from-meshes-{}", std::process::id()));
+    let meshes_dir = dir.join("scans");
+    std::fs::create_dir_all(&meshes_dir).unwrap();
+    for (name, mesh) in [
+        ("box", meshes::cuboid(30.0, 20.0, 10.0)),
+        ("ell", meshes::l_prism(10.0, 6.0)),
+        ("stone", meshes::gravel(10.0, 4)),
+    ] {
+        std::fs::write(meshes_dir.join(format!("{name}.obj")), obj(&mesh)).unwrap();
+    }
+    std::fs::write(meshes_dir.join("notes.txt"), "not a mesh").unwrap();
+    let base = format!("{}/examples/materials/m2.json", env!("CARGO_MANIFEST_DIR"));
+    let out = dir.join("scanned.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args(["material", "from-meshes", "--base", &base, "--spheres", "6"])
+        .args(["--resolution", "40", "--meshes"])
+        .arg(&meshes_dir)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(report["valid"], true, "{report}");
+    let material: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let names: Vec<&str> = material["clumps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["box", "ell", "stone"]);
+    for name in &names {
+        let r: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(
+                dir.join("scanned.json.reports")
+                    .join(format!("{name}.json")),
+            )
+            .unwrap(),
+        )
+        .unwrap();
+        assert_eq!(r["accuracy"]["spheres"], 6, "{name}");
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args(["simulate", "--quiet", "--friction-deg", "30", "--material"])
+        .arg(&out)
+        .args(["--fill-mass-fraction", "0.02", "--rest-speed-m-s", "0.05"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    let result: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(result["clumps"].as_u64().unwrap() > 0, "{result}");
+    assert!(result["mass_on_plate_kg"].as_f64().unwrap() > 0.0);
+    std::fs::remove_dir_all(&dir).ok();
+}

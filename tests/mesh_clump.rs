@@ -1,5 +1,5 @@
-//! Clumps generated from closed meshes (`repose::mesh::generate_clump`): deterministic, every
-//! sphere inside the solid up to one grid cube (analytic tier: the box's and the ellipsoid's
+//! Clumps generated from closed meshes (`repose::mesh::generate_clump`): deterministic, one
+//! body, every sphere inside the solid up to one grid cube (analytic tier: the box's and the ellipsoid's
 //! closed forms), errors that shrink as spheres are added, a volume-error target met, and the
 //! maximal-ball rule at least as accurate as the largest-first rule per sphere (empirical tier:
 //! the measurement of BENCHMARKS.md 10 that chose it).

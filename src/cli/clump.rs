@@ -8,14 +8,9 @@ use crate::mesh::{
     clump_mesh,
 };
 
+/// How a clump is made from a mesh (shared by `clump` and `material from-meshes`).
 #[derive(Debug, clap::Args)]
-pub struct ClumpArgs {
-    /// Closed surface mesh: STL (ASCII or binary), OBJ or PLY.
-    #[arg(long)]
-    pub mesh: PathBuf,
-    /// The file's format; default from its extension.
-    #[arg(long, value_enum)]
-    pub format: Option<MeshFormat>,
+pub struct ClumpOptions {
     /// The unit of the mesh's coordinates (the answer's lengths are in it too).
     #[arg(long, value_enum, default_value_t = LengthUnit::Mm)]
     pub units: LengthUnit,
@@ -35,47 +30,71 @@ pub struct ClumpArgs {
     /// Most triangles a mesh may have.
     #[arg(long, default_value_t = 2_000_000)]
     pub max_triangles: usize,
+}
+
+impl ClumpOptions {
+    /// The settings for a mesh of `format`, or the flag at fault and why.
+    pub fn settings(&self, format: MeshFormat) -> Result<ClumpSettings, String> {
+        let target = match (self.spheres, self.volume_error) {
+            (Some(n), None) if (1..=MAX_SPHERES).contains(&n) => ClumpTarget::Spheres(n),
+            (Some(n), None) => {
+                return Err(format!("--spheres: must be 1..={MAX_SPHERES}, got {n}"));
+            }
+            (None, Some(e)) if e > 0.0 && e < 1.0 => ClumpTarget::VolumeError(e),
+            (None, Some(e)) => return Err(format!("--volume-error: must lie in (0, 1), got {e}")),
+            _ => return Err("give --spheres N or --volume-error E".into()),
+        };
+        if !(8..=400).contains(&self.resolution) {
+            return Err(format!(
+                "--resolution: must be 8..=400, got {}",
+                self.resolution
+            ));
+        }
+        Ok(ClumpSettings {
+            format,
+            units: self.units,
+            target,
+            selection: self.selection,
+            resolution: self.resolution,
+            max_triangles: self.max_triangles,
+        })
+    }
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ClumpArgs {
+    /// Closed surface mesh: STL (ASCII or binary), OBJ or PLY.
+    #[arg(long)]
+    pub mesh: PathBuf,
+    /// The file's format; default from its extension.
+    #[arg(long, value_enum)]
+    pub format: Option<MeshFormat>,
+    #[command(flatten)]
+    pub options: ClumpOptions,
     /// Write the JSON here instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
 
-fn refuse(problem: String) -> ExitCode {
+pub(super) fn refuse(problem: String) -> ExitCode {
     println!("{}", serde_json::json!({ "error": problem }));
     ExitCode::from(2)
 }
 
 pub fn run_clump(args: &ClumpArgs) -> ExitCode {
-    let target = match (args.spheres, args.volume_error) {
-        (Some(n), None) if (1..=MAX_SPHERES).contains(&n) => ClumpTarget::Spheres(n),
-        (Some(n), None) => return refuse(format!("--spheres: must be 1..={MAX_SPHERES}, got {n}")),
-        (None, Some(e)) if e > 0.0 && e < 1.0 => ClumpTarget::VolumeError(e),
-        (None, Some(e)) => return refuse(format!("--volume-error: must lie in (0, 1), got {e}")),
-        _ => return refuse("give --spheres N or --volume-error E".into()),
-    };
-    if !(8..=400).contains(&args.resolution) {
-        return refuse(format!(
-            "--resolution: must be 8..=400, got {}",
-            args.resolution
-        ));
-    }
     let name = args.mesh.display().to_string();
     let Some(format) = args.format.or_else(|| MeshFormat::from_name(&name)) else {
         return refuse(format!(
             "--format: `{name}` has no .stl, .obj or .ply extension; name the format"
         ));
     };
+    let settings = match args.options.settings(format) {
+        Ok(s) => s,
+        Err(problem) => return refuse(problem),
+    };
     let bytes = match std::fs::read(&args.mesh) {
         Ok(b) => b,
         Err(e) => return refuse(format!("--mesh: cannot read {name}: {e}")),
-    };
-    let settings = ClumpSettings {
-        format,
-        units: args.units,
-        target,
-        selection: args.selection,
-        resolution: args.resolution,
-        max_triangles: args.max_triangles,
     };
     match clump_mesh(&bytes, settings) {
         Ok(answer) => {

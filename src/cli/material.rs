@@ -31,6 +31,26 @@ pub enum MaterialCommand {
         #[arg(long)]
         table: bool,
     },
+    /// A material whose clump templates are made from a folder of scanned grains' meshes (one
+    /// template per .stl, .obj or .ply file, named by the file), everything else taken from a
+    /// base material; each template's report (the mesh's properties, the clump's accuracy) is
+    /// written beside it.
+    FromMeshes {
+        /// Folder of closed surface meshes.
+        #[arg(long)]
+        meshes: PathBuf,
+        /// Material file whose other fields (grading, elasticity, tests) the new one keeps.
+        #[arg(long)]
+        base: PathBuf,
+        /// The new material file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Folder for the reports, `<template>.json` each; default `<out>.reports`.
+        #[arg(long)]
+        reports: Option<PathBuf>,
+        #[command(flatten)]
+        options: super::clump::ClumpOptions,
+    },
     /// Write the bundled example materials (M1, M2, M3) as JSON into a folder.
     Bundle {
         #[arg(long, default_value = "examples/materials")]
@@ -92,6 +112,13 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
             }
             ExitCode::SUCCESS
         }
+        MaterialCommand::FromMeshes {
+            meshes,
+            base,
+            out,
+            reports,
+            options,
+        } => from_meshes(&meshes, &base, &out, reports, &options),
         MaterialCommand::Bundle { out } => {
             if let Err(e) = std::fs::create_dir_all(&out) {
                 eprintln!("cannot create {}: {e}", out.display());
@@ -113,4 +140,92 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
             ExitCode::SUCCESS
         }
     }
+}
+
+fn from_meshes(
+    dir: &std::path::Path,
+    base: &std::path::Path,
+    out: &std::path::Path,
+    reports: Option<PathBuf>,
+    options: &super::clump::ClumpOptions,
+) -> ExitCode {
+    use super::clump::refuse;
+    use crate::mesh::{MeshFormat, clump_mesh};
+    let (_, base_material) = match load_material(base) {
+        Ok(m) => m,
+        Err(code) => return code,
+    };
+    let mut files: Vec<(PathBuf, MeshFormat)> = match std::fs::read_dir(dir) {
+        Ok(entries) => entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter_map(|p| MeshFormat::from_name(&p.display().to_string()).map(|f| (p, f)))
+            .collect(),
+        Err(e) => return refuse(format!("--meshes: cannot read {}: {e}", dir.display())),
+    };
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    if files.is_empty() {
+        return refuse(format!(
+            "--meshes: no .stl, .obj or .ply file in {}",
+            dir.display()
+        ));
+    }
+    let reports = reports.unwrap_or_else(|| PathBuf::from(format!("{}.reports", out.display())));
+    if let Err(e) = std::fs::create_dir_all(&reports) {
+        eprintln!("cannot create {}: {e}", reports.display());
+        return ExitCode::from(1);
+    }
+    let mut definition = base_material.definition.clone();
+    definition.clumps.clear();
+    for (path, format) in files {
+        let name = path
+            .file_stem()
+            .map_or_else(|| "grain".into(), |s| s.to_string_lossy().into_owned());
+        let settings = match options.settings(format) {
+            Ok(s) => s,
+            Err(problem) => return refuse(problem),
+        };
+        let answer = match std::fs::read(&path)
+            .map_err(|e| e.to_string())
+            .and_then(|b| clump_mesh(&b, settings).map_err(|e| e.to_string()))
+        {
+            Ok(a) => a,
+            Err(e) => return refuse(format!("--meshes: {}: {e}", path.display())),
+        };
+        let report = reports.join(format!("{name}.json"));
+        let json = serde_json::to_string_pretty(&answer.report).unwrap_or_default();
+        if let Err(e) = std::fs::write(&report, json + "\n") {
+            eprintln!("cannot write {}: {e}", report.display());
+            return ExitCode::from(1);
+        }
+        eprintln!(
+            "{name}: {} spheres, volume error {:+.3}, Dice {:.3}",
+            answer.spheres.len(),
+            answer.report.accuracy.volume_error,
+            answer.report.accuracy.dice
+        );
+        definition.clumps.push(material::ClumpShape {
+            name,
+            spheres: answer.spheres,
+            weight: None,
+        });
+    }
+    let text = serde_json::to_string_pretty(&definition).unwrap_or_default();
+    let (report, valid) = material::check(&text);
+    if valid.is_none() {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&report).unwrap_or_default()
+        );
+        return ExitCode::from(2);
+    }
+    if let Err(e) = std::fs::write(out, text + "\n") {
+        eprintln!("cannot write {}: {e}", out.display());
+        return ExitCode::from(1);
+    }
+    eprintln!("wrote {} and {}", out.display(), reports.display());
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&report).unwrap_or_default()
+    );
+    ExitCode::SUCCESS
 }

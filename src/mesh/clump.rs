@@ -1,6 +1,7 @@
 //! Clumps from a closed mesh: spheres inscribed in the solid, chosen one at a time until a
-//! sphere count or a volume error is reached. Deterministic: the same mesh and settings give
-//! the same spheres.
+//! sphere count or a volume error is reached, each touching or overlapping one already chosen
+//! (a clump is one rigid body, and the materials check refuses one in pieces). Deterministic:
+//! the same mesh and settings give the same spheres.
 //!
 //! The solid is put on a grid of cubes ([`Voxels`], `resolution` along its longest edge) and
 //! each inside centre gets the radius of the largest ball about it that stays inside: its
@@ -76,13 +77,21 @@ pub fn generate_clump(
     // summed-volume table gives it at once); balls are counted afresh in the order of their
     // bounds until no bound beats the best count.
     let mut gain: Vec<usize> = vec![usize::MAX; candidates.len()];
-    let mut spheres = Vec::new();
+    let mut spheres: Vec<Sphere> = Vec::new();
+    // A clump is one body: after the first, a ball must touch or overlap one already placed.
+    let joins = |spheres: &[Sphere], c: usize| {
+        let (p, r) = (grid.centre(c), radius[c]);
+        spheres.is_empty()
+            || spheres
+                .iter()
+                .any(|s| (s.centre - p).norm_squared() <= (s.radius + r).powi(2))
+    };
     while spheres.len() < max && uncovered > 0 && (uncovered as f64 / total as f64) > error {
         let pick = match selection {
             Selection::LargestFirst => candidates
                 .iter()
                 .copied()
-                .filter(|&c| !covered[c])
+                .filter(|&c| !covered[c] && joins(&spheres, c))
                 .max_by(|&a, &b| radius[a].total_cmp(&radius[b]).then(b.cmp(&a))),
             Selection::MostVolume => {
                 let table = BoxCounts::of(&grid, &covered);
@@ -99,6 +108,9 @@ pub fn generate_clump(
                         break;
                     }
                     let c = candidates[k];
+                    if !joins(&spheres, c) {
+                        continue;
+                    }
                     gain[k] = cover(&grid, c, radius[c], &covered);
                     if best.is_none_or(|(g, _)| gain[k] > g) {
                         best = Some((gain[k], k));
