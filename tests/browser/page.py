@@ -20,9 +20,9 @@ import time
 import urllib.request
 
 from selenium import webdriver
+from selenium.common.exceptions import StaleElementReferenceException, WebDriverException
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
-from selenium.webdriver.support import expected_conditions
 from selenium.webdriver.support.ui import Select, WebDriverWait
 
 BASE, OUT = sys.argv[1], sys.argv[2]
@@ -56,11 +56,27 @@ def check(condition, what):
     print("ok:", what)
 
 
+def watch(driver, seconds):
+    """A wait that polls through the page's own refreshes: the script replaces `main`, so an
+    element found a moment ago may be gone when it is read."""
+    return WebDriverWait(driver, seconds, poll_frequency=0.5,
+                         ignored_exceptions=[StaleElementReferenceException])
+
+
 def submit(driver, button):
     """Clicks a form's button and waits until the browser has left the page."""
     page = driver.find_element(By.TAG_NAME, "html")
     driver.find_element(By.CSS_SELECTOR, button).click()
-    WebDriverWait(driver, 60).until(expected_conditions.staleness_of(page))
+
+    def left(_):
+        try:
+            page.is_enabled()
+            return False
+        except (StaleElementReferenceException, WebDriverException):
+            # Chromium may also say "node does not belong to the document": gone all the same.
+            return True
+
+    WebDriverWait(driver, 60).until(left)
 
 
 def queue(driver, kind, friction, fidelity):
@@ -101,10 +117,9 @@ def main():
         queued = api(f"/v1/jobs/{job_id}")
         check(queued["kind"] == "sweep" and queued["progress"]["runs_total"] == 2,
               f"the API has the queued job: {queued['status']}, 2 runs")
-        WebDriverWait(driver, 120, poll_frequency=0.5).until(
-            lambda d: status(d) == "succeeded")
+        watch(driver, 120).until(lambda d: status(d) == "succeeded")
         check(True, "the job's page turned to succeeded by itself (no reload)")
-        WebDriverWait(driver, 20).until(lambda d: d.execute_script(
+        watch(driver, 20).until(lambda d: d.execute_script(
             "var i = document.getElementById('angles');"
             "return i !== null && i.complete && i.naturalWidth > 0;"))
         check(True, "the angle figure is drawn")
@@ -130,8 +145,7 @@ def main():
         long_job = driver.current_url.rsplit("/", 1)[-1]
         submit(driver, "#cancel-form button")
         # The page refreshes itself while the job is active, until it shows the cancellation.
-        WebDriverWait(driver, 60, poll_frequency=0.5).until(
-            lambda d: status(d) == "cancelled")
+        watch(driver, 60).until(lambda d: status(d) == "cancelled")
         check(api(f"/v1/jobs/{long_job}")["status"] == "cancelled",
               "the cancel button cancels the job")
     finally:
