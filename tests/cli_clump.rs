@@ -8,19 +8,7 @@ mod meshes;
 
 use std::process::Command;
 
-use repose::mesh::TriMesh;
-
-fn obj(m: &TriMesh) -> String {
-    let mut s: String = m
-        .vertices
-        .iter()
-        .map(|v| format!("v {} {} {}\n", v.x, v.y, v.z))
-        .collect();
-    for t in &m.triangles {
-        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
-    }
-    s
-}
+use meshes::obj;
 
 fn clump(file: &std::path::Path, extra: &[&str]) -> (Option<i32>, serde_json::Value) {
     let o = Command::new(env!("CARGO_BIN_EXE_repose"))

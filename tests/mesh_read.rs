@@ -39,18 +39,6 @@ fn stl_binary(m: &TriMesh) -> Vec<u8> {
     b
 }
 
-fn obj(m: &TriMesh) -> String {
-    let mut s: String = m
-        .vertices
-        .iter()
-        .map(|v| format!("v {} {} {}\n", v.x, v.y, v.z))
-        .collect();
-    for t in &m.triangles {
-        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
-    }
-    s
-}
-
 fn ply_ascii(m: &TriMesh) -> String {
     let mut s = format!(
         "ply\nformat ascii 1.0\nelement vertex {}\nproperty double x\nproperty double y\n\

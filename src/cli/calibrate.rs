@@ -129,12 +129,6 @@ pub fn run_calibrate(args: &CalibrateArgs) -> ExitCode {
     })
 }
 
-fn material_name(text: &str) -> String {
-    material::check(text)
-        .1
-        .map_or_else(|| "material".into(), |m| m.definition.name)
-}
-
 /// Each run's deposit figure as `<friction_deg>_<seed>.svg` (the service's run key) in `dir`;
 /// runs without a deposit are skipped, named on stderr.
 fn write_deposit_figures(name: &str, runs: &[service::db::RunRow], dir: &std::path::Path) {
@@ -239,19 +233,22 @@ async fn calibrate_locally(args: &CalibrateArgs, text: &str) -> Result<bool, Exi
             .map_err(|e| fail(format!("cannot write {}: {e}", path.display())))?;
     }
     let spec: Option<service::request::JobSpec> = serde_json::from_str(&job_request).ok();
-    if let (Some(spec), Some(material)) = (spec, material::check(text).1) {
+    // Checked once here (the check integrates every template's mass), for every figure.
+    let checked = material::check(text).1;
+    if let (Some(spec), Some(material)) = (spec, &checked) {
         super::plot::write(
             &args.out.join("angles.svg"),
             service::results::angles_figure(
                 &material.definition.name,
                 &service::results::angles(&runs),
-                &material,
+                material,
                 &service::results::AnglesPlan::of(&spec),
             ),
         );
-        super::plot::material_figures(&material, &args.out);
+        super::plot::material_figures(material, &args.out);
     }
-    write_deposit_figures(&material_name(text), &runs, &args.out.join("deposits"));
+    let name = checked.map_or_else(|| "material".into(), |m| m.definition.name);
+    write_deposit_figures(&name, &runs, &args.out.join("deposits"));
     println!("{json}");
     Ok(succeeded)
 }

@@ -82,34 +82,59 @@ pub enum PlotCommand {
 }
 
 pub fn run_plot(which: &PlotCommand) -> ExitCode {
-    let (file, out) = match which {
-        PlotCommand::Deposit { out, .. } => return write(out, deposit(which)),
-        PlotCommand::Grading { material, out, .. }
-        | PlotCommand::Angles { material, out, .. }
-        | PlotCommand::Restitution { material, out } => (material, out),
-    };
-    let material = match load_material(file) {
-        Ok((_, m)) => m,
-        Err(code) => return code,
-    };
-    let svg = match which {
+    match which {
         PlotCommand::Grading {
-            seed, fill_mass_kg, ..
-        } => grading(
-            &material,
-            fill_mass_kg.unwrap_or(material.definition.test.fill_mass_kg),
-            *seed,
-        ),
+            material,
+            seed,
+            fill_mass_kg,
+            out,
+        } => drawn(material, out, |m| {
+            grading(
+                m,
+                fill_mass_kg.unwrap_or(m.definition.test.fill_mass_kg),
+                *seed,
+            )
+        }),
         PlotCommand::Angles {
+            material,
             runs,
             objective,
             friction_range_deg,
-            ..
-        } => angles(&material, runs, *objective, friction_range_deg),
-        PlotCommand::Restitution { .. } => restitution(&material),
-        PlotCommand::Deposit { .. } => unreachable!("drawn above"),
-    };
-    write(out, svg)
+            out,
+        } => drawn(material, out, |m| {
+            angles(m, runs, *objective, friction_range_deg)
+        }),
+        PlotCommand::Restitution { material, out } => drawn(material, out, restitution),
+        PlotCommand::Deposit {
+            spheres,
+            grain_diameter_m,
+            window_grains,
+            profile,
+            plate_diameter_mm,
+            out,
+        } => write(
+            out,
+            deposit(
+                spheres,
+                *grain_diameter_m,
+                *window_grains,
+                *profile,
+                *plate_diameter_mm,
+            ),
+        ),
+    }
+}
+
+/// A figure of the material in `file`, written to `out`.
+fn drawn(
+    file: &Path,
+    out: &Path,
+    draw: impl FnOnce(&Material) -> Result<String, FigureError>,
+) -> ExitCode {
+    match load_material(file) {
+        Ok((_, m)) => write(out, draw(&m)),
+        Err(code) => code,
+    }
 }
 
 fn angles(
@@ -139,20 +164,15 @@ fn angles(
     angles_figure(&material.definition.name, &angles, material, &plan)
 }
 
-fn deposit(which: &PlotCommand) -> Result<String, FigureError> {
-    let PlotCommand::Deposit {
-        spheres,
-        grain_diameter_m,
-        window_grains,
-        profile,
-        plate_diameter_mm,
-        ..
-    } = which
-    else {
-        unreachable!("a deposit plot")
-    };
+fn deposit(
+    spheres: &Path,
+    grain_diameter_m: f64,
+    window_grains: f64,
+    profile: ProfileMode,
+    plate_diameter_mm: Option<f64>,
+) -> Result<String, FigureError> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
-    if !positive(*grain_diameter_m) || !plate_diameter_mm.is_none_or(positive) {
+    if !positive(grain_diameter_m) || !plate_diameter_mm.is_none_or(positive) {
         return Err(FigureError::NoData(
             "--grain-diameter-m and --plate-diameter-mm must be positive".into(),
         ));
@@ -160,10 +180,10 @@ fn deposit(which: &PlotCommand) -> Result<String, FigureError> {
     let balls = read_spheres(spheres)
         .map_err(|e| FigureError::NoData(format!("--spheres {}: {e}", spheres.display())))?;
     let config = MeasureConfig {
-        window_grains: *window_grains,
-        mode: *profile,
+        window_grains,
+        mode: profile,
         plate_radius_m: plate_diameter_mm.map(|d| 0.5e-3 * d),
-        ..MeasureConfig::new(*grain_diameter_m)
+        ..MeasureConfig::new(grain_diameter_m)
     };
     let (profiles, directions): (Vec<_>, Vec<_>) = measure(&balls, (0.0, 0.0), 0.0, &config)
         .into_iter()
@@ -174,7 +194,7 @@ fn deposit(which: &PlotCommand) -> Result<String, FigureError> {
         &profiles,
         &directions,
         config.plate_radius_m,
-        *profile,
+        profile,
     )
 }
 

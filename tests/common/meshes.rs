@@ -184,6 +184,19 @@ pub fn gravel(r: f64, seed: u64) -> TriMesh {
     m
 }
 
+/// The mesh as a Wavefront OBJ file's text.
+pub fn obj(m: &TriMesh) -> String {
+    let mut s: String = m
+        .vertices
+        .iter()
+        .map(|v| format!("v {} {} {}\n", v.x, v.y, v.z))
+        .collect();
+    for t in &m.triangles {
+        s.push_str(&format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1));
+    }
+    s
+}
+
 /// Volume, centroid and inertia tensor about it (unit density) of a closed mesh, by counting
 /// the cube centres of a grid of `n` cubes along its longest edge that lie inside
 /// (`repose::mesh::Voxels`: rays and crossings, no divergence theorem).

@@ -160,11 +160,13 @@ pub async fn deposit_svg(
                 ),
             )
         })?;
-    let (material, _) = load_material(&state.store, &job.material_id, "material_id").await?;
-    let title = format!(
-        "{}, phi_mu {friction_deg} deg, seed {seed} (job {id})",
-        material.name
-    );
+    // Only the name: the figure is the stored run's, with nothing of the material to check.
+    let name = state
+        .store
+        .material(&job.material_id)
+        .await?
+        .map_or_else(|| job.material_id.clone(), |m| m.name);
+    let title = format!("{name}, phi_mu {friction_deg} deg, seed {seed} (job {id})");
     svg_response("run", move || deposit_figure(&title, &row)).await
 }
 
