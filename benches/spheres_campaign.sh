@@ -4,7 +4,8 @@
 # radius floor) into DIR, then runs two lanes (seeds 3, 5, ... and 4, 6, ...), each seed over
 # 10 and 20 spheres (and 5 while the seed is at most 22), one test at a time on one thread, one
 # CSV per test in DIR/out (the defaults_ab example's columns). Touch DIR/STOP to end both lanes
-# between tests; run again with FIRST_SEED set to resume (default 3).
+# between tests; run again with FIRST_SEED set to resume (default 3); LAST_SEED ends the lanes
+# after that seed (default: none).
 set -euo pipefail
 dir=${1:?usage: spheres_campaign.sh DIR}
 cd "$(dirname "$0")/.."
@@ -30,7 +31,7 @@ lane() {
         RAYON_NUM_THREADS=1 nice -n 19 "$dir/defaults_ab" run "$dir/$1.json" 0.15 "$2" "$2" \
             "$dir/out/$1-s$2.csv" >/dev/null 2>&1
     }
-    while true; do
+    while [ -z "$last" ] || [ "$s" -le "$last" ]; do
         run n10 "$s"
         run n20 "$s"
         if [ "$s" -le 22 ]; then run n5 "$s"; fi
@@ -38,6 +39,7 @@ lane() {
     done
 }
 first=${FIRST_SEED:-3}
+last=${LAST_SEED:-}
 lane "$first" &
 lane $((first + 1)) &
 wait
