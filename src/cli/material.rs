@@ -69,6 +69,33 @@ pub enum MaterialCommand {
         #[arg(long, default_value_t = BundleOptions::default().min_radius)]
         min_radius: f64,
     },
+    /// Simulate a material's lab deposit records: a twin lab of `--tests` cylinder-lift tests
+    /// at a known friction angle (seeds 1000001 on, which no calibration uses), written as JSON;
+    /// `repose material bundle` takes the bundled materials' records from
+    /// examples/materials/twin/.
+    Twin {
+        /// Material file (JSON); or `--bundled`.
+        #[arg(long, conflicts_with = "bundled", required_unless_present = "bundled")]
+        material: Option<PathBuf>,
+        /// A bundled material (as embedded in the binary).
+        #[arg(long, value_enum)]
+        bundled: Option<BundledMaterial>,
+        /// Contact friction angle the tests run at [deg].
+        #[arg(long, default_value_t = 30.0)]
+        friction_deg: f64,
+        /// Lab tests (each of eight directions), 1-32.
+        #[arg(long, default_value_t = 2)]
+        tests: usize,
+        /// The records' file (JSON).
+        #[arg(long)]
+        out: PathBuf,
+        /// Also write each test's final deposit into DIR/seed-S (as `repose simulate --out`
+        /// does), to re-measure with `repose measure`.
+        #[arg(long)]
+        states: Option<PathBuf>,
+        #[command(flatten)]
+        fidelity: super::FidelityArgs,
+    },
 }
 
 pub fn run_material(which: MaterialCommand) -> ExitCode {
@@ -132,6 +159,21 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
             reports,
             options,
         } => from_meshes(&meshes, &base, &out, reports, &options),
+        MaterialCommand::Twin {
+            material,
+            bundled,
+            friction_deg,
+            tests,
+            out,
+            states,
+            fidelity,
+        } => twin(
+            material.as_deref(),
+            bundled,
+            (friction_deg, tests, fidelity.fidelity()),
+            &out,
+            states.as_deref(),
+        ),
         MaterialCommand::Bundle {
             out,
             only,
@@ -170,6 +212,72 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
             ExitCode::SUCCESS
         }
     }
+}
+
+/// Most tests a twin lab may simulate (a lab runs a few).
+const MAX_TWIN_TESTS: usize = 32;
+
+fn twin(
+    file: Option<&std::path::Path>,
+    bundled: Option<BundledMaterial>,
+    (friction_deg, tests, fidelity): (f64, usize, crate::deposit::Fidelity),
+    out: &std::path::Path,
+    states: Option<&std::path::Path>,
+) -> ExitCode {
+    use super::clump::refuse;
+    if !(1..=MAX_TWIN_TESTS).contains(&tests) {
+        return refuse(format!("--tests: between 1 and {MAX_TWIN_TESTS} lab tests"));
+    }
+    let material = match (file, bundled) {
+        (Some(file), _) => match load_material(file) {
+            Ok((_, m)) => m,
+            Err(code) => return code,
+        },
+        (None, Some(m)) => match material::Material::new(material::bundled_material(m)) {
+            Ok(m) => m,
+            Err(e) => return refuse(format!("--bundled: {e}")),
+        },
+        (None, None) => return refuse("--material or --bundled: which material".into()),
+    };
+    let done = |r: &crate::deposit::TestResult| {
+        let phases = [&r.fill, &r.lift, &r.rest];
+        eprintln!(
+            "seed {}: alpha1 {:.2} deg, alpha2 {:.2} deg, {:.3} kg on the plate, {} spheres, \
+             dt {:.3e} s; fill, lift, rest: steps {:?}, wall {:?} s",
+            r.inputs.seed,
+            r.alpha1_mean_deg.unwrap_or(f64::NAN),
+            r.alpha2_mean_deg.unwrap_or(f64::NAN),
+            r.mass_on_plate_kg,
+            r.spheres,
+            r.time_step_s,
+            phases.map(|p| p.steps),
+            phases.map(|p| p.wall_s.round()),
+        );
+        if let Some(dir) = states {
+            let dir = dir.join(format!("seed-{}", r.inputs.seed));
+            if let Err(e) = crate::deposit::write_state(r, &dir) {
+                eprintln!("cannot write the deposit into {}: {e}", dir.display());
+            }
+        }
+    };
+    let records =
+        match crate::deposit::twin_records(&material, friction_deg, tests, fidelity, &done) {
+            Ok(r) => r,
+            Err(crate::deposit::TwinError::Input { field, rule }) => {
+                return refuse(format!("--{}: {rule}", field.replace('_', "-")));
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                return ExitCode::from(1);
+            }
+        };
+    let json = serde_json::to_string_pretty(&records).unwrap_or_default() + "\n";
+    if let Err(e) = std::fs::write(out, json) {
+        eprintln!("cannot write {}: {e}", out.display());
+        return ExitCode::from(1);
+    }
+    eprintln!("wrote {}", out.display());
+    ExitCode::SUCCESS
 }
 
 fn from_meshes(

@@ -250,7 +250,10 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
             .take_while(|&k| p.s_m[k] - p.s_m[start] <= window + 0.5 * bin)
             .last()
             .unwrap_or(start);
-        if p.s_m[end] - p.s_m[start] < 0.75 * window || end < start + 2 {
+        // The same half bin of slack: spans are whole bins, and at the default window (16
+        // bins) three quarters is exactly 12, so without it the last bit of d50 decided
+        // whether a 12-bin window counts (up to 2.3 deg on a full-size direction).
+        if p.s_m[end] - p.s_m[start] + 0.5 * bin < 0.75 * window || end < start + 2 {
             continue;
         }
         let fit = FitLine::fit(&p.s_m[start..=end], &p.h_m[start..=end]);

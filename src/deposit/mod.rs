@@ -9,6 +9,7 @@ mod measure;
 mod output;
 mod phases;
 mod scene;
+mod twin;
 
 pub use export_lammps::{
     LAMMPS_BODIES_FILE, LAMMPS_BODIES_OUT, LAMMPS_DATA_FILE, LAMMPS_INPUT_FILE, LAMMPS_README_FILE,
@@ -29,4 +30,7 @@ pub use phases::{
 pub use scene::{
     ClumpState, FilledColumn, FinalState, ParticleModel, Progress, ProgressUpdate, REST_MAX_TIME_S,
     SKIN_FRACTION, TestInputs, TestResult, fill_test, run_test,
+};
+pub use twin::{
+    TWIN_FIRST_SEED, TwinError, TwinRecords, TwinTest, simulation_inputs_hash, twin_records,
 };

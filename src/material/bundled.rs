@@ -9,9 +9,11 @@
 //!   ([`generate_stone`]; rounded edges for M1 and M2, sharp for M3, as Table 1 says), its
 //!   Zingg ratios drawn from [`FRAGMENT_SHAPES`], clumped by repose's power crust
 //!   ([`generate_clump_above`]) with [`BundleOptions`]' spheres and radius floor.
-//! - Deposit angles and pendulum records are illustrative (plausible values, not the lab's):
-//!   2 tests x 8 directions; 20 pendulum impacts around e = 0.9 with 2% velocity noise, plus
-//!   two faulty records that the checks reject.
+//! - Deposit records: a twin experiment where one is committed (`examples/materials/twin/`,
+//!   made by `repose material twin`: 2 tests x 8 directions simulated at phi_mu = 30 deg, the
+//!   paper's answer for all three), else illustrative values.
+//! - Pendulum records are illustrative (plausible values, not the lab's): 20 impacts around
+//!   e = 0.9 with 2% velocity noise, plus two faulty records that the checks reject.
 
 use rand::Rng;
 use rand::SeedableRng;
@@ -118,6 +120,8 @@ pub enum BundledMaterial {
 
 struct Spec {
     name: &'static str,
+    /// The example file's stem (`m2`).
+    file: &'static str,
     edges: &'static str,
     d10: f64,
     d50: f64,
@@ -133,6 +137,7 @@ struct Spec {
 fn spec(m: BundledMaterial) -> Spec {
     match m {
         BundledMaterial::M1 => Spec {
+            file: "m1",
             name: "M1 coarse gravel",
             edges: "rounded",
             d10: 19.5,
@@ -146,6 +151,7 @@ fn spec(m: BundledMaterial) -> Spec {
             seed: 1,
         },
         BundledMaterial::M2 => Spec {
+            file: "m2",
             name: "M2 medium gravel",
             edges: "rounded",
             d10: 8.8,
@@ -159,6 +165,7 @@ fn spec(m: BundledMaterial) -> Spec {
             seed: 2,
         },
         BundledMaterial::M3 => Spec {
+            file: "m3",
             name: "M3 medium gravel",
             edges: "sharp",
             d10: 9.0,
@@ -174,14 +181,26 @@ fn spec(m: BundledMaterial) -> Spec {
     }
 }
 
-/// Rounds to 4 decimals (what the JSON files hold).
-fn r4(x: f64) -> f64 {
-    (x * 1e4).round() / 1e4
+/// Rounds to `places` decimals (4 for what a lab writes, 6 for template lengths in units of
+/// the stone's L).
+fn rounded(x: f64, places: i32) -> f64 {
+    let scale = 10f64.powi(places);
+    (x * scale).round() / scale
 }
 
-/// Rounds to 6 decimals: template lengths in units of the stone's L.
-fn r6(x: f64) -> f64 {
-    (x * 1e6).round() / 1e6
+/// What the bundle takes from a twin's records file (`deposit::TwinRecords`, read here by
+/// the fields it needs: the material model does not depend on the test that made them).
+#[derive(serde::Deserialize)]
+struct TwinFile {
+    friction_deg: f64,
+    tests: Vec<TwinFileTest>,
+}
+
+#[derive(serde::Deserialize)]
+struct TwinFileTest {
+    seed: u64,
+    alpha1_deg: Vec<f64>,
+    alpha2_deg: Vec<f64>,
 }
 
 /// The Zingg ratios of `n` stones from `d`: a Latin hypercube (stone k takes quantile
@@ -239,10 +258,10 @@ fn stone_templates(
                 name: format!("{edges}-{}", k + 1),
                 spheres: sphere_rows(&spheres)
                     .into_iter()
-                    .map(|sp| sp.map(r6))
+                    .map(|sp| sp.map(|x| rounded(x, 6)))
                     .collect(),
                 weight: None,
-                source_volume: Some(r6(mesh_properties(&stone).volume)),
+                source_volume: Some(rounded(mesh_properties(&stone).volume, 6)),
             }
         })
         .collect()
@@ -273,22 +292,59 @@ pub fn bundled_material_with(m: BundledMaterial, options: &BundleOptions) -> Mat
     ]
     .iter()
     .map(|&(size, passing)| SievePoint {
-        size_mm: r4(size),
+        size_mm: rounded(size, 4),
         passing_pct: passing,
     })
     .collect();
     let shapes = stratified_shapes(&FRAGMENT_SHAPES, options.templates, s.seed);
     let clumps = stone_templates(&shapes, s.roundness, s.edges, 1000 * s.seed, options);
-    let deposit = (0..2)
+    // Drawn with or without a twin, so that the pendulum records after them stay the same.
+    let illustrative: Vec<DepositTest> = (0..2)
         .map(|_| DepositTest {
             alpha1_deg: (0..8)
-                .map(|_| r4(s.alpha.0 + rng.random_range(-2.5..2.5)))
+                .map(|_| rounded(s.alpha.0 + rng.random_range(-2.5..2.5), 4))
                 .collect(),
             alpha2_deg: (0..8)
-                .map(|_| r4(s.alpha.1 + rng.random_range(-1.5..1.5)))
+                .map(|_| rounded(s.alpha.1 + rng.random_range(-1.5..1.5), 4))
                 .collect(),
         })
         .collect();
+    let twin: Option<TwinFile> = super::bundled_twin_json(m).map(|text| {
+        serde_json::from_str(text)
+            .expect("the committed twin records parse (tests/suite/bundled_materials.rs)")
+    });
+    let (deposit, deposit_note) = match &twin {
+        Some(t) => (
+            t.tests
+                .iter()
+                .map(|test| DepositTest {
+                    alpha1_deg: test.alpha1_deg.iter().map(|&a| rounded(a, 4)).collect(),
+                    alpha2_deg: test.alpha2_deg.iter().map(|&a| rounded(a, 4)).collect(),
+                })
+                .collect(),
+            format!(
+                "The deposit records are a twin experiment: {} tests simulated by repose at \
+                 phi_mu = {} deg (seeds {}; fidelity and engine in \
+                 examples/materials/twin/{}.json), so a calibration against them should find \
+                 {} deg; the pendulum records are illustrative, not the lab's measurements.",
+                t.tests.len(),
+                t.friction_deg,
+                t.tests
+                    .iter()
+                    .map(|test| test.seed.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                s.file,
+                t.friction_deg
+            ),
+        ),
+        None => (
+            illustrative,
+            "The deposit angles and pendulum records are illustrative, not the lab's \
+             measurements."
+                .to_string(),
+        ),
+    };
     let mut pendulum: Vec<PendulumRecord> = (0..20)
         .map(|_| {
             let ma = rng.random_range(0.02..0.06);
@@ -299,12 +355,12 @@ pub fn bundled_material_with(m: BundledMaterial, options: &BundleOptions) -> Mat
             let vb2 = ma * (1.0 + e) * va / (ma + mb);
             let noise = |v: f64, rng: &mut ChaCha8Rng| v * (1.0 + rng.random_range(-0.004..0.004));
             PendulumRecord {
-                m_a_kg: r4(ma),
-                m_b_kg: r4(mb),
-                v_a_before_m_s: r4(va),
+                m_a_kg: rounded(ma, 4),
+                m_b_kg: rounded(mb, 4),
+                v_a_before_m_s: rounded(va, 4),
                 v_b_before_m_s: 0.0,
-                v_a_after_m_s: r4(noise(va2, &mut rng)),
-                v_b_after_m_s: r4(noise(vb2, &mut rng)),
+                v_a_after_m_s: rounded(noise(va2, &mut rng), 4),
+                v_b_after_m_s: rounded(noise(vb2, &mut rng), 4),
             }
         })
         .collect();
@@ -331,8 +387,7 @@ pub fn bundled_material_with(m: BundledMaterial, options: &BundleOptions) -> Mat
         note: Some(format!(
             "Bundled example after Zarattini & Gabrieli, Table 1 ({} edges): d50 {} mm, Cu {}, \
              Cc {}. Generated by `repose material bundle`: {} stones ({} edges, Zingg ratios \
-             from {}) clumped by the power crust into {} spheres each. The deposit angles and \
-             pendulum records are illustrative, not the lab's measurements.",
+             from {}) clumped by the power crust into {} spheres each. {deposit_note}",
             s.edges,
             s.d50,
             s.cu,

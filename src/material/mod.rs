@@ -225,6 +225,15 @@ pub fn bundled_json(m: BundledMaterial) -> String {
     .to_string()
 }
 
+/// The twin lab records a bundled material's deposit records are taken from, where one is
+/// committed (`repose material twin --bundled m2 --out examples/materials/twin/m2.json`).
+pub fn bundled_twin_json(m: BundledMaterial) -> Option<&'static str> {
+    match m {
+        BundledMaterial::M2 => Some(include_str!("../../examples/materials/twin/m2.json")),
+        BundledMaterial::M1 | BundledMaterial::M3 => None,
+    }
+}
+
 /// A bundled material generated afresh with `options`, as the pretty-printed JSON the example
 /// files hold (`repose material bundle`).
 pub fn generated_json(m: BundledMaterial, options: &BundleOptions) -> String {

@@ -122,3 +122,47 @@ fn template_shapes_follow_the_published_distribution() {
         }
     }
 }
+
+/// Cross-check of the twin experiment (issue 34, item 6): a bundled material's deposit
+/// records are the committed twin's, which were simulated from this very material (the hash
+/// of everything a test depends on matches) at phi_mu 30 deg and the default fidelity, 2 tests
+/// of 8 directions on seeds no calibration uses.
+#[test]
+fn deposit_records_are_the_twin_simulated_from_this_material() {
+    use repose::deposit::{Fidelity, TWIN_FIRST_SEED, TwinRecords, simulation_inputs_hash};
+    use repose::material::{bundled_material, bundled_twin_json};
+    let mut twins = 0;
+    for (m, file, ..) in TABLE1 {
+        let Some(text) = bundled_twin_json(m) else {
+            continue;
+        };
+        twins += 1;
+        let twin: TwinRecords = serde_json::from_str(text).unwrap();
+        let definition = bundled_material(m);
+        assert_eq!(
+            twin.material_inputs,
+            simulation_inputs_hash(&definition),
+            "twin/{file} was simulated from another {file}: run `repose material twin`"
+        );
+        assert_eq!(twin.friction_deg, 30.0);
+        assert_eq!(twin.fidelity, Fidelity::default());
+        assert_eq!(twin.tests.len(), 2);
+        assert_eq!(definition.deposit.len(), 2);
+        for (k, (test, record)) in twin.tests.iter().zip(&definition.deposit).enumerate() {
+            assert_eq!(test.seed, TWIN_FIRST_SEED + k as u64);
+            assert_eq!(test.alpha1_deg.len(), 8);
+            assert_eq!(test.alpha2_deg.len(), 8);
+            for (simulated, recorded) in test
+                .alpha1_deg
+                .iter()
+                .chain(&test.alpha2_deg)
+                .zip(record.alpha1_deg.iter().chain(&record.alpha2_deg))
+            {
+                assert!((simulated - recorded).abs() <= 5e-5, "{file}");
+            }
+        }
+        let note = definition.note.unwrap();
+        assert!(note.contains("twin experiment"), "{file}: {note}");
+    }
+    assert!(twins >= 1, "M2, the main job's material, has its twin");
+}

@@ -73,3 +73,57 @@ fn plot_writes_the_material_figures() {
         assert!(std::fs::read_to_string(&out).unwrap().starts_with("<svg"));
     }
 }
+
+/// `repose material twin` (cross-check of determinism): the same twin lab on one thread and on
+/// two is the same file, bit for bit; each test records eight directions on seeds 1000001 on;
+/// a count of tests out of range is refused with the flag named.
+#[test]
+fn twin_records_are_deterministic_and_bounded() {
+    let dir = std::env::temp_dir().join(format!("repose-cli-twin-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |threads: &str, out: &std::path::Path| {
+        let status = Command::new(env!("CARGO_BIN_EXE_repose"))
+            .env("RAYON_NUM_THREADS", threads)
+            .args(["material", "twin", "--bundled", "m2", "--tests", "2"])
+            .args(["--fill-mass-fraction", "0.06", "--stiffness-scale", "3e-4"])
+            .args([
+                "--lift-speed-m-s",
+                "0.2",
+                "--rest-speed-m-s",
+                "0.1",
+                "--out",
+            ])
+            .arg(out)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        std::fs::read_to_string(out).unwrap()
+    };
+    let one = run("1", &dir.join("one.json"));
+    let two = run("2", &dir.join("two.json"));
+    assert_eq!(one, two, "the thread count changed the twin");
+    let v: serde_json::Value = serde_json::from_str(&one).unwrap();
+    let tests = v["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 2);
+    for (k, t) in tests.iter().enumerate() {
+        assert_eq!(t["seed"], 1_000_001 + k as u64);
+        assert_eq!(t["alpha1_deg"].as_array().unwrap().len(), 8);
+        assert_eq!(t["alpha2_deg"].as_array().unwrap().len(), 8);
+    }
+    assert_eq!(v["friction_deg"], 30.0);
+    let out = dir.join("none.json");
+    let (code, v) = repose(&[
+        "material",
+        "twin",
+        "--bundled",
+        "m2",
+        "--tests",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2));
+    assert!(v["error"].as_str().unwrap().starts_with("--tests"), "{v}");
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

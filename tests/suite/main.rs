@@ -23,6 +23,7 @@ mod deposit_alpha2_radius;
 mod deposit_conservation;
 mod deposit_fill;
 mod deposit_measure_cone;
+mod deposit_measure_window_edge;
 mod deposit_spheres_roll_off;
 mod export_lammps;
 mod fidelity_report;
