@@ -202,7 +202,10 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
                     continue;
                 }
                 let path = out.join(name);
-                let json = material::generated_json(m, &options);
+                let json = match material::generated_json(m, &options) {
+                    Ok(json) => json,
+                    Err(problem) => return super::clump::refuse(problem),
+                };
                 if let Err(e) = std::fs::write(&path, json) {
                     eprintln!("cannot write {}: {e}", path.display());
                     return ExitCode::from(1);

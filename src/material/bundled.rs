@@ -226,14 +226,15 @@ pub fn stratified_shapes(d: &ShapeDistribution, n: usize, seed: u64) -> Vec<(f64
 }
 
 /// The clump templates of a material: stone k of `shapes` with `roundness`, seed `seed + k`,
-/// clumped (in units of its long dimension L), each named `{edges}-{k}`.
+/// clumped (in units of its long dimension L), each named `{edges}-{k}`; or why a stone has no
+/// clump (a radius floor above what fits in it).
 fn stone_templates(
     shapes: &[(f64, f64)],
     roundness: f64,
     edges: &str,
     seed: u64,
     options: &BundleOptions,
-) -> Vec<ClumpShape> {
+) -> Result<Vec<ClumpShape>, String> {
     shapes
         .par_iter()
         .enumerate()
@@ -254,7 +255,15 @@ fn stone_templates(
                 DEFAULT_RESOLUTION,
                 options.min_radius,
             );
-            ClumpShape {
+            if spheres.is_empty() {
+                return Err(format!(
+                    "--min-radius: stone {edges}-{} (I/L {elongation:.2}, S/I {flatness:.2}) holds \
+                     no ball of radius {} L; a lower floor",
+                    k + 1,
+                    options.min_radius
+                ));
+            }
+            Ok(ClumpShape {
                 name: format!("{edges}-{}", k + 1),
                 spheres: sphere_rows(&spheres)
                     .into_iter()
@@ -262,8 +271,11 @@ fn stone_templates(
                     .collect(),
                 weight: None,
                 source_volume: Some(rounded(mesh_properties(&stone).volume, 6)),
-            }
+            })
         })
+        // In order, so that the first stone at fault is the one named whatever the threads.
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect()
 }
 
@@ -275,8 +287,12 @@ pub fn bundled_material(m: BundledMaterial) -> MaterialDefinition {
         .expect("the embedded bundled materials parse (tests/suite/bundled_materials.rs)")
 }
 
-/// The definition of a bundled material, its templates made with `options`.
-pub fn bundled_material_with(m: BundledMaterial, options: &BundleOptions) -> MaterialDefinition {
+/// The definition of a bundled material, its templates made with `options`, or why they
+/// cannot be (the flag at fault named).
+pub fn bundled_material_with(
+    m: BundledMaterial,
+    options: &BundleOptions,
+) -> Result<MaterialDefinition, String> {
     let s = spec(m);
     let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
     let d60 = s.cu * s.d10;
@@ -297,7 +313,7 @@ pub fn bundled_material_with(m: BundledMaterial, options: &BundleOptions) -> Mat
     })
     .collect();
     let shapes = stratified_shapes(&FRAGMENT_SHAPES, options.templates, s.seed);
-    let clumps = stone_templates(&shapes, s.roundness, s.edges, 1000 * s.seed, options);
+    let clumps = stone_templates(&shapes, s.roundness, s.edges, 1000 * s.seed, options)?;
     // Drawn with or without a twin, so that the pendulum records after them stay the same.
     let illustrative: Vec<DepositTest> = (0..2)
         .map(|_| DepositTest {
@@ -381,7 +397,7 @@ pub fn bundled_material_with(m: BundledMaterial, options: &BundleOptions) -> Mat
         v_a_after_m_s: -0.2,
         v_b_after_m_s: 0.6,
     });
-    MaterialDefinition {
+    Ok(MaterialDefinition {
         schema_version: SCHEMA_VERSION,
         name: s.name.to_string(),
         note: Some(format!(
@@ -415,5 +431,5 @@ pub fn bundled_material_with(m: BundledMaterial, options: &BundleOptions) -> Mat
             friction_range_deg: [10.0, 45.0],
             alpha1_window_mm: None,
         },
-    }
+    })
 }

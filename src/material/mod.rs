@@ -236,6 +236,7 @@ pub fn bundled_twin_json(m: BundledMaterial) -> Option<&'static str> {
 
 /// A bundled material generated afresh with `options`, as the pretty-printed JSON the example
 /// files hold (`repose material bundle`).
-pub fn generated_json(m: BundledMaterial, options: &BundleOptions) -> String {
-    serde_json::to_string_pretty(&bundled_material_with(m, options)).unwrap_or_default() + "\n"
+pub fn generated_json(m: BundledMaterial, options: &BundleOptions) -> Result<String, String> {
+    bundled_material_with(m, options)
+        .map(|d| serde_json::to_string_pretty(&d).unwrap_or_default() + "\n")
 }

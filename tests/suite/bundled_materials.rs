@@ -46,7 +46,7 @@ fn table1_reproduced_and_files_match_the_generator() {
         assert_eq!(text, bundled_json(m), "{file} is the embedded default");
         assert_eq!(
             text,
-            generated_json(m, &BundleOptions::default()),
+            generated_json(m, &BundleOptions::default()).unwrap(),
             "{file} differs from `repose material bundle`"
         );
         let (report, material) = check(&text);

@@ -127,3 +127,27 @@ fn twin_records_are_deterministic_and_bounded() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `repose material bundle` refuses a radius floor that some stone cannot hold (exit 2, the
+/// flag and the stone named) instead of writing a template without spheres.
+#[test]
+fn bundle_refuses_a_floor_no_sphere_fits() {
+    let dir = std::env::temp_dir().join(format!("repose-cli-bundle-{}", std::process::id()));
+    let (code, v) = repose(&[
+        "material",
+        "bundle",
+        "--out",
+        dir.to_str().unwrap(),
+        "--only",
+        "m2",
+        "--templates",
+        "2",
+        "--min-radius",
+        "0.29",
+    ]);
+    assert_eq!(code, Some(2), "{v}");
+    let error = v["error"].as_str().unwrap();
+    assert!(error.starts_with("--min-radius: stone rounded-"), "{error}");
+    assert!(!dir.join("m2.json").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
