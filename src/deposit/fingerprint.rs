@@ -3,7 +3,12 @@
 
 use sha2::{Digest, Sha256};
 
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
 use super::fidelity::Fidelity;
+use super::measure::{MeasureConfig, ProfileMode, measure};
 use super::scene::{TestInputs, run_test};
 use crate::material::Material;
 
@@ -16,11 +21,49 @@ pub(crate) fn short_hash(bytes: &[u8]) -> String {
         .collect()
 }
 
+/// Every angle, bit for bit, that the measurement reads off a rough pile (2,000 spheres of 2
+/// mm about a 35 deg cone of 0.1 m, heights scattered by up to 3 mm, seeded) in both profile
+/// modes, over windows of 2, 4 and 6 grains of d50 = 12.4 * 1e-3 m: the tiny tests' deposits
+/// are too small for most of alpha1's windows, so a change of the window's rules would not
+/// show in them (BENCHMARKS.md 13.4).
+fn measurement_probe() -> Vec<[u64; 2]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let (r, base) = (0.002, 0.1);
+    let pile: Vec<(Vector3<f64>, f64)> = (0..2000)
+        .map(|_| {
+            let rho = base * rng.random::<f64>().sqrt();
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let z = (base - rho) * 35f64.to_radians().tan() + rng.random_range(0.0..0.003);
+            (Vector3::new(rho * phi.cos(), rho * phi.sin(), z), r)
+        })
+        .collect();
+    let mut angles = Vec::new();
+    for mode in [ProfileMode::Silhouette, ProfileMode::Sector] {
+        for window_grains in [2.0, 4.0, 6.0] {
+            let config = MeasureConfig {
+                window_grains,
+                mode,
+                plate_radius_m: Some(base),
+                ..MeasureConfig::new(12.4 * 1e-3)
+            };
+            angles.extend(
+                measure(&pile, (0.0, 0.0), 0.0, &config)
+                    .iter()
+                    .map(|(_, a)| {
+                        a.map_or([0, 0], |a| [a.alpha1_deg.to_bits(), a.alpha2_deg.to_bits()])
+                    }),
+            );
+        }
+    }
+    angles
+}
+
 /// A fingerprint of what the engine and the scene compute: a hash of the outcome (angles,
 /// masses, steps and the final position of every grain, bit for bit) of two tiny tests of
 /// `material` (1% of the fill, cheap knobs, seed 0; the second with freezing and clumps
-/// reduced to 4 spheres, so those code paths count too; a few seconds). Any change of the
-/// code that changes their results changes it, so results of another build are not mixed in.
+/// reduced to 4 spheres, so those code paths count too; a few seconds), and of the
+/// measurement of a rough pile ([`measurement_probe`]). Any change of the code that changes
+/// their results changes it, so results of another build are not mixed in.
 pub fn engine_fingerprint(material: &Material) -> String {
     let plain = Fidelity {
         fill_mass_fraction: 0.01,
@@ -79,5 +122,9 @@ pub fn engine_fingerprint(material: &Material) -> String {
         }
     };
     let (a, b) = rayon::join(|| outcome(plain), || outcome(reduced));
-    short_hash(serde_json::json!([a, b]).to_string().as_bytes())
+    short_hash(
+        serde_json::json!([a, b, measurement_probe()])
+            .to_string()
+            .as_bytes(),
+    )
 }
