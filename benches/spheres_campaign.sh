@@ -6,9 +6,23 @@
 # CSV per test in DIR/out (the defaults_ab example's columns). Touch DIR/STOP to end both lanes
 # between tests; run again with FIRST_SEED set to resume (default 3); LAST_SEED ends the lanes
 # after that seed (default: none).
+# `benches/spheres_campaign.sh DIR merge` writes the tests so far into
+# benches/results/spheres-per-clump/m2-15pct-ARM.csv, one header and the rows by seed.
 set -euo pipefail
-dir=${1:?usage: spheres_campaign.sh DIR}
+dir=${1:?usage: spheres_campaign.sh DIR [merge]}
 cd "$(dirname "$0")/.."
+if [ "${2:-}" = merge ]; then
+    for arm in n5 n10 n20 n20f n40; do
+        files=$(ls "$dir/out/" | sed -n "s/^$arm-s\([0-9]*\)\.csv$/\1/p" | sort -n)
+        [ -n "$files" ] || continue
+        first=$(echo "$files" | head -1)
+        out=benches/results/spheres-per-clump/m2-15pct-$arm.csv
+        head -1 "$dir/out/$arm-s$first.csv" > "$out"
+        for s in $files; do tail -n +2 "$dir/out/$arm-s$s.csv" >> "$out"; done
+        echo "$out: $(($(wc -l < "$out") - 1)) tests"
+    done
+    exit 0
+fi
 cargo build --release --example defaults_ab
 mkdir -p "$dir/out"
 for n in 5 10 20 40; do
