@@ -10,7 +10,7 @@ use super::fidelity::Fidelity;
 use super::fingerprint::{engine_fingerprint, short_hash};
 use super::scene::{TestInputs, TestResult, run_test};
 use crate::dem::EngineError;
-use crate::material::{DepositTest, Material, MaterialDefinition};
+use crate::material::{Material, MaterialDefinition};
 
 /// The first seed of a twin's tests. A calibration's runs take seeds 1, 2, ... up to its run
 /// budget (`calibration::step_seeds`), and a sweep 1..=replicates, so a twin's tests from
@@ -41,19 +41,6 @@ pub struct TwinTest {
     pub alpha1_deg: Vec<f64>,
     pub alpha2_deg: Vec<f64>,
     pub mass_on_plate_kg: f64,
-}
-
-impl TwinRecords {
-    /// The records as a material's deposit tests.
-    pub fn deposit(&self) -> Vec<DepositTest> {
-        self.tests
-            .iter()
-            .map(|t| DepositTest {
-                alpha1_deg: t.alpha1_deg.clone(),
-                alpha2_deg: t.alpha2_deg.clone(),
-            })
-            .collect()
-    }
 }
 
 /// Why a twin could not be made.
