@@ -1069,7 +1069,7 @@ components:
       properties:
         objective: { type: string, enum: [alpha1, alpha2, combined] }
         friction_deg: { type: number, description: "the chosen objective's estimate [deg]" }
-        interval_deg: { $ref: "#/components/schemas/Interval" }
+        interval_deg: { $ref: "#/components/schemas/AnswerInterval" }
         identified: { type: boolean }
         reasons: { type: array, items: { type: string }, description: "why not identified, one sentence per failed check" }
         estimates:
@@ -1118,7 +1118,8 @@ components:
         interval:
           type: object
           additionalProperties: false
-          required: [method, resamples, used, seed, confidence, seeds, lab_tests, note]
+          required: [method, resamples, used, seed, confidence, seeds, lab_tests, lab_variance_share, dof,
+            note]
           properties:
             method: { type: string, enum: [bootstrap, inversion, none] }
             resamples: { type: integer }
@@ -1127,6 +1128,14 @@ components:
             confidence: { type: number }
             seeds: { type: integer }
             lab_tests: { type: integer }
+            lab_variance_share:
+              type: number
+              nullable: true
+              description: "at the estimate, the lab mean's share of the variance of the objective's statistic [-]; the rest is the simulations'"
+            dof:
+              type: integer
+              nullable: true
+              description: "degrees of freedom of the inversion's t quantile: the local fit's residual ones plus the lab's tests less one [-]"
             note: { type: string }
     Interval:
       type: array
@@ -1134,6 +1143,13 @@ components:
       minItems: 2
       maxItems: 2
       description: "[low, high] friction angle [deg]"
+    AnswerInterval:
+      type: array
+      nullable: true
+      items: { type: number }
+      minItems: 2
+      maxItems: 2
+      description: "identified: the 95% interval [low, high] of the friction angle [deg]; NOT identified: the lowest and highest angle of the range consistent with the lab, or null when no angle is"
     Curve:
       type: object
       additionalProperties: false
@@ -1147,7 +1163,7 @@ components:
       required: [friction_deg, interval_deg, at_bound, fitted_alpha1_deg, fitted_alpha2_deg, discrepancy, identification]
       properties:
         friction_deg: { type: number }
-        interval_deg: { $ref: "#/components/schemas/Interval" }
+        interval_deg: { $ref: "#/components/schemas/AnswerInterval" }
         at_bound: { type: boolean, description: "the minimum lies on an end of the range" }
         fitted_alpha1_deg: { type: number }
         fitted_alpha2_deg: { type: number }
@@ -1167,13 +1183,14 @@ components:
     AngleCheck:
       type: object
       additionalProperties: false
-      required: [lab_mean_deg, fitted_deg, reachable_deg, target_reached, extreme_se_deg, misfit_sd,
-        slope_deg_per_deg, slope_se_deg_per_deg, flat_response]
+      required: [lab_mean_deg, fitted_deg, reachable_deg, reach_gap_deg, target_reached, extreme_se_deg,
+        misfit_sd, slope_deg_per_deg, slope_se_deg_per_deg, flat_response]
       properties:
         lab_mean_deg: { type: number }
         fitted_deg: { type: number }
         reachable_deg: { $ref: "#/components/schemas/Interval" }
-        target_reached: { type: boolean }
+        reach_gap_deg: { type: number, description: "how far the lab's mean lies outside reachable_deg [deg], 0 inside" }
+        target_reached: { type: boolean, description: "reach_gap_deg is 0 or at most 2 standard errors of the fitted extreme (REACH_SE)" }
         extreme_se_deg: { type: number, nullable: true }
         misfit_sd: { type: number, description: "|fitted - lab mean| over the lab's standard deviation [-]" }
         slope_deg_per_deg: { type: number }

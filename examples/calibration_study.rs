@@ -8,7 +8,8 @@
 //! are read from its rows at 10 replicates and more, as width = c / sqrt(runs).
 
 use repose::calibration::{
-    CalibrationSettings, DesignSettings, Objective, SyntheticResponse, run_adaptive, run_coverage,
+    CalibrationSettings, DesignSettings, Objective, SyntheticLab, SyntheticResponse, run_adaptive,
+    run_coverage,
 };
 
 fn main() {
@@ -35,7 +36,13 @@ fn main() {
         } else {
             repetitions
         };
-        let out = run_coverage(&response, truth, replicates, reps, &settings);
+        let out = run_coverage(
+            &response,
+            (SyntheticLab::Exact, truth),
+            replicates,
+            reps,
+            &settings,
+        );
         println!(
             "| {replicates} | {} | {:.3} / {:.3} / {:.3} ({} cases) | {:.2} |",
             out.runs_per_repetition,
@@ -60,7 +67,13 @@ fn main() {
         max_runs: 300,
     };
     let fixed_runs = (c / design.target_interval_deg).powi(2);
-    let out = run_adaptive(&response, truth, &design, adaptive_cases, &settings);
+    let out = run_adaptive(
+        &response,
+        (SyntheticLab::Exact, truth),
+        &design,
+        adaptive_cases,
+        &settings,
+    );
     println!(
         "\nfixed design: median width {c:.1} / sqrt(runs) deg, so {fixed_runs:.0} runs for 2 deg\n\
          adaptive, 3 replicates, target 2 deg, budget 300 runs: median runs {} ({:.0}% of the \

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::fit::{Polynomial, ResponseFit};
 use super::identify::{Identification, identify};
-use super::interval::{IntervalReport, resampled_estimates};
+use super::interval::{IntervalReport, consistent_angles, resampled_estimates};
 use super::objective::{LabTarget, Objective, discrepancy};
 use super::search::{minimise, minimise_near};
 use super::summary::RunAngles;
@@ -96,8 +96,11 @@ pub struct FitReport {
 pub struct Estimate {
     /// [deg]
     pub friction_deg: f64,
-    /// The interval of [`Calibration::interval`]'s method [deg].
-    pub interval_deg: [f64; 2],
+    /// Identified: the interval of [`Calibration::interval`]'s method [deg]. Not identified:
+    /// that interval widened to the lowest and highest angle of the range the runs find
+    /// consistent with the lab, or None when no angle is: never an interval about a number the
+    /// data do not pin.
+    pub interval_deg: Option<[f64; 2]>,
     /// The minimum lies on an end of the searched range: the answer may lie beyond it.
     pub at_bound: bool,
     /// The fits at the estimate [deg].
@@ -110,8 +113,15 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    pub fn interval_width_deg(&self) -> f64 {
-        self.interval_deg[1] - self.interval_deg[0]
+    /// [deg]; None when no angle is consistent with the lab.
+    pub fn interval_width_deg(&self) -> Option<f64> {
+        self.interval_deg.map(|[lo, hi]| hi - lo)
+    }
+
+    /// The interval holds `phi_deg`.
+    pub fn covers(&self, phi_deg: f64) -> bool {
+        self.interval_deg
+            .is_some_and(|[lo, hi]| lo <= phi_deg && phi_deg <= hi)
     }
 }
 
@@ -147,9 +157,9 @@ pub struct LabReport {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Calibration {
     pub objective: Objective,
-    /// The chosen objective's estimate and interval [deg].
+    /// The chosen objective's estimate and interval [deg] (see [`Estimate::interval_deg`]).
     pub friction_deg: f64,
-    pub interval_deg: [f64; 2],
+    pub interval_deg: Option<[f64; 2]>,
     /// The chosen estimate is identified: inside the range, the lab's angle reached, matched
     /// within a lab standard deviation, and the response resolved there.
     pub identified: bool,
@@ -475,22 +485,30 @@ pub fn calibrate(
         let fitted = local.fits.eval(phi);
         let tol = 1e-3 * (range[1] - range[0]);
         let at_bound = phi - range[0] < tol || range[1] - phi < tol;
+        let identification = identify(
+            objective,
+            phi,
+            at_bound,
+            (&global, &local.fits),
+            lab,
+            range,
+            single,
+        );
+        // Not identified: never narrower than the angles consistent with the lab.
+        let interval_deg = if identification.identified {
+            Some(intervals[k])
+        } else {
+            consistent_angles(&data, &global, objective, lab, settings)
+                .map(|[lo, hi]| [lo.min(intervals[k][0]), hi.max(intervals[k][1])])
+        };
         Estimate {
             friction_deg: phi,
-            interval_deg: intervals[k],
+            interval_deg,
             at_bound,
             fitted_alpha1_deg: fitted.0,
             fitted_alpha2_deg: fitted.1,
             discrepancy: discrepancy(objective, fitted, means, scales),
-            identification: identify(
-                objective,
-                phi,
-                at_bound,
-                (&global, &local.fits),
-                lab,
-                range,
-                single,
-            ),
+            identification,
         }
     };
     let estimates = Estimates {

@@ -115,8 +115,14 @@ impl ResponseFit {
 
     /// Standard error of the fitted angle at `x` [deg], from the residual variance.
     pub fn value_se(&self, x: f64) -> Option<f64> {
+        Some((self.residual_variance()? * self.leverage(x)).sqrt())
+    }
+
+    /// b(x)^T (A^T A)^-1 b(x): the variance of the fitted angle at `x` over the residual
+    /// variance of a run [-].
+    pub fn leverage(&self, x: f64) -> f64 {
         let b = self.value_basis(x);
-        Some((self.residual_variance()? * b.dot(&(&self.inverse_gram * &b))).sqrt())
+        b.dot(&(&self.inverse_gram * &b))
     }
 
     /// sum over `xs` of b(x)^T (A^T A + sum_k n_k b(x_k) b(x_k)^T)^-1 b(x): the variance of

@@ -18,6 +18,12 @@ pub const MAX_MISFIT_SD: f64 = 1.0;
 /// standard errors from zero [-]; under it the data cannot tell the slope from flat.
 pub const MIN_SLOPE_SE: f64 = 2.0;
 
+/// The lab's mean is out of the response's reach when it lies beyond the fitted extreme nearest
+/// it by more than this many standard errors of that extreme [-]; within them the runs cannot
+/// tell it from reached. One rule for the flag ([`AngleCheck::target_reached`]) and for the
+/// design's `unreachable` stop.
+pub const REACH_SE: f64 = 2.0;
+
 /// Friction angles scanned for the extremes the fitted response reaches over the range.
 const REACH_SCAN: usize = 400;
 
@@ -28,7 +34,10 @@ pub struct AngleCheck {
     pub fitted_deg: f64,
     /// Lowest and highest fitted angle over the friction range [deg].
     pub reachable_deg: [f64; 2],
-    /// The lab's mean lies inside `reachable_deg`.
+    /// How far the lab's mean lies outside `reachable_deg` [deg] (0 inside).
+    pub reach_gap_deg: f64,
+    /// The lab's mean lies inside `reachable_deg`, or outside it by at most [`REACH_SE`]
+    /// standard errors of the extreme (`extreme_se_deg`); without that SE, inside only.
     pub target_reached: bool,
     /// Standard error of the fitted extreme nearest the lab's mean [deg] (None without
     /// residual degrees of freedom).
@@ -78,12 +87,15 @@ fn check(
     let slope = local.slope(phi);
     let slope_se = local.slope_se(phi);
     let nearest = where_extreme(global, range, lab_mean > 0.5 * (lo + hi));
+    let extreme_se = global.value_se(nearest);
+    let gap = (lab_mean - hi).max(lo - lab_mean).max(0.0);
     AngleCheck {
         lab_mean_deg: lab_mean,
         fitted_deg: fitted,
         reachable_deg: [lo, hi],
-        target_reached: lo <= lab_mean && lab_mean <= hi,
-        extreme_se_deg: global.value_se(nearest),
+        reach_gap_deg: gap,
+        target_reached: gap == 0.0 || extreme_se.is_some_and(|se| gap <= REACH_SE * se),
+        extreme_se_deg: extreme_se,
         misfit_sd: (fitted - lab_mean).abs() / lab_scale,
         slope_deg_per_deg: slope,
         slope_se_deg_per_deg: slope_se,
@@ -147,9 +159,13 @@ pub(crate) fn identify(
             } else {
                 (c.reachable_deg[0], "below every fitted")
             };
+            let by = match c.extreme_se_deg {
+                Some(se) => format!(", by {:.1} standard errors of it", c.reach_gap_deg / se),
+                None => String::new(),
+            };
             reasons.push(format!(
                 "the lab's {name} of {:.1} deg lies {word} {name} over {:.1}-{:.1} deg \
-                 ({} {:.1} deg, at {:.1} deg): no friction angle in the range reproduces it",
+                 ({} {:.1} deg, at {:.1} deg{by}): no friction angle in the range reproduces it",
                 c.lab_mean_deg,
                 range[0],
                 range[1],

@@ -22,15 +22,15 @@ pub use analysis::{
     EvaluatedPoint, FitReport, LabReport, calibrate,
 };
 pub use fit::{Polynomial, ResponseFit};
-pub use identify::{AngleCheck, Identification, MAX_MISFIT_SD, MIN_SLOPE_SE};
+pub use identify::{AngleCheck, Identification, MAX_MISFIT_SD, MIN_SLOPE_SE, REACH_SE};
 pub use interval::{IntervalMethod, IntervalReport, MIN_BOOTSTRAP_SEEDS};
 pub use objective::{LabTarget, MIN_SCALE_DEG, Objective};
 pub use plan::{
-    DesignSettings, NextStep, StopReason, UNREACHABLE_SE, design_points, next_step, round_friction,
-    step_seeds,
+    DesignSettings, NextStep, StopReason, design_points, next_step, round_friction, step_seeds,
 };
 pub use search::minimise;
 pub use summary::{FrictionSummary, RunAngles, summarise_by_friction};
 pub use synthetic::{
-    AdaptiveOutcome, CoverageOutcome, Saturating, SyntheticResponse, run_adaptive, run_coverage,
+    AdaptiveOutcome, CoverageOutcome, Saturating, SyntheticLab, SyntheticResponse, run_adaptive,
+    run_coverage,
 };

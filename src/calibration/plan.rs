@@ -11,7 +11,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::analysis::{Calibration, LOCAL_MIN_HALF_WIDTH};
-use super::identify::AngleCheck;
+use super::identify::{AngleCheck, REACH_SE};
 use super::objective::Objective;
 
 /// Friction angles are rounded to a thousandth of a degree, so that a run's key
@@ -39,10 +39,6 @@ pub fn step_seeds(step: usize, replicates: usize) -> std::ops::RangeInclusive<u6
     k * r + 1..=(k + 1) * r
 }
 
-/// The lab's angle is out of reach when it lies beyond the fitted response's extreme by more
-/// than this many standard errors of the fitted extreme [-].
-pub const UNREACHABLE_SE: f64 = 2.0;
-
 /// How a calibration chooses its friction angles.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DesignSettings {
@@ -63,7 +59,7 @@ pub struct DesignSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
-    /// The interval is narrower than the target.
+    /// The estimate is identified and its interval narrower than the target.
     TargetWidth,
     /// Another step would exceed the run budget.
     Budget,
@@ -73,22 +69,24 @@ pub enum StopReason {
 }
 
 impl StopReason {
-    pub fn describe(self, design: &DesignSettings, width_deg: f64, runs: usize) -> String {
+    /// The stop in words; `width_deg` is the chosen estimate's interval (None: no angle is
+    /// consistent with the lab).
+    pub fn describe(self, design: &DesignSettings, width_deg: Option<f64>, runs: usize) -> String {
+        let width = width_deg.map_or("none".to_string(), |w| format!("{w:.2} deg"));
         match self {
             Self::TargetWidth => format!(
-                "the interval ({width_deg:.2} deg) is narrower than the target of {} deg, \
-                 after {runs} runs",
+                "the interval ({width}) is narrower than the target of {} deg, after {runs} runs",
                 design.target_interval_deg
             ),
             Self::Budget => format!(
                 "the run budget is spent: {runs} runs of {} used, and another step needs {}; \
-                 the interval is {width_deg:.2} deg against the target of {} deg",
+                 the interval is {width} against the target of {} deg",
                 design.max_runs,
                 design.step_points * design.replicates,
                 design.target_interval_deg
             ),
             Self::Unreachable => format!(
-                "the lab's angle lies beyond the simulated response by more than {UNREACHABLE_SE} \
+                "the lab's angle lies beyond the simulated response by more than {REACH_SE} \
                  standard errors, after {runs} runs: more runs in this range cannot reach it"
             ),
         }
@@ -100,17 +98,6 @@ impl StopReason {
 pub enum NextStep {
     Run(Vec<f64>),
     Stop(StopReason),
-}
-
-/// The angles of a check that the lab's mean is clearly beyond.
-fn clearly_unreachable(c: &AngleCheck) -> bool {
-    if c.target_reached {
-        return false;
-    }
-    let gap = (c.lab_mean_deg - c.reachable_deg[1])
-        .max(c.reachable_deg[0] - c.lab_mean_deg)
-        .max(0.0);
-    c.extreme_se_deg.is_some_and(|se| gap > UNREACHABLE_SE * se)
 }
 
 /// The next step of a calibration that has used `runs_used` runs: stop, or run the
@@ -133,11 +120,21 @@ pub fn next_step(
         Objective::Alpha2 => vec![&id.alpha2],
         Objective::Combined => vec![&id.alpha1, &id.alpha2],
     };
-    // Before the width: an interval squeezed against a bound is narrow and means nothing.
-    if used.iter().any(|c| clearly_unreachable(c)) {
+    // The flag's reach rule: an angle the identification calls unreached stops the design.
+    // Without residual degrees of freedom the reach is unknown, and the design goes on.
+    if used
+        .iter()
+        .any(|c| !c.target_reached && c.extreme_se_deg.is_some())
+    {
         return NextStep::Stop(StopReason::Unreachable);
     }
-    if estimate.interval_width_deg() < design.target_interval_deg {
+    // Only an identified estimate stops on its width: at a bound, or flat, a narrow interval
+    // means nothing.
+    if id.identified
+        && estimate
+            .interval_width_deg()
+            .is_some_and(|w| w < design.target_interval_deg)
+    {
         return NextStep::Stop(StopReason::TargetWidth);
     }
     let step_runs = design.step_points * design.replicates;

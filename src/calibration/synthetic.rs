@@ -102,17 +102,76 @@ impl SyntheticResponse {
             .collect()
     }
 
-    /// A lab of two tests whose means are the response at `phi` exactly, their directions
-    /// spread by about the lab's sd: the study measures the simulation's share of the
-    /// uncertainty, the share a design controls.
-    pub fn lab_at(&self, phi: f64) -> LabTarget {
+    /// The lab of repetition `repetition` at the truth `phi` [deg] (see [`SyntheticLab`]).
+    pub fn lab(&self, kind: SyntheticLab, phi: f64, repetition: u64) -> LabTarget {
         let (m1, m2) = self.mean(phi);
-        let spread = [-2.0, -1.0, 0.0, 1.0, 2.0, 0.5, -0.5, 0.0];
-        let test = |sign: f64| DepositTest {
-            alpha1_deg: spread.iter().map(|d| m1 + sign * 0.8 * d).collect(),
-            alpha2_deg: spread.iter().map(|d| m2 + sign * 0.5 * d).collect(),
+        let tests: Vec<DepositTest> = match kind {
+            SyntheticLab::Exact => {
+                let spread = [-2.0, -1.0, 0.0, 1.0, 2.0, 0.5, -0.5, 0.0];
+                let test = |sign: f64| DepositTest {
+                    alpha1_deg: spread.iter().map(|d| m1 + sign * 0.8 * d).collect(),
+                    alpha2_deg: spread.iter().map(|d| m2 + sign * 0.5 * d).collect(),
+                };
+                vec![test(1.0), test(-1.0)]
+            }
+            SyntheticLab::Noisy {
+                tests,
+                direction_sd_deg: (d1, d2),
+            } => {
+                let mut rng = ChaCha8Rng::seed_from_u64(
+                    repetition.wrapping_mul(0xD1B5_4A32_D192_ED03) ^ 0x1AB,
+                );
+                let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
+                // A test's mean scatters as a simulated test's does: its level carries what
+                // the eight directions' own scatter does not.
+                let level_sd = |sd: f64, dir: f64| (sd * sd - dir * dir / 8.0).max(0.0).sqrt();
+                let (l1, l2) = (level_sd(self.sd_deg.0, d1), level_sd(self.sd_deg.1, d2));
+                let rho = self.correlation;
+                (0..tests)
+                    .map(|_| {
+                        let (z1, z2) = (normal(), normal());
+                        let (c1, c2) = (
+                            m1 + l1 * z1,
+                            m2 + l2 * (rho * z1 + (1.0 - rho * rho).sqrt() * z2),
+                        );
+                        DepositTest {
+                            alpha1_deg: (0..8).map(|_| c1 + d1 * normal()).collect(),
+                            alpha2_deg: (0..8).map(|_| c2 + d2 * normal()).collect(),
+                        }
+                    })
+                    .collect()
+            }
         };
-        LabTarget::from_tests(&[test(1.0), test(-1.0)]).expect("two tests")
+        LabTarget::from_tests(&tests).expect("a synthetic lab has tests")
+    }
+}
+
+/// The lab a synthetic calibration is compared with.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum SyntheticLab {
+    /// Two mirror-image tests whose means are the response at the truth exactly: the lab
+    /// mean has no variance, and a study measures the simulations' share of the uncertainty
+    /// alone (the study of BENCHMARKS.md section 7).
+    Exact,
+    /// `tests` tests drawn as the DEM's own are: a test's mean angles scatter about the
+    /// response as a simulated test's do (`sd_deg`, `correlation`), and its eight directions
+    /// about the test's level by `direction_sd_deg` [deg], so that the directions of one test
+    /// are correlated through their shared level.
+    Noisy {
+        tests: usize,
+        direction_sd_deg: (f64, f64),
+    },
+}
+
+impl SyntheticLab {
+    /// `tests` tests with M2's twin deposits' direction scatter (alpha1 4.0 and 5.6 deg,
+    /// alpha2 0.29 and 0.31 deg over the eight directions of its two tests, BENCHMARKS.md
+    /// 13.4): about 4.8 and 0.3 deg.
+    pub fn m2_twin_like(tests: usize) -> Self {
+        Self::Noisy {
+            tests,
+            direction_sd_deg: (4.8, 0.3),
+        }
     }
 }
 
@@ -155,21 +214,21 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// Coverage of the intervals of the fixed 5 + 2 design with `replicates` seeds per angle, over
-/// `repetitions` synthetic calibrations whose lab angles are the response at `truth_deg`.
+/// `repetitions` synthetic calibrations against a `lab` at `truth_deg`.
 pub fn run_coverage(
     response: &SyntheticResponse,
-    truth_deg: f64,
+    (lab_kind, truth_deg): (SyntheticLab, f64),
     replicates: usize,
     repetitions: usize,
     settings: &CalibrationSettings,
 ) -> CoverageOutcome {
     let range = settings.friction_range_deg;
-    let lab = response.lab_at(truth_deg);
     let first_angles = design_points(range, 5);
     let mut covered = [0; 3];
     let mut widths: [Vec<f64>; 3] = Default::default();
     let mut calibrated = 0;
     for rep in 0..repetitions as u64 {
+        let lab = response.lab(lab_kind, truth_deg, rep);
         let seeds = 1..=replicates as u64;
         let mut runs = response.runs(&first_angles, seeds.clone(), rep);
         let Ok(first) = calibrate(&runs, &lab, settings) else {
@@ -182,10 +241,10 @@ pub fn run_coverage(
         calibrated += 1;
         for (k, &o) in Objective::ALL.iter().enumerate() {
             let e = c.estimates.of(o);
-            if e.interval_deg[0] <= truth_deg && truth_deg <= e.interval_deg[1] {
+            if e.covers(truth_deg) {
                 covered[k] += 1;
             }
-            widths[k].push(e.interval_width_deg());
+            widths[k].extend(e.interval_width_deg());
         }
     }
     CoverageOutcome {
@@ -218,17 +277,16 @@ impl AdaptiveOutcome {
     }
 }
 
-/// The adaptive design, as the service runs it, on `repetitions` synthetic calibrations whose
-/// lab angles are the response at `truth_deg`.
+/// The adaptive design, as the service runs it, on `repetitions` synthetic calibrations
+/// against a `lab` at `truth_deg`.
 pub fn run_adaptive(
     response: &SyntheticResponse,
-    truth_deg: f64,
+    (lab_kind, truth_deg): (SyntheticLab, f64),
     design: &DesignSettings,
     repetitions: usize,
     settings: &CalibrationSettings,
 ) -> AdaptiveOutcome {
     let range = settings.friction_range_deg;
-    let lab = response.lab_at(truth_deg);
     let mut out = AdaptiveOutcome {
         repetitions,
         runs: Vec::new(),
@@ -240,6 +298,7 @@ pub fn run_adaptive(
     };
     let mut widths = Vec::new();
     for rep in 0..repetitions as u64 {
+        let lab = response.lab(lab_kind, truth_deg, rep);
         let first = design_points(range, design.design_points);
         let mut runs = response.runs(&first, step_seeds(0, design.replicates), rep);
         let mut steps = 1;
@@ -257,10 +316,10 @@ pub fn run_adaptive(
                         StopReason::Unreachable => out.stopped_unreachable += 1,
                     }
                     let e = c.chosen();
-                    if e.interval_deg[0] <= truth_deg && truth_deg <= e.interval_deg[1] {
+                    if e.covers(truth_deg) {
                         out.covered += 1;
                     }
-                    widths.push(e.interval_width_deg());
+                    widths.extend(e.interval_width_deg());
                     out.runs.push(runs.len());
                     break;
                 }

@@ -83,12 +83,15 @@ pub fn angles_svg(
 /// What a calibration says of its answer, in lines for under the figure.
 fn flag_lines(c: &Calibration) -> Vec<String> {
     let chosen = c.chosen();
+    let interval = match (c.identified, c.interval_deg) {
+        (true, Some([lo, hi])) => format!("interval [{lo:.1}, {hi:.1}] deg"),
+        (_, Some([lo, hi])) => format!("consistent with the lab [{lo:.1}, {hi:.1}] deg"),
+        (_, None) => "no angle consistent with the lab".to_string(),
+    };
     let mut lines = vec![format!(
-        "{:?} objective: phi_mu = {:.1} deg, interval [{:.1}, {:.1}] deg{}; {}",
+        "{:?} objective: phi_mu = {:.1} deg, {interval}{}; {}",
         c.objective,
         c.friction_deg,
-        c.interval_deg[0],
-        c.interval_deg[1],
         if chosen.at_bound { ", AT BOUND" } else { "" },
         if c.identified {
             "identified"
@@ -166,20 +169,26 @@ fn draw_panel(
         ))?;
     }
     if let Some(c) = calibration {
-        let [a, b] = c.interval_deg;
         let green = RGBColor(20, 140, 60);
-        chart
-            .draw_series([Rectangle::new(
-                [(a, y_lo), (b, y_hi)],
-                green.mix(0.10).filled(),
-            )])?
-            .label(format!(
-                "estimate {:.1} deg (line), interval [{a:.1}, {b:.1}] (band)",
-                c.friction_deg
-            ))
-            .legend(move |(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 20, y + 5)], green.mix(0.3).filled())
-            });
+        if let Some([a, b]) = c.interval_deg {
+            let band = if c.identified {
+                "interval"
+            } else {
+                "consistent with the lab"
+            };
+            chart
+                .draw_series([Rectangle::new(
+                    [(a, y_lo), (b, y_hi)],
+                    green.mix(0.10).filled(),
+                )])?
+                .label(format!(
+                    "estimate {:.1} deg (line), {band} [{a:.1}, {b:.1}] (band)",
+                    c.friction_deg
+                ))
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 20, y + 5)], green.mix(0.3).filled())
+                });
+        }
         chart.draw_series([PathElement::new(
             [(c.friction_deg, y_lo), (c.friction_deg, y_hi)],
             green.stroke_width(2),

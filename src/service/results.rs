@@ -100,24 +100,52 @@ impl JobSummary {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct Answer {
     pub friction_deg: f64,
-    pub interval_deg: [f64; 2],
+    /// Identified: the 95% interval; not: the angles consistent with the lab (None: none).
+    pub interval_deg: Option<[f64; 2]>,
     pub identified: bool,
     pub reasons: Vec<String>,
+    /// What the interval is made of (absent in jobs stored before it was reported).
+    #[serde(default)]
+    pub interval: Option<AnswerShares>,
 }
 
-/// The answer in words: the friction angle and interval, and whether they can be trusted.
+/// The split of the answer interval's variance.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub struct AnswerShares {
+    /// The lab mean's share at the estimate [-]; the rest is the simulations'.
+    pub lab_variance_share: Option<f64>,
+}
+
+impl Answer {
+    /// The lab mean's share of the interval's variance [-], if known.
+    pub fn lab_variance_share(&self) -> Option<f64> {
+        self.interval.and_then(|i| i.lab_variance_share)
+    }
+}
+
+/// The answer in words: the friction angle and interval, and whether they can be trusted. A
+/// NOT-identified answer gives the angles consistent with the lab instead of an interval.
 pub fn answer_text(a: &Answer) -> String {
-    let head = format!(
-        "friction angle {:.2} deg, 95% interval {:.2}-{:.2} deg",
-        a.friction_deg, a.interval_deg[0], a.interval_deg[1]
-    );
-    if a.identified {
-        format!("{head}: identified")
-    } else {
-        format!(
-            "{head}: NOT identified, the number is not an answer: {}",
+    let range = |[lo, hi]: [f64; 2]| format!("{lo:.2}-{hi:.2} deg");
+    match (a.identified, a.interval_deg) {
+        (true, Some(i)) => format!(
+            "friction angle {:.2} deg, 95% interval {}{}: identified",
+            a.friction_deg,
+            range(i),
+            a.lab_variance_share()
+                .map_or(String::new(), |share| format!(
+                    " (its variance {:.0}% the lab's, {:.0}% the simulations')",
+                    100.0 * share,
+                    100.0 * (1.0 - share)
+                ))
+        ),
+        _ => format!(
+            "friction angle NOT identified (the closest fit, {:.2} deg, is not an answer); \
+             angles consistent with the lab: {}; because {}",
+            a.friction_deg,
+            a.interval_deg.map_or("none".to_string(), range),
             a.reasons.join("; ")
-        )
+        ),
     }
 }
 
@@ -305,16 +333,19 @@ pub fn summary_csv(
             "answer_friction_deg",
             "answer_interval_low_deg",
             "answer_interval_high_deg",
+            "answer_lab_variance_share",
             "identified",
             "not_identified_because",
         ]
         .map(String::from),
     );
-    let answer_cells = answer.map_or(vec![String::new(); 5], |a| {
+    let answer_cells = answer.map_or(vec![String::new(); 6], |a| {
         vec![
             a.friction_deg.to_string(),
-            a.interval_deg[0].to_string(),
-            a.interval_deg[1].to_string(),
+            a.interval_deg.map_or(String::new(), |i| i[0].to_string()),
+            a.interval_deg.map_or(String::new(), |i| i[1].to_string()),
+            a.lab_variance_share()
+                .map_or(String::new(), |share| share.to_string()),
             a.identified.to_string(),
             a.reasons.join("; "),
         ]

@@ -11,7 +11,7 @@ use repose::material::DepositTest;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// A run whose eight directions all read the given angles.
-fn run(friction_deg: f64, seed: u64, a1: Option<f64>, a2: Option<f64>) -> RunAngles {
+pub(crate) fn run(friction_deg: f64, seed: u64, a1: Option<f64>, a2: Option<f64>) -> RunAngles {
     RunAngles {
         friction_deg,
         seed,
@@ -23,7 +23,7 @@ fn run(friction_deg: f64, seed: u64, a1: Option<f64>, a2: Option<f64>) -> RunAng
 }
 
 /// alpha1 = 10 + 0.5 phi, alpha2 = 8 + 0.4 phi, plus a seed-dependent offset.
-fn linear_runs(frictions: &[f64], seeds: u64) -> Vec<RunAngles> {
+pub(crate) fn linear_runs(frictions: &[f64], seeds: u64) -> Vec<RunAngles> {
     frictions
         .iter()
         .flat_map(|&phi| {
@@ -40,7 +40,7 @@ fn linear_runs(frictions: &[f64], seeds: u64) -> Vec<RunAngles> {
         .collect()
 }
 
-fn lab(a1: f64, a2: f64) -> LabTarget {
+pub(crate) fn lab(a1: f64, a2: f64) -> LabTarget {
     let spread = [-1.0, -0.5, 0.0, 0.5, 1.0, 0.0, -0.25, 0.25];
     LabTarget::from_tests(&[DepositTest {
         alpha1_deg: spread.iter().map(|d| a1 + d).collect(),
@@ -73,8 +73,9 @@ fn least_squares_recovers_a_quadratic() {
 }
 
 /// Cross-check: with few seeds the alpha1 interval is Fieller's inverse of the calibration
-/// line, |fit(phi) - lab| = t(dof) SE(fit(phi)), solved here by bisection on the same
-/// least-squares fit; the calibration finds it on a grid of 2000 points.
+/// line, |fit(phi) - lab| = t(dof) sqrt(SE(fit(phi))^2 + s^2 / lab tests), solved here by
+/// bisection on the same least-squares fit (s^2 its residual variance, the scatter of one
+/// test); the calibration finds it on a grid of 2000 points.
 #[test]
 fn inversion_interval_solves_fieller_s_equation() {
     let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 3);
@@ -94,7 +95,11 @@ fn inversion_interval_solves_fieller_s_equation() {
     let t = StudentsT::new(0.0, 1.0, fit.dof as f64)
         .unwrap()
         .inverse_cdf(0.975);
-    let excess = |x: f64| (fit.eval(x) - 23.5).abs() - t * fit.value_se(x).unwrap();
+    // One lab test: a test's scatter is the runs' residual variance (the lab adds no degree
+    // of freedom), and the lab mean's variance is one test's.
+    let s2 = fit.residual_variance().unwrap();
+    let excess =
+        |x: f64| (fit.eval(x) - 23.5).abs() - t * (fit.value_se(x).unwrap().powi(2) + s2).sqrt();
     let root = |mut inside: f64, mut outside: f64| {
         for _ in 0..100 {
             let mid = 0.5 * (inside + outside);
@@ -107,7 +112,11 @@ fn inversion_interval_solves_fieller_s_equation() {
         inside
     };
     let want = [root(27.0, 10.0), root(27.0, 45.0)];
-    let got = c.estimates.alpha1.interval_deg;
+    let got = c
+        .estimates
+        .alpha1
+        .interval_deg
+        .expect("an identified estimate's interval");
     let grid = 35.0 / 2000.0;
     for k in 0..2 {
         assert!((got[k] - want[k]).abs() <= grid, "{got:?} against {want:?}");
@@ -144,10 +153,7 @@ fn calibration_recovers_the_friction_of_linear_trends() {
         &c.estimates.combined,
     ] {
         assert!((e.friction_deg - 27.0).abs() < 0.05, "{e:?}");
-        assert!(
-            e.interval_deg[0] <= 27.0 && 27.0 <= e.interval_deg[1],
-            "{e:?}"
-        );
+        assert!(e.covers(27.0), "{e:?}");
         assert!(!e.at_bound);
     }
     assert_eq!(c.friction_deg, c.estimates.combined.friction_deg);
@@ -199,11 +205,9 @@ fn unreachable_lab_angles_are_not_identified() {
     );
 }
 
-/// A flat response pins nothing: alpha1 and alpha2 that do not change with phi but for seed
-/// noise give an estimate whose slope is under two standard errors.
-#[test]
-fn flat_responses_are_flagged() {
-    let runs: Vec<RunAngles> = [10.0, 20.0, 30.0, 40.0]
+/// alpha1 = 25 and alpha2 = 20 deg at every friction angle, but for seed noise.
+pub(crate) fn flat_runs() -> Vec<RunAngles> {
+    [10.0, 20.0, 30.0, 40.0]
         .iter()
         .flat_map(|&phi| {
             (1..=3u64).map(move |s| {
@@ -211,7 +215,14 @@ fn flat_responses_are_flagged() {
                 run(phi, s, Some(25.0 + noise), Some(20.0 - noise))
             })
         })
-        .collect();
+        .collect()
+}
+
+/// A flat response pins nothing: alpha1 and alpha2 that do not change with phi but for seed
+/// noise give an estimate whose slope is under two standard errors.
+#[test]
+fn flat_responses_are_flagged() {
+    let runs = flat_runs();
     let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     let c = calibrate(&runs, &lab(25.0, 20.0), &settings).unwrap();
     let id = &c.estimates.combined.identification;

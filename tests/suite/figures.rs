@@ -292,12 +292,23 @@ fn angle_figure_of_a_small_calibration() {
         count(&svg, &format!("fit of the runs' means, degree {degree}")),
         2
     );
-    let [a, b] = calibration.interval_deg;
-    let estimate = format!(
-        "estimate {:.1} deg (line), interval [{a:.1}, {b:.1}] (band)",
-        calibration.friction_deg
-    );
-    assert_eq!(count(&svg, &estimate), 2, "{estimate}");
+    // A NOT-identified answer's band is the angles consistent with the lab, not an interval.
+    let band = if calibration.identified {
+        "interval"
+    } else {
+        "consistent with the lab"
+    };
+    match calibration.interval_deg {
+        Some([a, b]) => {
+            let estimate = format!(
+                "estimate {:.1} deg (line), {band} [{a:.1}, {b:.1}] (band)",
+                calibration.friction_deg
+            );
+            assert_eq!(count(&svg, &estimate), 2, "{estimate}");
+        }
+        // No angle consistent with the lab: the estimate's line, no band.
+        None => assert!(!svg.contains("(band)"), "a band without an interval"),
+    }
     let verdict = if calibration.identified {
         "identified"
     } else {

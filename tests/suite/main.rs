@@ -10,6 +10,7 @@ mod common;
 mod body_removal;
 mod bundled_materials;
 mod calibration_coverage;
+mod calibration_identification;
 mod calibration_math;
 mod cli_calibrate;
 mod cli_clump;

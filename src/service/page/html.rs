@@ -272,12 +272,23 @@ fn answer(summary: Option<&Value>) -> String {
     let at_bound = c["estimates"][objective]["at_bound"]
         .as_bool()
         .unwrap_or(false);
+    let interval = match (identified, c["interval_deg"].is_array()) {
+        (true, _) => format!(
+            "interval [{}, {}] deg",
+            num(&c["interval_deg"][0]),
+            num(&c["interval_deg"][1])
+        ),
+        (false, true) => format!(
+            "angles consistent with the lab [{}, {}] deg",
+            num(&c["interval_deg"][0]),
+            num(&c["interval_deg"][1])
+        ),
+        (false, false) => "no angle consistent with the lab".to_string(),
+    };
     let mut b = format!(
-        "<h2>Answer</h2><p id=\"answer\">phi_mu = <b>{} deg</b>, interval [{}, {}] deg \
+        "<h2>Answer</h2><p id=\"answer\">phi_mu = <b>{} deg</b>, {interval} \
          ({} objective){}: {}</p>\n",
         num(&c["friction_deg"]),
-        num(&c["interval_deg"][0]),
-        num(&c["interval_deg"][1]),
         escape(objective),
         if at_bound {
             " <span class=\"flag\">AT BOUND</span>"

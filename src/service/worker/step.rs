@@ -184,7 +184,7 @@ impl Worker {
                     NextStep::Run(more) => {
                         let seeds = step_seeds(steps.len(), settings.replicates);
                         let total = runs.len() + more.len() * settings.replicates;
-                        info!(job = %job.id, width_deg = width, next = ?more, "adaptive step");
+                        info!(job = %job.id, width_deg = ?width, next = ?more, "adaptive step");
                         steps.push(DesignStep::new(more, seeds));
                         let queue = steps.last().map(DesignStep::runs).unwrap_or_default();
                         return Ok(Planned {
@@ -195,7 +195,7 @@ impl Worker {
                         });
                     }
                     NextStep::Stop(reason) => {
-                        info!(job = %job.id, ?reason, width_deg = width, runs = runs.len(), "design done");
+                        info!(job = %job.id, ?reason, width_deg = ?width, runs = runs.len(), "design done");
                         Some(CalibrationOutcome {
                             design: DesignReport {
                                 settings,

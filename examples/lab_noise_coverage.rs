@@ -1,0 +1,47 @@
+//! Coverage of the calibration's 95% interval with a lab like a real one (issue 35, item 1):
+//! lab tests drawn with the DEM's own between-test scatter and M2's twin direction scatter
+//! (`SyntheticLab::m2_twin_like`), against the noiseless lab of BENCHMARKS.md section 7, on
+//! the M2-like response, the fixed 5 + 2 design (no DEM run).
+//!
+//! `cargo run --release --example lab_noise_coverage [CASES] [TRUTH_DEG]` (default 1000 cases
+//! per cell, truth 18 deg): one row per lab (exact; 2, 3, 5 noisy tests) and replicates
+//! (2, 3, 5, 10), the coverage of each objective with the combined one's binomial standard
+//! error, and the combined interval's median width.
+
+use repose::calibration::{
+    CalibrationSettings, Objective, SyntheticLab, SyntheticResponse, run_coverage,
+};
+
+fn main() {
+    let arg = |k: usize| std::env::args().nth(k).and_then(|a| a.parse::<f64>().ok());
+    let cases = arg(1).map_or(1000, |c| c as usize);
+    let truth = arg(2).unwrap_or(18.0);
+    let response = SyntheticResponse::m2_like();
+    let mut settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
+    settings.resamples = 400;
+    println!(
+        "| lab | replicates | cases | coverage alpha1 / alpha2 / combined (SE) | median width combined [deg] |"
+    );
+    println!("|---|---|---|---|---|");
+    let labs = [
+        ("exact", SyntheticLab::Exact),
+        ("2 tests", SyntheticLab::m2_twin_like(2)),
+        ("3 tests", SyntheticLab::m2_twin_like(3)),
+        ("5 tests", SyntheticLab::m2_twin_like(5)),
+    ];
+    for (name, lab) in labs {
+        for replicates in [2, 3, 5, 10] {
+            let out = run_coverage(&response, (lab, truth), replicates, cases, &settings);
+            let p = out.coverage(2);
+            let se = (p * (1.0 - p) / out.calibrated.max(1) as f64).sqrt();
+            println!(
+                "| {name} | {replicates} | {} | {:.3} / {:.3} / {:.3} ({se:.3}) | {:.2} |",
+                out.calibrated,
+                out.coverage(0),
+                out.coverage(1),
+                p,
+                out.median_width_deg[2],
+            );
+        }
+    }
+}
