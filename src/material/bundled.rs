@@ -9,9 +9,9 @@
 //!   ([`generate_stone`]; rounded edges for M1 and M2, sharp for M3, as Table 1 says), its
 //!   Zingg ratios drawn from [`FRAGMENT_SHAPES`], clumped by repose's power crust
 //!   ([`generate_clump_above`]) with [`BundleOptions`]' spheres and radius floor.
-//! - Deposit records: a twin experiment where one is committed (`examples/materials/twin/`,
-//!   made by `repose material twin`: 2 tests x 8 directions simulated at phi_mu = 30 deg, the
-//!   paper's answer for all three), else illustrative values.
+//! - Deposit records: the material's twin experiment (`examples/materials/twin/`, made by
+//!   `repose material twin`: 2 tests x 8 directions simulated at phi_mu = 30 deg, the paper's
+//!   answer for all three).
 //! - Pendulum records are illustrative (plausible values, not the lab's): 20 impacts around
 //!   e = 0.9 with 2% velocity noise, plus two faulty records that the checks reject.
 
@@ -130,7 +130,6 @@ struct Spec {
     roundness: f64,
     plate_mm: f64,
     fill_kg: f64,
-    alpha: (f64, f64),
     seed: u64,
 }
 
@@ -147,7 +146,6 @@ fn spec(m: BundledMaterial) -> Spec {
             roundness: ROUNDED,
             plate_mm: 264.0,
             fill_kg: 12.0,
-            alpha: (31.0, 22.0),
             seed: 1,
         },
         BundledMaterial::M2 => Spec {
@@ -161,7 +159,6 @@ fn spec(m: BundledMaterial) -> Spec {
             roundness: ROUNDED,
             plate_mm: 206.0,
             fill_kg: 8.0,
-            alpha: (33.0, 24.0),
             seed: 2,
         },
         BundledMaterial::M3 => Spec {
@@ -175,7 +172,6 @@ fn spec(m: BundledMaterial) -> Spec {
             roundness: SHARP,
             plate_mm: 206.0,
             fill_kg: 8.0,
-            alpha: (38.0, 28.0),
             seed: 3,
         },
     }
@@ -314,53 +310,42 @@ pub fn bundled_material_with(
     .collect();
     let shapes = stratified_shapes(&FRAGMENT_SHAPES, options.templates, s.seed);
     let clumps = stone_templates(&shapes, s.roundness, s.edges, 1000 * s.seed, options)?;
-    // Drawn with or without a twin, so that the pendulum records after them stay the same.
-    let illustrative: Vec<DepositTest> = (0..2)
-        .map(|_| DepositTest {
-            alpha1_deg: (0..8)
-                .map(|_| rounded(s.alpha.0 + rng.random_range(-2.5..2.5), 4))
-                .collect(),
-            alpha2_deg: (0..8)
-                .map(|_| rounded(s.alpha.1 + rng.random_range(-1.5..1.5), 4))
-                .collect(),
+    // The illustrative deposit angles these materials once carried are still drawn, so that
+    // the pendulum records after them, and with them the contact e each twin was simulated
+    // with, stay bit for bit.
+    for _ in 0..2 {
+        for _ in 0..8 {
+            rng.random_range(-2.5..2.5);
+        }
+        for _ in 0..8 {
+            rng.random_range(-1.5..1.5);
+        }
+    }
+    let twin: TwinFile = serde_json::from_str(super::bundled_twin_json(m))
+        .expect("the committed twin records parse (tests/suite/bundled_materials.rs)");
+    let deposit = twin
+        .tests
+        .iter()
+        .map(|test| DepositTest {
+            alpha1_deg: test.alpha1_deg.iter().map(|&a| rounded(a, 4)).collect(),
+            alpha2_deg: test.alpha2_deg.iter().map(|&a| rounded(a, 4)).collect(),
         })
         .collect();
-    let twin: Option<TwinFile> = super::bundled_twin_json(m).map(|text| {
-        serde_json::from_str(text)
-            .expect("the committed twin records parse (tests/suite/bundled_materials.rs)")
-    });
-    let (deposit, deposit_note) = match &twin {
-        Some(t) => (
-            t.tests
-                .iter()
-                .map(|test| DepositTest {
-                    alpha1_deg: test.alpha1_deg.iter().map(|&a| rounded(a, 4)).collect(),
-                    alpha2_deg: test.alpha2_deg.iter().map(|&a| rounded(a, 4)).collect(),
-                })
-                .collect(),
-            format!(
-                "The deposit records are a twin experiment: {} tests simulated by repose at \
-                 phi_mu = {} deg (seeds {}; fidelity and engine in \
-                 examples/materials/twin/{}.json), so a calibration against them should find \
-                 {} deg; the pendulum records are illustrative, not the lab's measurements.",
-                t.tests.len(),
-                t.friction_deg,
-                t.tests
-                    .iter()
-                    .map(|test| test.seed.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                s.file,
-                t.friction_deg
-            ),
-        ),
-        None => (
-            illustrative,
-            "The deposit angles and pendulum records are illustrative, not the lab's \
-             measurements."
-                .to_string(),
-        ),
-    };
+    let deposit_note = format!(
+        "The deposit records are a twin experiment: {} tests simulated by repose at \
+         phi_mu = {} deg (seeds {}; fidelity and engine in \
+         examples/materials/twin/{}.json), so a calibration against them should find \
+         {} deg; the pendulum records are illustrative, not the lab's measurements.",
+        twin.tests.len(),
+        twin.friction_deg,
+        twin.tests
+            .iter()
+            .map(|test| test.seed.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.file,
+        twin.friction_deg
+    );
     let mut pendulum: Vec<PendulumRecord> = (0..20)
         .map(|_| {
             let ma = rng.random_range(0.02..0.06);

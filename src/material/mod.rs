@@ -225,12 +225,13 @@ pub fn bundled_json(m: BundledMaterial) -> String {
     .to_string()
 }
 
-/// The twin lab records a bundled material's deposit records are taken from, where one is
-/// committed (`repose material twin --bundled m2 --out examples/materials/twin/m2.json`).
-pub fn bundled_twin_json(m: BundledMaterial) -> Option<&'static str> {
+/// The twin lab records a bundled material's deposit records are taken from
+/// (`repose material twin --bundled m2 --out examples/materials/twin/m2.json`).
+pub fn bundled_twin_json(m: BundledMaterial) -> &'static str {
     match m {
-        BundledMaterial::M2 => Some(include_str!("../../examples/materials/twin/m2.json")),
-        BundledMaterial::M1 | BundledMaterial::M3 => None,
+        BundledMaterial::M1 => include_str!("../../examples/materials/twin/m1.json"),
+        BundledMaterial::M2 => include_str!("../../examples/materials/twin/m2.json"),
+        BundledMaterial::M3 => include_str!("../../examples/materials/twin/m3.json"),
     }
 }
 

@@ -131,13 +131,8 @@ fn template_shapes_follow_the_published_distribution() {
 fn deposit_records_are_the_twin_simulated_from_this_material() {
     use repose::deposit::{Fidelity, TWIN_FIRST_SEED, TwinRecords, simulation_inputs_hash};
     use repose::material::{bundled_material, bundled_twin_json};
-    let mut twins = 0;
     for (m, file, ..) in TABLE1 {
-        let Some(text) = bundled_twin_json(m) else {
-            continue;
-        };
-        twins += 1;
-        let twin: TwinRecords = serde_json::from_str(text).unwrap();
+        let twin: TwinRecords = serde_json::from_str(bundled_twin_json(m)).unwrap();
         let definition = bundled_material(m);
         assert_eq!(
             twin.material_inputs,
@@ -164,5 +159,4 @@ fn deposit_records_are_the_twin_simulated_from_this_material() {
         let note = definition.note.unwrap();
         assert!(note.contains("twin experiment"), "{file}: {note}");
     }
-    assert!(twins >= 1, "M2, the main job's material, has its twin");
 }
