@@ -1057,7 +1057,7 @@ components:
                 properties:
                   friction_deg: { type: array, items: { type: number } }
                   seeds: { type: array, items: { type: integer }, minItems: 2, maxItems: 2, description: "first and last seed" }
-            stop: { type: string, enum: [target_width, budget, unreachable] }
+            stop: { type: string, enum: [target_width, budget, unreachable, lab_limited] }
             stop_text: { type: string }
         engine: { type: string, nullable: true, description: "fingerprint of the engine that computed every run" }
         superseded_runs: { type: integer, description: "runs of another engine found at the start and recomputed" }
@@ -1118,13 +1118,9 @@ components:
         interval:
           type: object
           additionalProperties: false
-          required: [method, resamples, used, seed, confidence, seeds, lab_tests, lab_variance_share, dof,
-            note]
+          required: [method, confidence, seeds, lab_tests, lab_variance_share, dof, forecast, note]
           properties:
-            method: { type: string, enum: [bootstrap, inversion, none] }
-            resamples: { type: integer }
-            used: { type: integer }
-            seed: { type: integer }
+            method: { type: string, enum: [inversion, none] }
             confidence: { type: number }
             seeds: { type: integer }
             lab_tests: { type: integer }
@@ -1136,6 +1132,20 @@ components:
               type: integer
               nullable: true
               description: "degrees of freedom of the inversion's t quantile: the local fit's residual ones plus the lab's tests less one [-]"
+            forecast:
+              type: object
+              nullable: true
+              additionalProperties: false
+              description: what more runs or more lab tests could do to the interval, read at the estimate
+              required: [runs_could_narrow_by, more_lab_tests, width_with_more_lab_tests_deg]
+              properties:
+                runs_could_narrow_by:
+                  type: number
+                  description: "the most that runs, however many, could narrow the interval by [-]: 1 - (z / t) sqrt(lab share); the design stops as lab_limited under 0.1"
+                more_lab_tests: { type: integer }
+                width_with_more_lab_tests_deg:
+                  type: number
+                  description: "about the interval's width with that many more lab tests [deg]"
             note: { type: string }
     Interval:
       type: array
@@ -1183,7 +1193,7 @@ components:
     AngleCheck:
       type: object
       additionalProperties: false
-      required: [lab_mean_deg, fitted_deg, reachable_deg, reach_gap_deg, target_reached, extreme_se_deg,
+      required: [lab_mean_deg, fitted_deg, reachable_deg, reach_gap_deg, target_reached, reach_gap_se_deg,
         misfit_sd, slope_deg_per_deg, slope_se_deg_per_deg, flat_response]
       properties:
         lab_mean_deg: { type: number }
@@ -1191,7 +1201,7 @@ components:
         reachable_deg: { $ref: "#/components/schemas/Interval" }
         reach_gap_deg: { type: number, description: "how far the lab's mean lies outside reachable_deg [deg], 0 inside" }
         target_reached: { type: boolean, description: "reach_gap_deg is 0 or at most 2 standard errors of the fitted extreme (REACH_SE)" }
-        extreme_se_deg: { type: number, nullable: true }
+        reach_gap_se_deg: { type: number, nullable: true }
         misfit_sd: { type: number, description: "|fitted - lab mean| over the lab's standard deviation [-]" }
         slope_deg_per_deg: { type: number }
         slope_se_deg_per_deg: { type: number, nullable: true }

@@ -8,8 +8,8 @@
 //! are read from its rows at 10 replicates and more, as width = c / sqrt(runs).
 
 use repose::calibration::{
-    CalibrationSettings, DesignSettings, Objective, SyntheticLab, SyntheticResponse, run_adaptive,
-    run_coverage,
+    CalibrationSettings, DesignSettings, LAB_LIMITED_GAIN, Objective, SyntheticLab,
+    SyntheticResponse, run_adaptive, run_coverage,
 };
 
 fn main() {
@@ -23,8 +23,7 @@ fn main() {
         .unwrap_or((repetitions / 10).max(1));
     let response = SyntheticResponse::m2_like();
     let truth = 18.0;
-    let mut settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
-    settings.resamples = 400;
+    let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     println!(
         "| replicates | runs | coverage alpha1 / alpha2 / combined | median width combined [deg] |"
     );
@@ -70,20 +69,22 @@ fn main() {
     let out = run_adaptive(
         &response,
         (SyntheticLab::Exact, truth),
-        &design,
+        (&design, LAB_LIMITED_GAIN),
         adaptive_cases,
         &settings,
     );
     println!(
         "\nfixed design: median width {c:.1} / sqrt(runs) deg, so {fixed_runs:.0} runs for 2 deg\n\
          adaptive, 3 replicates, target 2 deg, budget 300 runs: median runs {} ({:.0}% of the \
-         fixed design's), stopped by target {} / budget {} / unreachable {} of {}, final \
+         fixed design's), stopped by target {} / budget {} / unreachable {} / lab-limited {} \
+         of {}, final \
          interval covers the truth in {}, median width {:.2} deg",
         out.median_runs(),
         100.0 * out.median_runs() / fixed_runs,
         out.stopped_by_target,
         out.stopped_by_budget,
         out.stopped_unreachable,
+        out.stopped_lab_limited,
         out.repetitions,
         out.covered,
         out.median_width_deg

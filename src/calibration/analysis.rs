@@ -5,9 +5,9 @@ use serde::{Deserialize, Serialize};
 
 use super::fit::{Polynomial, ResponseFit};
 use super::identify::{Identification, identify};
-use super::interval::{IntervalReport, consistent_angles, resampled_estimates};
+use super::interval::{IntervalReport, consistent_angles, estimate_intervals};
 use super::objective::{LabTarget, Objective, discrepancy};
-use super::search::{minimise, minimise_near};
+use super::search::minimise;
 use super::summary::RunAngles;
 
 /// How the best friction angle and its interval are found.
@@ -17,22 +17,16 @@ pub struct CalibrationSettings {
     pub objective: Objective,
     /// Friction angles searched [deg].
     pub friction_range_deg: [f64; 2],
-    /// Resamples for the interval.
-    pub resamples: usize,
-    /// Seed of the resamples' random draws: the same runs give the same interval.
-    pub seed: u64,
     /// Coverage of the interval [-].
     pub confidence: f64,
 }
 
 impl CalibrationSettings {
-    /// 1000 resamples, seed 1, a 95% interval.
+    /// A 95% interval.
     pub fn new(objective: Objective, friction_range_deg: [f64; 2]) -> Self {
         Self {
             objective,
             friction_range_deg,
-            resamples: 1000,
-            seed: 1,
             confidence: 0.95,
         }
     }
@@ -205,21 +199,6 @@ impl RunMeans {
         Self { runs, seeds }
     }
 
-    /// The fewest distinct seeds at any one friction angle (0 without runs).
-    pub fn fewest_seeds_per_angle(&self) -> usize {
-        let mut pairs: Vec<(u64, u64)> = self.runs.iter().map(|r| (r.0.to_bits(), r.1)).collect();
-        pairs.sort_unstable();
-        pairs.dedup();
-        let mut counts: Vec<(u64, usize)> = Vec::new();
-        for (phi, _) in pairs {
-            match counts.last_mut() {
-                Some((p, n)) if *p == phi => *n += 1,
-                _ => counts.push((phi, 1)),
-            }
-        }
-        counts.iter().map(|c| c.1).min().unwrap_or(0)
-    }
-
     /// The runs at friction angles inside `span` [deg].
     fn within(&self, span: [f64; 2]) -> Self {
         Self::of(
@@ -274,22 +253,16 @@ impl Fits {
         (self.alpha1.eval(phi), self.alpha2.eval(phi))
     }
 
-    /// The friction angle minimising `objective` on the fits over `range` [deg]; with `near`,
-    /// the local minimum nearest it ([`minimise_near`]).
+    /// The friction angle minimising `objective` on the fits over `range` [deg].
     pub fn best(
         &self,
         objective: Objective,
         means: (f64, f64),
         scales: (f64, f64),
         range: [f64; 2],
-        near: Option<f64>,
     ) -> Result<f64, CalibrationError> {
         let cost = |phi: f64| discrepancy(objective, self.eval(phi), means, scales);
-        match near {
-            None => minimise(cost, range[0], range[1]),
-            Some(x) => minimise_near(cost, range[0], range[1], x),
-        }
-        .map_err(|e| CalibrationError::Search(e.to_string()))
+        minimise(cost, range[0], range[1]).map_err(|e| CalibrationError::Search(e.to_string()))
     }
 }
 
@@ -332,9 +305,6 @@ pub const LOCAL_ANGLES: usize = 5;
 /// few would be narrower than the estimate's uncertainty and would cut its interval short.
 pub const LOCAL_MIN_HALF_WIDTH: f64 = 0.25;
 
-/// Resampled estimates are searched this fraction of the local fit's span beyond it [-].
-const SEARCH_EXTENSION: f64 = 0.25;
-
 /// Re-centrings of a local fit whose estimate lands on the edge of its window.
 const LOCAL_ITERATIONS: usize = 4;
 
@@ -347,19 +317,6 @@ pub(crate) struct LocalFit {
     /// the outermost evaluated angle [deg].
     pub span: [f64; 2],
     pub best: f64,
-}
-
-impl LocalFit {
-    /// Where resampled estimates are searched: the span, inside the range [deg]. A local
-    /// quadratic of a response that levels off turns down beyond its data, and a second root
-    /// there is an artefact of the fit, not a second answer.
-    pub fn search(&self, range: [f64; 2]) -> [f64; 2] {
-        let ext = SEARCH_EXTENSION * (self.span[1] - self.span[0]);
-        [
-            (self.span[0] - ext).max(range[0]),
-            (self.span[1] + ext).min(range[1]),
-        ]
-    }
 }
 
 /// The local fit of `objective` started at `start` [deg]: the runs at the [`LOCAL_ANGLES`]
@@ -415,7 +372,7 @@ fn local_fit(
         let degree = if points >= 4 { 2 } else { 1 };
         let fits = Fits::of(local.runs.iter().map(|r| (r.0, r.2, r.3)), degree)
             .ok_or(CalibrationError::TooFewPoints { found: points })?;
-        let best = fits.best(objective, means, scales, span, None)?;
+        let best = fits.best(objective, means, scales, span)?;
         let tol = 1e-3 * (range[1] - range[0]);
         let inner_edge = (best - span[0] < tol && span[0] > range[0] + tol)
             || (span[1] - best < tol && span[1] < range[1] - tol);
@@ -436,8 +393,7 @@ fn local_fit(
 /// Calibrates: fits alpha1(phi) and alpha2(phi) to the runs' mean angles over the whole range,
 /// minimises each objective there, refits locally around each estimate ([`LOCAL_ANGLES`]),
 /// checks whether the data identify each estimate (reach on the whole-range fit, the rest on
-/// the local one), and resamples the local fits for the intervals ([`IntervalMethod`] says
-/// how).
+/// the local one), and inverts a t test on the local fits for the intervals ([`IntervalMethod`]).
 pub fn calibrate(
     runs: &[RunAngles],
     lab: &LabTarget,
@@ -462,21 +418,13 @@ pub fn calibrate(
     let means = lab.means();
     let locals: Vec<LocalFit> = Objective::ALL
         .iter()
-        .map(|&o| {
-            local_fit(
-                &data,
-                o,
-                lab,
-                range,
-                global.best(o, means, scales, range, None)?,
-            )
-        })
+        .map(|&o| local_fit(&data, o, lab, range, global.best(o, means, scales, range)?))
         .collect::<Result<_, _>>()?;
     let chosen_k = Objective::ALL
         .iter()
         .position(|&o| o == settings.objective)
         .unwrap_or(2);
-    let (intervals, interval) = resampled_estimates(&data, &locals, chosen_k, lab, settings);
+    let (intervals, interval) = estimate_intervals(&data, &locals, chosen_k, lab, settings);
     let single = (locals[0].best, locals[1].best);
     let estimate = |k: usize| -> Estimate {
         let objective = Objective::ALL[k];

@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::analysis::Fits;
 use super::fit::ResponseFit;
+use super::interval::pooled_test_variance;
 use super::objective::{LabTarget, Objective};
 
 /// The fitted angle at an estimate may differ from the lab's mean by at most this many of the
@@ -19,9 +20,9 @@ pub const MAX_MISFIT_SD: f64 = 1.0;
 pub const MIN_SLOPE_SE: f64 = 2.0;
 
 /// The lab's mean is out of the response's reach when it lies beyond the fitted extreme nearest
-/// it by more than this many standard errors of that extreme [-]; within them the runs cannot
-/// tell it from reached. One rule for the flag ([`AngleCheck::target_reached`]) and for the
-/// design's `unreachable` stop.
+/// it by more than this many standard errors of that gap (the extreme's and the lab mean's)
+/// [-]; within them neither the runs nor the lab can tell it from reached. One rule for the
+/// flag ([`AngleCheck::target_reached`]) and for the design's `unreachable` stop.
 pub const REACH_SE: f64 = 2.0;
 
 /// Friction angles scanned for the extremes the fitted response reaches over the range.
@@ -37,11 +38,14 @@ pub struct AngleCheck {
     /// How far the lab's mean lies outside `reachable_deg` [deg] (0 inside).
     pub reach_gap_deg: f64,
     /// The lab's mean lies inside `reachable_deg`, or outside it by at most [`REACH_SE`]
-    /// standard errors of the extreme (`extreme_se_deg`); without that SE, inside only.
+    /// standard errors of the gap (`reach_gap_se_deg`); without that SE, inside only.
     pub target_reached: bool,
-    /// Standard error of the fitted extreme nearest the lab's mean [deg] (None without
-    /// residual degrees of freedom).
-    pub extreme_se_deg: Option<f64>,
+    /// Standard error of the gap between the fitted extreme nearest the lab's mean and that
+    /// mean [deg]: the extreme's variance plus the lab mean's, a test's scatter pooled from
+    /// the runs and the lab as the interval's is (None without residual degrees of freedom).
+    /// With the lab's own noise left out, a 2-test lab's alpha2 above M2's plateau stopped
+    /// 13-19% of synthetic calibrations at 30 deg as unreachable (BENCHMARKS.md 14.3).
+    pub reach_gap_se_deg: Option<f64>,
     /// |fitted - lab mean| over the lab's standard deviation [-].
     pub misfit_sd: f64,
     /// The fitted slope at the estimate and its standard error [deg/deg] (None without
@@ -69,15 +73,24 @@ pub struct Identification {
     pub reasons: Vec<String>,
 }
 
+/// One angle of the lab: its mean and standardising scale [deg], the variance of its mean from
+/// its tests' spread [deg^2], and its tests.
+struct LabAngle {
+    mean: f64,
+    scale: f64,
+    mean_variance: f64,
+    tests: f64,
+}
+
 /// Reach on the whole-range fit `global`, the rest on the `local` fit the estimate comes from.
 fn check(
     global: &ResponseFit,
     local: &ResponseFit,
     phi: f64,
-    lab_mean: f64,
-    lab_scale: f64,
+    lab: LabAngle,
     range: [f64; 2],
 ) -> AngleCheck {
+    let lab_mean = lab.mean;
     let (lo, hi) = scan(range)
         .map(|phi| global.eval(phi))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -87,16 +100,19 @@ fn check(
     let slope = local.slope(phi);
     let slope_se = local.slope_se(phi);
     let nearest = where_extreme(global, range, lab_mean > 0.5 * (lo + hi));
-    let extreme_se = global.value_se(nearest);
+    let gap_se = global.residual_variance().map(|fit| {
+        let test = pooled_test_variance(fit, global.dof as f64, lab.mean_variance, lab.tests);
+        (fit * global.leverage(nearest) + test / lab.tests).sqrt()
+    });
     let gap = (lab_mean - hi).max(lo - lab_mean).max(0.0);
     AngleCheck {
         lab_mean_deg: lab_mean,
         fitted_deg: fitted,
         reachable_deg: [lo, hi],
         reach_gap_deg: gap,
-        target_reached: gap == 0.0 || extreme_se.is_some_and(|se| gap <= REACH_SE * se),
-        extreme_se_deg: extreme_se,
-        misfit_sd: (fitted - lab_mean).abs() / lab_scale,
+        target_reached: gap == 0.0 || gap_se.is_some_and(|se| gap <= REACH_SE * se),
+        reach_gap_se_deg: gap_se,
+        misfit_sd: (fitted - lab_mean).abs() / lab.scale,
         slope_deg_per_deg: slope,
         slope_se_deg_per_deg: slope_se,
         flat_response: slope_se.is_none_or(|se| slope.abs() < MIN_SLOPE_SE * se),
@@ -132,8 +148,28 @@ pub(crate) fn identify(
 ) -> Identification {
     let means = lab.means();
     let scales = lab.scales();
-    let alpha1 = check(&global.alpha1, &local.alpha1, phi, means.0, scales.0, range);
-    let alpha2 = check(&global.alpha2, &local.alpha2, phi, means.1, scales.1, range);
+    let (v1, v2, _) = lab.mean_covariance();
+    let tests = lab.tests.len() as f64;
+    let angle = |mean, scale, mean_variance| LabAngle {
+        mean,
+        scale,
+        mean_variance,
+        tests,
+    };
+    let alpha1 = check(
+        &global.alpha1,
+        &local.alpha1,
+        phi,
+        angle(means.0, scales.0, v1),
+        range,
+    );
+    let alpha2 = check(
+        &global.alpha2,
+        &local.alpha2,
+        phi,
+        angle(means.1, scales.1, v2),
+        range,
+    );
     // Each angle the objective uses, with the whole-range fit its reach is read from.
     let used: Vec<(&str, &AngleCheck, &ResponseFit)> = match objective {
         Objective::Alpha1 => vec![("alpha1", &alpha1, &global.alpha1)],
@@ -159,7 +195,7 @@ pub(crate) fn identify(
             } else {
                 (c.reachable_deg[0], "below every fitted")
             };
-            let by = match c.extreme_se_deg {
+            let by = match c.reach_gap_se_deg {
                 Some(se) => format!(", by {:.1} standard errors of it", c.reach_gap_deg / se),
                 None => String::new(),
             };

@@ -1,41 +1,28 @@
-//! Intervals of the estimates. With many replicates, by resampling what is uncertain: the
-//! seeds with replacement (the same draw at every angle, as replicates share seeds) and the
-//! lab's tests whole (a deposit's eight directions are one test); each resample refits
-//! alpha1(phi) and alpha2(phi) and re-minimises every objective, and the interval is the
-//! percentile interval of the resampled estimates (Efron & Tibshirani, An Introduction to the
-//! Bootstrap, ch. 13). With few, a percentile bootstrap of n seeds has too few distinct draws
-//! (10 for three) and collapses, so the interval is the set of friction angles at which the
-//! local fit is consistent with the lab's mean, by a t test ([`IntervalMethod::Inversion`]).
-//! A resampled interval drawn about the fit (runs drawn with its residual variance) covered
-//! the truth in 88% of synthetic cases at 2 replicates where this one covers 93%
-//! (BENCHMARKS.md section 7): about a fit that misses, resamples stay as narrow as its slope.
+//! Intervals of the estimates: the set of friction angles at which the local fit is
+//! consistent with the lab's mean, by a t test ([`IntervalMethod::Inversion`]), whatever the
+//! number of seeds. A seed bootstrap (seeds drawn with replacement, the lab's tests drawn
+//! whole) was used from 10 seeds at every angle until it was measured against a lab with a
+//! real lab's noise: two tests give three distinct means, and it covered 70-87% where the
+//! inversion covers 95-96% (BENCHMARKS.md 14.2). A resampled interval drawn about the fit
+//! (runs drawn with its residual variance) covered 88% at 2 replicates where the inversion
+//! covers 93% (BENCHMARKS.md section 7): about a fit that misses, resamples stay as narrow
+//! as its slope.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use statrs::distribution::{ContinuousCDF, StudentsT};
+use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 
 use super::analysis::{CalibrationSettings, Fits, LocalFit, RunMeans};
 use super::objective::{LabTarget, Objective};
-use crate::material::quantile;
-
-/// Distinct seeds at every friction angle of a local fit from which the runs are bootstrapped
-/// by seed; fewer use the inversion. BENCHMARKS.md (section 7) shows the seed
-/// bootstrap's coverage falling short below it. An adaptive design, whose steps add new seeds
-/// at a few angles each, has few seeds at most angles: a seed drawn there brings two runs.
-pub const MIN_BOOTSTRAP_SEEDS: usize = 10;
 
 /// How the interval was made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum IntervalMethod {
-    /// Seeds drawn with replacement.
-    Bootstrap,
     /// The friction angles at which the fitted response is consistent with the lab's mean
     /// (a t test on the local fit at each angle, inverted).
     Inversion,
-    /// Neither is possible (one seed and no residual degrees of freedom): the interval is the
-    /// whole range.
+    /// Not possible (one seed and no residual degrees of freedom): the interval is the whole
+    /// range.
     None,
 }
 
@@ -43,13 +30,8 @@ pub enum IntervalMethod {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct IntervalReport {
     pub method: IntervalMethod,
-    /// Bootstrap resamples drawn (0 for the other methods).
-    pub resamples: usize,
-    /// Resamples that could be fitted and minimised for the chosen objective.
-    pub used: usize,
-    pub seed: u64,
     pub confidence: f64,
-    /// Distinct seeds with a deposit, and lab tests resampled whole.
+    /// Distinct seeds with a deposit, and the lab's tests.
     pub seeds: usize,
     pub lab_tests: usize,
     /// At the estimate, the lab mean's share of the variance of the objective's statistic
@@ -59,137 +41,91 @@ pub struct IntervalReport {
     /// The degrees of freedom of the inversion's t quantile: the local fit's residual ones
     /// and the lab's tests less one, pooled [-]; None without residual degrees of freedom.
     pub dof: Option<usize>,
+    /// What more runs or more lab tests could do to the interval; None without residual
+    /// degrees of freedom.
+    pub forecast: Option<IntervalForecast>,
     /// The method in words.
     pub note: String,
 }
 
+/// Lab tests an [`IntervalForecast`] adds to the lab's.
+pub const FORECAST_LAB_TESTS: usize = 4;
+
+/// What more simulations or more lab tests could do to the chosen interval, read at the
+/// estimate, where the interval's width scales with the t quantile times the standard error
+/// of the objective's statistic.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IntervalForecast {
+    /// The most that runs, however many, could narrow the interval by [-]: with the fit's
+    /// variance gone and the t quantile become the normal one, 1 - (z / t) sqrt(lab share).
+    pub runs_could_narrow_by: f64,
+    /// [`FORECAST_LAB_TESTS`].
+    pub more_lab_tests: usize,
+    /// About the width those lab tests would give, the scatter of a test as now estimated and
+    /// the runs as they are [deg].
+    pub width_with_more_lab_tests_deg: f64,
+}
+
 /// The interval of each objective (in [`Objective::ALL`] order) from its local fit [deg], and
 /// the report of the chosen one (`chosen`, an index into [`Objective::ALL`]).
-pub(crate) fn resampled_estimates(
+pub(crate) fn estimate_intervals(
     data: &RunMeans,
     locals: &[LocalFit],
     chosen: usize,
     lab: &LabTarget,
     settings: &CalibrationSettings,
 ) -> ([[f64; 2]; 3], IntervalReport) {
-    let range = settings.friction_range_deg;
     let seeds = data.seeds.len();
     let lab_tests = lab.tests.len();
-    let method_of = |local: &LocalFit| {
-        if local.data.fewest_seeds_per_angle() >= MIN_BOOTSTRAP_SEEDS {
-            IntervalMethod::Bootstrap
-        } else if local.fits.alpha1.dof > 0 {
-            IntervalMethod::Inversion
-        } else {
-            IntervalMethod::None
-        }
-    };
-    let tail = 0.5 * (1.0 - settings.confidence);
-    let mut intervals = [[range[0], range[1]]; 3];
-    let mut used = [0; 3];
+    let mut intervals = [settings.friction_range_deg; 3];
     for (k, (&objective, local)) in Objective::ALL.iter().zip(locals).enumerate() {
-        match method_of(local) {
-            IntervalMethod::Bootstrap => {
-                let mut draws = resample(local, objective, lab, settings);
-                draws.sort_by(f64::total_cmp);
-                used[k] = draws.len();
-                if !draws.is_empty() {
-                    intervals[k] = [quantile(&draws, tail), quantile(&draws, 1.0 - tail)];
-                }
-            }
-            IntervalMethod::Inversion => intervals[k] = inverted(local, objective, lab, settings),
-            IntervalMethod::None => {}
+        if local.fits.alpha1.dof > 0 {
+            intervals[k] = inverted(local, objective, lab, settings);
         }
     }
     let local = &locals[chosen];
-    let method = method_of(local);
     let dof = local.fits.alpha1.dof;
-    let share = Consistency::new(
+    let test = Consistency::new(
         &local.data,
         &local.fits,
         Objective::ALL[chosen],
         lab,
         settings.confidence,
-    )
-    .and_then(|c| c.lab_share(local.best));
-    let note = match method {
-        IntervalMethod::Bootstrap => format!(
-            "percentile bootstrap: the {seeds} seeds drawn with replacement (the same draw at \
-             every friction angle), the lab's {lab_tests} tests drawn whole"
-        ),
-        IntervalMethod::Inversion => format!(
-            "{} seed(s) at the local fit's sparsest angle, under the {MIN_BOOTSTRAP_SEEDS} a \
-             seed bootstrap needs: the friction angles where the local fit ({dof} degrees of \
-             freedom) is consistent with the lab's mean of {lab_tests} tests (a t test at each \
-             angle, the scatter of a test's mean pooled from the runs and the lab's tests, \
-             inverted)",
-            local.data.fewest_seeds_per_angle()
-        ),
-        IntervalMethod::None => "one run per coefficient of the local fit leaves no residual \
-             to measure the seed noise by: the interval is the whole searched range"
-            .to_string(),
+    );
+    let share = test.as_ref().and_then(|c| c.lab_share(local.best));
+    let [lo, hi] = intervals[chosen];
+    let forecast = test.and_then(|c| c.forecast(local.best, hi - lo));
+    let (method, note) = if dof > 0 {
+        (
+            IntervalMethod::Inversion,
+            format!(
+                "the friction angles where the local fit ({dof} degrees of freedom, {seeds} \
+                 seed(s)) is consistent with the lab's mean of {lab_tests} tests (a t test at \
+                 each angle, the scatter of a test's mean pooled from the runs and the lab's \
+                 tests, inverted)"
+            ),
+        )
+    } else {
+        (
+            IntervalMethod::None,
+            "one run per coefficient of the local fit leaves no residual to measure the seed \
+             noise by: the interval is the whole searched range"
+                .to_string(),
+        )
     };
     (
         intervals,
         IntervalReport {
             method,
-            resamples: if method == IntervalMethod::Bootstrap {
-                settings.resamples
-            } else {
-                0
-            },
-            used: used[chosen],
-            seed: settings.seed,
             confidence: settings.confidence,
             seeds,
             lab_tests,
             lab_variance_share: share,
             dof: (dof > 0).then(|| dof + lab_tests.saturating_sub(1)),
+            forecast,
             note,
         },
     )
-}
-
-/// Seed-bootstrap estimates of `objective` on `local`'s runs [deg].
-fn resample(
-    local: &LocalFit,
-    objective: Objective,
-    lab: &LabTarget,
-    settings: &CalibrationSettings,
-) -> Vec<f64> {
-    let data = &local.data;
-    let degree = local.fits.alpha1.degree();
-    let search = local.search(settings.friction_range_deg);
-    let seeds = data.seeds.len();
-    let lab_tests = lab.tests.len();
-    let scales = lab.scales();
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let mut draws = Vec::with_capacity(settings.resamples);
-    for _ in 0..settings.resamples {
-        let picks: Vec<usize> = (0..lab_tests)
-            .map(|_| rng.random_range(0..lab_tests))
-            .collect();
-        let lab_means = lab.means_over(&picks);
-        let drawn: Vec<u64> = (0..seeds)
-            .map(|_| data.seeds[rng.random_range(0..seeds)])
-            .collect();
-        let refit = Fits::of(
-            drawn.iter().flat_map(|&s| {
-                data.runs
-                    .iter()
-                    .filter(move |r| r.1 == s)
-                    .map(|r| (r.0, r.2, r.3))
-            }),
-            degree,
-        );
-        if let Some(phi) = refit.and_then(|f| {
-            f.best(objective, lab_means, scales, search, Some(local.best))
-                .ok()
-        }) {
-            draws.push(phi);
-        }
-    }
-    draws
 }
 
 /// The correlation of the runs' alpha1 and alpha2 residuals about the fits (a heap that
@@ -232,6 +168,10 @@ struct Consistency<'a> {
     /// Pooled variance of one test's mean alpha1 and alpha2 and their covariance [deg^2].
     test_covariance: (f64, f64, f64),
     lab_tests: f64,
+    /// The pooled degrees of freedom, the confidence's two-sided quantile level, and the t
+    /// quantile there.
+    dof: f64,
+    level: f64,
     t: f64,
 }
 
@@ -273,13 +213,12 @@ impl<'a> Consistency<'a> {
         );
         let n = lab.tests.len() as f64;
         let lab_dof = n - 1.0;
-        // The lab's spread of test means: n times its mean's (co)variance.
         let (l1, l2, l12) = lab.mean_covariance();
-        let pool = |fit: f64, lab: f64| (fit_dof * fit + lab_dof * n * lab) / (fit_dof + lab_dof);
+        let pool = |fit: f64, lab: f64| pooled_test_variance(fit, fit_dof, lab, n);
         let rho = residual_correlation(data, fits);
-        let t = StudentsT::new(0.0, 1.0, fit_dof + lab_dof)
-            .ok()?
-            .inverse_cdf(0.5 + 0.5 * confidence);
+        let dof = fit_dof + lab_dof;
+        let level = 0.5 + 0.5 * confidence;
+        let t = t_quantile(dof, level)?;
         Some(Self {
             fits,
             objective,
@@ -291,6 +230,8 @@ impl<'a> Consistency<'a> {
                 pool(rho * (r1 * r2).sqrt(), l12),
             ),
             lab_tests: n,
+            dof,
+            level,
             t,
         })
     }
@@ -343,6 +284,21 @@ impl<'a> Consistency<'a> {
         Some(v.lab / v.total())
     }
 
+    /// [`IntervalForecast`] at `phi` for an interval `width` wide [deg].
+    fn forecast(&self, phi: f64, width: f64) -> Option<IntervalForecast> {
+        let (_, v) = self.statistic(phi)?;
+        let z = Normal::new(0.0, 1.0).ok()?.inverse_cdf(self.level);
+        let n = self.lab_tests;
+        let more = FORECAST_LAB_TESTS as f64;
+        let t_more = t_quantile(self.dof + more, self.level)?;
+        let narrowed = (t_more / self.t) * ((v.fit + v.lab * n / (n + more)) / v.total()).sqrt();
+        Some(IntervalForecast {
+            runs_could_narrow_by: 1.0 - (z / self.t) * (v.lab / v.total()).sqrt(),
+            more_lab_tests: FORECAST_LAB_TESTS,
+            width_with_more_lab_tests_deg: width * narrowed,
+        })
+    }
+
     /// `d` lies within the t quantile of its standard error.
     fn within(&self, d: f64, v: SplitVariance) -> bool {
         d.abs() <= self.t * v.total().sqrt()
@@ -365,6 +321,20 @@ impl<'a> Consistency<'a> {
             Objective::Combined => self.within(m.d.0, m.v1) && self.within(m.d.1, m.v2),
         }
     }
+}
+
+/// The (co)variance of one test's mean angles [deg^2], pooled from a fit's residual one
+/// `fit` on `fit_dof` degrees of freedom and the lab's `n` tests, whose mean has the
+/// (co)variance `lab_mean` from their spread (n times it is a test's, on n - 1 degrees of
+/// freedom): a lab test and a simulated test are alike.
+pub(crate) fn pooled_test_variance(fit: f64, fit_dof: f64, lab_mean: f64, n: f64) -> f64 {
+    let lab_dof = n - 1.0;
+    (fit_dof * fit + lab_dof * n * lab_mean) / (fit_dof + lab_dof)
+}
+
+/// Student's t quantile at `level` on `dof` degrees of freedom.
+fn t_quantile(dof: f64, level: f64) -> Option<f64> {
+    Some(StudentsT::new(0.0, 1.0, dof).ok()?.inverse_cdf(level))
 }
 
 /// The grid of [`INVERSION_GRID`] steps over `span` [deg].

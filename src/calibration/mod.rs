@@ -23,10 +23,11 @@ pub use analysis::{
 };
 pub use fit::{Polynomial, ResponseFit};
 pub use identify::{AngleCheck, Identification, MAX_MISFIT_SD, MIN_SLOPE_SE, REACH_SE};
-pub use interval::{IntervalMethod, IntervalReport, MIN_BOOTSTRAP_SEEDS};
+pub use interval::{FORECAST_LAB_TESTS, IntervalForecast, IntervalMethod, IntervalReport};
 pub use objective::{LabTarget, MIN_SCALE_DEG, Objective};
 pub use plan::{
-    DesignSettings, NextStep, StopReason, design_points, next_step, round_friction, step_seeds,
+    DesignSettings, LAB_LIMITED_GAIN, NextStep, StopReason, design_points, next_step,
+    next_step_with, round_friction, step_seeds,
 };
 pub use search::minimise;
 pub use summary::{FrictionSummary, RunAngles, summarise_by_friction};

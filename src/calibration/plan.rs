@@ -1,6 +1,7 @@
 //! Which friction angles a calibration simulates: an evenly spaced first design, then steps
-//! chosen where they shrink the interval most, until it is narrow enough, the budget is spent
-//! or the lab's angle is shown out of reach. Deterministic: given the same stored results a
+//! chosen where they shrink the interval most, until it is narrow enough, the budget is spent,
+//! the lab's angle is shown out of reach, or the lab's own tests limit the interval so that
+//! more runs could narrow it by little. Deterministic: given the same stored results a
 //! restarted job derives the same angles and finds its runs instead of recomputing them.
 //!
 //! Every step runs new seeds ([`step_seeds`]). Two tests with one seed share their grain
@@ -13,6 +14,12 @@ use serde::{Deserialize, Serialize};
 use super::analysis::{Calibration, LOCAL_MIN_HALF_WIDTH};
 use super::identify::{AngleCheck, REACH_SE};
 use super::objective::Objective;
+
+/// The design stops as limited by the lab once more runs, however many, could narrow an
+/// identified estimate's interval by less than this fraction
+/// ([`crate::calibration::IntervalForecast::runs_could_narrow_by`]) [-]. BENCHMARKS.md 14.3 measures the runs
+/// it saves and the coverage of the intervals it stops at.
+pub const LAB_LIMITED_GAIN: f64 = 0.1;
 
 /// Friction angles are rounded to a thousandth of a degree, so that a run's key
 /// (friction, seed) is the same number however it was derived.
@@ -66,13 +73,23 @@ pub enum StopReason {
     /// The lab's angle lies beyond what the fitted response reaches, by more than its
     /// uncertainty: more runs in the range cannot reach it.
     Unreachable,
+    /// The lab's tests, not the simulations, limit the identified estimate's interval: more
+    /// runs could narrow it by less than [`LAB_LIMITED_GAIN`]; more lab tests could.
+    LabLimited,
 }
 
 impl StopReason {
-    /// The stop in words; `width_deg` is the chosen estimate's interval (None: no angle is
-    /// consistent with the lab).
-    pub fn describe(self, design: &DesignSettings, width_deg: Option<f64>, runs: usize) -> String {
-        let width = width_deg.map_or("none".to_string(), |w| format!("{w:.2} deg"));
+    /// The stop of `calibration` after `runs` runs, in words.
+    pub fn describe(
+        self,
+        design: &DesignSettings,
+        calibration: &Calibration,
+        runs: usize,
+    ) -> String {
+        let width = calibration
+            .chosen()
+            .interval_width_deg()
+            .map_or("none".to_string(), |w| format!("{w:.2} deg"));
         match self {
             Self::TargetWidth => format!(
                 "the interval ({width}) is narrower than the target of {} deg, after {runs} runs",
@@ -89,6 +106,20 @@ impl StopReason {
                 "the lab's angle lies beyond the simulated response by more than {REACH_SE} \
                  standard errors, after {runs} runs: more runs in this range cannot reach it"
             ),
+            Self::LabLimited => {
+                let tests = calibration.interval.lab_tests;
+                match calibration.interval.forecast {
+                    Some(f) => format!(
+                        "limited by the lab's {tests} tests, after {runs} runs: more runs could \
+                         narrow the interval ({width}) by {:.0}% at most; {} more lab tests \
+                         would narrow it to about {:.1} deg",
+                        100.0 * f.runs_could_narrow_by.max(0.0),
+                        f.more_lab_tests,
+                        f.width_with_more_lab_tests_deg
+                    ),
+                    None => format!("limited by the lab's {tests} tests, after {runs} runs"),
+                }
+            }
         }
     }
 }
@@ -113,6 +144,18 @@ pub fn next_step(
     design: &DesignSettings,
     range: [f64; 2],
 ) -> NextStep {
+    next_step_with(calibration, runs_used, design, range, LAB_LIMITED_GAIN)
+}
+
+/// [`next_step`] with the lab-limited stop at `lab_limited_gain` (0: never), for the
+/// synthetic study that measures what the stop saves.
+pub fn next_step_with(
+    calibration: &Calibration,
+    runs_used: usize,
+    design: &DesignSettings,
+    range: [f64; 2],
+    lab_limited_gain: f64,
+) -> NextStep {
     let estimate = calibration.chosen();
     let id = &estimate.identification;
     let used: Vec<&AngleCheck> = match calibration.objective {
@@ -124,7 +167,7 @@ pub fn next_step(
     // Without residual degrees of freedom the reach is unknown, and the design goes on.
     if used
         .iter()
-        .any(|c| !c.target_reached && c.extreme_se_deg.is_some())
+        .any(|c| !c.target_reached && c.reach_gap_se_deg.is_some())
     {
         return NextStep::Stop(StopReason::Unreachable);
     }
@@ -136,6 +179,14 @@ pub fn next_step(
             .is_some_and(|w| w < design.target_interval_deg)
     {
         return NextStep::Stop(StopReason::TargetWidth);
+    }
+    if id.identified
+        && calibration
+            .interval
+            .forecast
+            .is_some_and(|f| f.runs_could_narrow_by < lab_limited_gain)
+    {
+        return NextStep::Stop(StopReason::LabLimited);
     }
     let step_runs = design.step_points * design.replicates;
     if design.step_points == 0 || runs_used + step_runs > design.max_runs {

@@ -22,34 +22,12 @@ impl<F: Fn(f64) -> f64> CostFunction for Cost<F> {
 /// a local minimum, and a squared error of a quadratic fit can have two), then argmin's
 /// `BrentOpt` refines inside it. Returns the grid point if Brent does no better.
 pub fn minimise(f: impl Fn(f64) -> f64, lo: f64, hi: f64) -> Result<f64, Error> {
-    minimise_from(f, lo, hi, None)
-}
-
-/// The local minimum of `f` in [lo, hi] nearest `near`: how a resample follows the estimate it
-/// perturbs, rather than jumping to a second minimum the perturbed fit may have elsewhere.
-pub fn minimise_near(f: impl Fn(f64) -> f64, lo: f64, hi: f64, near: f64) -> Result<f64, Error> {
-    minimise_from(f, lo, hi, Some(near))
-}
-
-fn minimise_from(
-    f: impl Fn(f64) -> f64,
-    lo: f64,
-    hi: f64,
-    near: Option<f64>,
-) -> Result<f64, Error> {
     let step = (hi - lo) / SCAN_INTERVALS as f64;
     let grid = |i: usize| lo + step * i as f64;
     let values: Vec<f64> = (0..=SCAN_INTERVALS).map(|i| f(grid(i))).collect();
-    let best = match near {
-        None => (0..=SCAN_INTERVALS).min_by(|&a, &b| values[a].total_cmp(&values[b])),
-        Some(x) => (0..=SCAN_INTERVALS)
-            .filter(|&i| {
-                (i == 0 || values[i] <= values[i - 1])
-                    && (i == SCAN_INTERVALS || values[i] <= values[i + 1])
-            })
-            .min_by(|&a, &b| (grid(a) - x).abs().total_cmp(&(grid(b) - x).abs())),
-    }
-    .unwrap_or(0);
+    let best = (0..=SCAN_INTERVALS)
+        .min_by(|&a, &b| values[a].total_cmp(&values[b]))
+        .unwrap_or(0);
     let (a, b) = (
         grid(best.saturating_sub(1)),
         grid((best + 1).min(SCAN_INTERVALS)),

@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::analysis::{Calibration, CalibrationSettings, calibrate};
 use super::objective::{LabTarget, Objective};
 use super::plan::{
-    DesignSettings, NextStep, StopReason, design_points, next_step, round_friction, step_seeds,
+    DesignSettings, NextStep, StopReason, design_points, next_step_with, round_friction, step_seeds,
 };
 use super::summary::RunAngles;
 use crate::material::DepositTest;
@@ -62,6 +62,30 @@ impl SyntheticResponse {
             },
             sd_deg: (1.5, 1.0),
             correlation: 0.5,
+        }
+    }
+
+    /// M2 at full size and the default fidelity, the bundled stones' clumps (BENCHMARKS.md 13.7
+    /// and 13.4: the main job's six tests and the twin's two, fitted by least squares): alpha1
+    /// 26.9 deg at 10 deg rising almost linearly to 38.5 at 45 (0.33 deg per deg), alpha2 20.8
+    /// levelling off at 28 from 20 deg on; the residual sd 1.3 and 1.0 deg (5 degrees of
+    /// freedom each), their correlation -0.31 here and 0.22 on M1's curve, taken as 0.
+    pub fn m2_full_size() -> Self {
+        Self {
+            alpha1: Saturating {
+                base_deg: 26.85,
+                rise_deg: 39.36,
+                start_deg: 10.0,
+                scale_deg: 99.75,
+            },
+            alpha2: Saturating {
+                base_deg: 20.77,
+                rise_deg: 7.28,
+                start_deg: 10.0,
+                scale_deg: 4.0,
+            },
+            sd_deg: (1.3, 1.0),
+            correlation: 0.0,
         }
     }
 
@@ -262,10 +286,11 @@ pub struct AdaptiveOutcome {
     pub repetitions: usize,
     /// Runs each repetition used.
     pub runs: Vec<usize>,
-    /// Stops by the target width, the budget, and out of reach.
+    /// Stops by the target width, the budget, out of reach, and limited by the lab.
     pub stopped_by_target: usize,
     pub stopped_by_budget: usize,
     pub stopped_unreachable: usize,
+    pub stopped_lab_limited: usize,
     /// Final intervals of the chosen objective that held the truth.
     pub covered: usize,
     pub median_width_deg: f64,
@@ -277,12 +302,13 @@ impl AdaptiveOutcome {
     }
 }
 
-/// The adaptive design, as the service runs it, on `repetitions` synthetic calibrations
-/// against a `lab` at `truth_deg`.
+/// The adaptive design, as the service runs it with the lab-limited stop at
+/// `lab_limited_gain` ([`super::plan::LAB_LIMITED_GAIN`]; 0 never stops so), on `repetitions`
+/// synthetic calibrations against a `lab` at `truth_deg`.
 pub fn run_adaptive(
     response: &SyntheticResponse,
     (lab_kind, truth_deg): (SyntheticLab, f64),
-    design: &DesignSettings,
+    (design, lab_limited_gain): (&DesignSettings, f64),
     repetitions: usize,
     settings: &CalibrationSettings,
 ) -> AdaptiveOutcome {
@@ -293,6 +319,7 @@ pub fn run_adaptive(
         stopped_by_target: 0,
         stopped_by_budget: 0,
         stopped_unreachable: 0,
+        stopped_lab_limited: 0,
         covered: 0,
         median_width_deg: f64::NAN,
     };
@@ -303,7 +330,7 @@ pub fn run_adaptive(
         let mut runs = response.runs(&first, step_seeds(0, design.replicates), rep);
         let mut steps = 1;
         while let Ok(c) = calibrate(&runs, &lab, settings) {
-            match next_step(&c, runs.len(), design, range) {
+            match next_step_with(&c, runs.len(), design, range, lab_limited_gain) {
                 NextStep::Run(more) => {
                     let seeds = step_seeds(steps, design.replicates);
                     runs.extend(response.runs(&more, seeds, rep));
@@ -314,6 +341,7 @@ pub fn run_adaptive(
                         StopReason::TargetWidth => out.stopped_by_target += 1,
                         StopReason::Budget => out.stopped_by_budget += 1,
                         StopReason::Unreachable => out.stopped_unreachable += 1,
+                        StopReason::LabLimited => out.stopped_lab_limited += 1,
                     }
                     let e = c.chosen();
                     if e.covers(truth_deg) {

@@ -25,16 +25,20 @@ fn design(target_interval_deg: f64) -> DesignSettings {
 }
 
 /// alpha1 = 10 + 0.5 phi reaches about 32.5 deg at 45 deg. A lab mean one standard error of
-/// that extreme beyond it is reached by the flag and keeps the design going; three standard
-/// errors beyond it is unreached by the flag, and the design stops as `unreachable`.
+/// the gap beyond it is reached by the flag and keeps the design going; three standard errors
+/// beyond it is unreached by the flag, and the design stops as `unreachable`. The gap's
+/// standard error counts the lab mean's: with one lab test, a test's scatter is the runs'
+/// residual one, so it exceeds the residual sd.
 #[test]
 fn calibration_identification_reach_rule_is_the_flag_s_and_the_stop_s() {
     let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 3);
     let settings = CalibrationSettings::new(Objective::Alpha1, RANGE);
     let probe = calibrate(&runs, &lab(30.0, 20.0), &settings).unwrap();
     let check = probe.estimates.alpha1.identification.alpha1;
-    let (top, se) = (check.reachable_deg[1], check.extreme_se_deg.unwrap());
+    let (top, se) = (check.reachable_deg[1], check.reach_gap_se_deg.unwrap());
     assert!((top - 32.5).abs() < 0.5 && se > 0.0, "{check:?}");
+    let residual_sd = probe.fit.alpha1.residual_sd_deg.unwrap();
+    assert!(se > residual_sd, "{se} against {residual_sd}");
     let at = |gap_se: f64| {
         let c = calibrate(&runs, &lab(top + gap_se * se, 20.0), &settings).unwrap();
         let step = next_step(&c, runs.len(), &design(0.01), RANGE);

@@ -254,25 +254,19 @@ fn slope_standard_error_of_a_line() {
     assert_eq!(fit.dof, 2);
 }
 
+/// Cross-check: ten seeds at every angle, where a seed bootstrap once took over, still give
+/// the inversion, and the same runs give the same answer.
 #[test]
-fn bootstrap_is_deterministic_and_seeded() {
-    // Ten seeds at every angle: the seed bootstrap.
+fn many_seeds_use_the_inversion_and_are_deterministic() {
     let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 10);
     let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     let a = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
-    assert_eq!(a.interval.method, IntervalMethod::Bootstrap);
+    assert_eq!(a.interval.method, IntervalMethod::Inversion);
+    assert_eq!(a.interval.seeds, 10);
     let b = calibrate(&runs, &lab(23.5, 18.8), &settings).unwrap();
     assert_eq!(a, b);
-    let other = CalibrationSettings {
-        seed: 2,
-        ..settings
-    };
-    let c = calibrate(&runs, &lab(23.5, 18.8), &other).unwrap();
-    assert_eq!(
-        a.friction_deg, c.friction_deg,
-        "the estimate does not depend on the draws"
-    );
-    assert_ne!(a.interval_deg, c.interval_deg, "the interval does");
+    let width = a.chosen().interval_width_deg().unwrap();
+    assert!(width > 0.0 && width < 35.0, "{width}");
 }
 
 #[test]

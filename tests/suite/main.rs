@@ -11,6 +11,7 @@ mod body_removal;
 mod bundled_materials;
 mod calibration_coverage;
 mod calibration_identification;
+mod calibration_lab_limited;
 mod calibration_math;
 mod cli_calibrate;
 mod cli_clump;

@@ -152,16 +152,18 @@ impl Worker {
         (self.lease / 3).min(MAX_BEAT)
     }
 
-    /// This build's engine fingerprint ([`engine_fingerprint`] of the bundled M2: two tiny
-    /// tests, a few seconds, once per process, on a blocking thread).
+    /// This build's engine fingerprint ([`engine_fingerprint`] of the bundled M1, whose few
+    /// coarse grains make its two tiny tests 3x cheaper than M2's: 1.7 s against 5.7 s on a
+    /// shared core, measured with `repose simulate` at their fidelities; once per process, on
+    /// a blocking thread).
     async fn engine(&self) -> Result<String, String> {
         self.engine
             .get_or_try_init(|| async {
                 tokio::task::spawn_blocking(|| {
-                    match material::check(&material::bundled_json(BundledMaterial::M2)) {
-                        (_, Some(m2)) => Ok(engine_fingerprint(&m2)),
+                    match material::check(&material::bundled_json(BundledMaterial::M1)) {
+                        (_, Some(m1)) => Ok(engine_fingerprint(&m1)),
                         (report, None) => {
-                            Err(format!("the bundled M2 is invalid: {:?}", report.errors))
+                            Err(format!("the bundled M1 is invalid: {:?}", report.errors))
                         }
                     }
                 })

@@ -202,7 +202,7 @@ impl Worker {
                                 runs_used: runs.len(),
                                 steps: steps.clone(),
                                 stop: reason,
-                                stop_text: reason.describe(&settings, width, runs.len()),
+                                stop_text: reason.describe(&settings, &c, runs.len()),
                             },
                             calibration: c,
                         })
@@ -226,8 +226,8 @@ impl Worker {
     }
 }
 
-/// Calibrates `runs` on a blocking thread: the resamples take tens of milliseconds, too long
-/// for an async one.
+/// Calibrates `runs` on a blocking thread: the fits and the inversions' grids take
+/// milliseconds, too long for an async one.
 async fn calibrate_blocking(
     runs: &[RunRow],
     lab: &LabTarget,
