@@ -1141,7 +1141,7 @@ components:
               properties:
                 runs_could_narrow_by:
                   type: number
-                  description: "the most that runs, however many, could narrow the interval by [-]: 1 - (z / t) sqrt(lab share); the design stops as lab_limited under 0.1"
+                  description: "the most that runs, however many, could narrow the interval by [-]: 1 - (z / t) sqrt(lab share); the design stops as lab_limited under 0.3"
                 more_lab_tests: { type: integer }
                 width_with_more_lab_tests_deg:
                   type: number

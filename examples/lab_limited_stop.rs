@@ -7,7 +7,8 @@
 //! 1000 cases a row, truth 30 deg, the full-size M2 response `m2-full`, or `m2-like` the 15%
 //! fill one of BENCHMARKS.md section 7; the adaptive design's target 2 deg, budget 15 runs a
 //! replicate). One
-//! row per lab, replicates and design: median runs, the chosen (combined) interval's
+//! row per lab, replicates and design (the stop's gain at 0, 0.1, 0.2 and the default):
+//! median and mean runs, the chosen (combined) interval's
 //! coverage with its binomial SE, its median width, and how the adaptive runs stopped.
 
 use repose::calibration::{
@@ -27,7 +28,7 @@ fn main() {
     let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     let se = |p: f64, n: usize| (p * (1.0 - p) / n.max(1) as f64).sqrt();
     println!(
-        "| lab | replicates | design | median runs | coverage (SE) | median width [deg] | stops target / budget / unreachable / lab-limited |"
+        "| lab | replicates | design | runs median / mean | coverage (SE) | median width [deg] | stops target / budget / unreachable / lab-limited |"
     );
     println!("|---|---|---|---|---|---|---|");
     for tests in [2, 5] {
@@ -36,7 +37,7 @@ fn main() {
             let fixed = run_coverage(&response, (lab, truth), replicates, cases, &settings);
             let p = fixed.coverage(2);
             println!(
-                "| {tests} tests | {replicates} | fixed 5 + 2 | {} | {p:.3} ({:.3}) | {:.1} | |",
+                "| {tests} tests | {replicates} | fixed 5 + 2 | {0} / {0} | {p:.3} ({1:.3}) | {2:.1} | |",
                 fixed.runs_per_repetition,
                 se(p, fixed.calibrated),
                 fixed.median_width_deg[2]
@@ -48,11 +49,18 @@ fn main() {
                 target_interval_deg: 2.0,
                 max_runs: 15 * replicates,
             };
-            for (name, gain) in [("adaptive", 0.0), ("adaptive, lab stop", LAB_LIMITED_GAIN)] {
+            for gain in [0.0, 0.1, 0.2, LAB_LIMITED_GAIN] {
+                let name = if gain == 0.0 {
+                    "adaptive".to_string()
+                } else {
+                    format!("adaptive, lab stop {gain}")
+                };
                 let out = run_adaptive(&response, (lab, truth), (&design, gain), cases, &settings);
                 let p = out.covered as f64 / out.runs.len().max(1) as f64;
+                let mean_runs =
+                    out.runs.iter().sum::<usize>() as f64 / out.runs.len().max(1) as f64;
                 println!(
-                    "| {tests} tests | {replicates} | {name} | {} | {p:.3} ({:.3}) | {:.1} | {} / {} / {} / {} |",
+                    "| {tests} tests | {replicates} | {name} | {} / {mean_runs:.1} | {p:.3} ({:.3}) | {:.1} | {} / {} / {} / {} |",
                     out.median_runs(),
                     se(p, out.runs.len()),
                     out.median_width_deg,

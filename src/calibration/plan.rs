@@ -19,7 +19,7 @@ use super::objective::Objective;
 /// identified estimate's interval by less than this fraction
 /// ([`crate::calibration::IntervalForecast::runs_could_narrow_by`]) [-]. BENCHMARKS.md 14.3 measures the runs
 /// it saves and the coverage of the intervals it stops at.
-pub const LAB_LIMITED_GAIN: f64 = 0.1;
+pub const LAB_LIMITED_GAIN: f64 = 0.3;
 
 /// Friction angles are rounded to a thousandth of a degree, so that a run's key
 /// (friction, seed) is the same number however it was derived.

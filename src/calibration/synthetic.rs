@@ -68,8 +68,10 @@ impl SyntheticResponse {
     /// M2 at full size and the default fidelity, the bundled stones' clumps (BENCHMARKS.md 13.7
     /// and 13.4: the main job's six tests and the twin's two, fitted by least squares): alpha1
     /// 26.9 deg at 10 deg rising almost linearly to 38.5 at 45 (0.33 deg per deg), alpha2 20.8
-    /// levelling off at 28 from 20 deg on; the residual sd 1.3 and 1.0 deg (5 degrees of
-    /// freedom each), their correlation -0.31 here and 0.22 on M1's curve, taken as 0.
+    /// levelling off at 28 from 20 deg on. A test's sd: alpha1 1.7 deg, the least its eight
+    /// directions' scatter in the twin's tests (4.8 deg, 13.4) allows a mean of eight, where the
+    /// fit's residuals give 1.3 on 5 degrees of freedom; alpha2 1.0 deg (the residuals'). Their
+    /// correlation, -0.31 here and 0.22 on M1's curve, is taken as 0.
     pub fn m2_full_size() -> Self {
         Self {
             alpha1: Saturating {
@@ -84,7 +86,7 @@ impl SyntheticResponse {
                 start_deg: 10.0,
                 scale_deg: 4.0,
             },
-            sd_deg: (1.3, 1.0),
+            sd_deg: (1.7, 1.0),
             correlation: 0.0,
         }
     }
@@ -147,9 +149,14 @@ impl SyntheticResponse {
                 );
                 let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
                 // A test's mean scatters as a simulated test's does: its level carries what
-                // the eight directions' own scatter does not.
-                let level_sd = |sd: f64, dir: f64| (sd * sd - dir * dir / 8.0).max(0.0).sqrt();
-                let (l1, l2) = (level_sd(self.sd_deg.0, d1), level_sd(self.sd_deg.1, d2));
+                // the eight directions' own scatter does not, and directions that would
+                // scatter the mean more than that (M2's 4.8 deg against a test sd of 1.5) are
+                // scaled down to all of it.
+                let split = |sd: f64, dir: f64| {
+                    let dir = dir.min(sd * 8f64.sqrt());
+                    ((sd * sd - dir * dir / 8.0).max(0.0).sqrt(), dir)
+                };
+                let ((l1, d1), (l2, d2)) = (split(self.sd_deg.0, d1), split(self.sd_deg.1, d2));
                 let rho = self.correlation;
                 (0..tests)
                     .map(|_| {

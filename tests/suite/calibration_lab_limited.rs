@@ -91,7 +91,7 @@ fn calibration_lab_limited_stop_and_its_forecast() {
         "{:?}",
         c.interval
     );
-    assert!(f.runs_could_narrow_by > 0.3, "{f:?}");
+    assert!(f.runs_could_narrow_by > LAB_LIMITED_GAIN, "{f:?}");
     let design = DesignSettings {
         replicates: 2,
         ..design()
