@@ -74,7 +74,8 @@ pub enum StopReason {
     /// uncertainty: more runs in the range cannot reach it.
     Unreachable,
     /// The lab's tests, not the simulations, limit the identified estimate's interval: more
-    /// runs could narrow it by less than [`LAB_LIMITED_GAIN`]; more lab tests could.
+    /// runs could narrow it by less than [`LAB_LIMITED_GAIN`]; more lab tests could. Checked
+    /// from the first adaptive step on.
     LabLimited,
 }
 
@@ -180,7 +181,12 @@ pub fn next_step_with(
     {
         return NextStep::Stop(StopReason::TargetWidth);
     }
+    // Not on the first design alone: its evenly spaced angles leave a local quadratic biased
+    // where the response bends, and one step near the estimate confirms the estimate (the
+    // first design's stopped intervals covered 67% where a step's covered 93%, BENCHMARKS.md
+    // 14.3).
     if id.identified
+        && runs_used > design.design_points * design.replicates
         && calibration
             .interval
             .forecast

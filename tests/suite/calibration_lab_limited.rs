@@ -2,7 +2,8 @@
 //! analytic tier: the forecast is the interval's own formula with the fit's variance removed
 //! or the lab's divided, checked against Student's and the normal quantiles computed here).
 //! Many seeds against a lab of two disagreeing tests leave the lab nearly all the variance:
-//! the design stops as `lab_limited` and says what more lab tests would do; few seeds
+//! after one step beyond the first design (never on it alone) the design stops as
+//! `lab_limited` and says what more lab tests would do; few seeds
 //! against a lab of five agreeing tests leave the simulations most of it, and it goes on.
 
 use repose::calibration::{
@@ -43,9 +44,21 @@ fn design() -> DesignSettings {
 #[test]
 fn calibration_lab_limited_stop_and_its_forecast() {
     let settings = CalibrationSettings::new(Objective::Alpha1, RANGE);
-    // 30 seeds at 4 angles: the fit is known far better than two tests 4 deg apart.
-    let runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 30);
-    let c = calibrate(&runs, &lab_of(25.0, 18.0, &[-2.0, 2.0]), &settings).unwrap();
+    let lab = lab_of(25.0, 18.0, &[-2.0, 2.0]);
+    // 30 seeds at 4 angles, then a step of 2 with 30 new seeds: the fit is known far better
+    // than two tests 4 deg apart. On the first design alone the stop waits for that step.
+    let mut runs = linear_runs(&[10.0, 20.0, 30.0, 40.0], 30);
+    let first = calibrate(&runs, &lab, &settings).unwrap();
+    assert!(first.interval.forecast.unwrap().runs_could_narrow_by < LAB_LIMITED_GAIN);
+    assert!(matches!(
+        next_step(&first, runs.len(), &design(), RANGE),
+        NextStep::Run(_)
+    ));
+    runs.extend(linear_runs(&[28.0, 32.0], 30).into_iter().map(|mut r| {
+        r.seed += 30;
+        r
+    }));
+    let c = calibrate(&runs, &lab, &settings).unwrap();
     assert!(c.identified, "{:?}", c.reasons);
     let share = c.interval.lab_variance_share.unwrap();
     let f = c.interval.forecast.unwrap();

@@ -5,7 +5,7 @@
 use repose::calibration::{
     CalibrationError, CalibrationSettings, DesignSettings, IntervalMethod, LabTarget, NextStep,
     Objective, Polynomial, ResponseFit, RunAngles, StopReason, calibrate, design_points, minimise,
-    next_step, next_step_with, step_seeds, summarise_by_friction,
+    next_step, step_seeds, summarise_by_friction,
 };
 use repose::material::DepositTest;
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -331,14 +331,8 @@ fn design_and_adaptive_steps() {
         max_runs: 100,
     };
     // Too wide: two distinct angles (a step's runs share its seeds), inside the window a
-    // local fit spans around the estimate (+/- a quarter of the range). The lab-limited stop
-    // is off here: against this lab's single test more runs could narrow the interval by
-    // less than it asks (tests/suite/calibration_lab_limited.rs checks that stop).
-    assert_eq!(
-        next_step(&c, runs.len(), &design, [10.0, 45.0]),
-        NextStep::Stop(StopReason::LabLimited)
-    );
-    let NextStep::Run(more) = next_step_with(&c, runs.len(), &design, [10.0, 45.0], 0.0) else {
+    // local fit spans around the estimate (+/- a quarter of the range).
+    let NextStep::Run(more) = next_step(&c, runs.len(), &design, [10.0, 45.0]) else {
         panic!("a step was due");
     };
     assert_eq!(more.len(), 2);
@@ -365,7 +359,7 @@ fn design_and_adaptive_steps() {
         ..design
     };
     assert_eq!(
-        next_step_with(&c, runs.len(), &tight, [10.0, 45.0], 0.0),
+        next_step(&c, runs.len(), &tight, [10.0, 45.0]),
         NextStep::Stop(StopReason::Budget)
     );
     assert_eq!(step_seeds(0, 3), 1..=3);
