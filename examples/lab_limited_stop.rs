@@ -20,11 +20,9 @@ fn main() {
     let arg = |k: usize| std::env::args().nth(k).and_then(|a| a.parse::<f64>().ok());
     let cases = arg(1).map_or(1000, |c| c as usize);
     let truth = arg(2).unwrap_or(30.0);
-    let response = match std::env::args().nth(3).as_deref() {
-        Some("m2-like") => SyntheticResponse::m2_like(),
-        Some("m2-full") | None => SyntheticResponse::m2_full_size(),
-        Some(other) => panic!("RESPONSE is m2-like or m2-full, not {other}"),
-    };
+    let name = std::env::args().nth(3).unwrap_or("m2-full".to_string());
+    let response = SyntheticResponse::named(&name)
+        .unwrap_or_else(|| panic!("RESPONSE is m2-like or m2-full, not {name}"));
     let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     let se = |p: f64, n: usize| (p * (1.0 - p) / n.max(1) as f64).sqrt();
     println!(

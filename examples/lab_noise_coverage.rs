@@ -4,8 +4,8 @@
 //! fixed 5 + 2 design (no DEM run).
 //!
 //! `cargo run --release --example lab_noise_coverage [CASES] [TRUTH_DEG] [RESPONSE]` (default
-//! 1000 cases per cell, truth 18 deg, RESPONSE `m2-full`, the full-size M2 fitted to the main
-//! job's tests, or `m2-like`, the 15% fill one of section 7): one row per lab (exact; 2, 3, 5
+//! 1000 cases per cell, truth 18 deg, RESPONSE `m2-like`, the 15% fill one of section 7, or
+//! `m2-full`, the full-size M2 fitted to the main job's tests): one row per lab (exact; 2, 3, 5
 //! noisy tests) and replicates (2, 3, 5, 10), the coverage of each objective with the combined
 //! one's binomial standard error, and the combined interval's median width.
 
@@ -17,11 +17,9 @@ fn main() {
     let arg = |k: usize| std::env::args().nth(k).and_then(|a| a.parse::<f64>().ok());
     let cases = arg(1).map_or(1000, |c| c as usize);
     let truth = arg(2).unwrap_or(18.0);
-    let response = match std::env::args().nth(3).as_deref() {
-        Some("m2-like") => SyntheticResponse::m2_like(),
-        Some("m2-full") | None => SyntheticResponse::m2_full_size(),
-        Some(other) => panic!("RESPONSE is m2-like or m2-full, not {other}"),
-    };
+    let name = std::env::args().nth(3).unwrap_or("m2-like".to_string());
+    let response = SyntheticResponse::named(&name)
+        .unwrap_or_else(|| panic!("RESPONSE is m2-like or m2-full, not {name}"));
     let settings = CalibrationSettings::new(Objective::Combined, [10.0, 45.0]);
     println!(
         "| lab | replicates | cases | coverage alpha1 / alpha2 / combined (SE) | median width combined [deg] |"

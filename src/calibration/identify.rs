@@ -150,26 +150,17 @@ pub(crate) fn identify(
     let scales = lab.scales();
     let (v1, v2, _) = lab.mean_covariance();
     let tests = lab.tests.len() as f64;
-    let angle = |mean, scale, mean_variance| LabAngle {
-        mean,
-        scale,
-        mean_variance,
-        tests,
+    let angle = |fits: (&ResponseFit, &ResponseFit), mean, scale, mean_variance| {
+        let lab = LabAngle {
+            mean,
+            scale,
+            mean_variance,
+            tests,
+        };
+        check(fits.0, fits.1, phi, lab, range)
     };
-    let alpha1 = check(
-        &global.alpha1,
-        &local.alpha1,
-        phi,
-        angle(means.0, scales.0, v1),
-        range,
-    );
-    let alpha2 = check(
-        &global.alpha2,
-        &local.alpha2,
-        phi,
-        angle(means.1, scales.1, v2),
-        range,
-    );
+    let alpha1 = angle((&global.alpha1, &local.alpha1), means.0, scales.0, v1);
+    let alpha2 = angle((&global.alpha2, &local.alpha2), means.1, scales.1, v2);
     // Each angle the objective uses, with the whole-range fit its reach is read from.
     let used: Vec<(&str, &AngleCheck, &ResponseFit)> = match objective {
         Objective::Alpha1 => vec![("alpha1", &alpha1, &global.alpha1)],

@@ -91,6 +91,16 @@ impl SyntheticResponse {
         }
     }
 
+    /// The response of a study's command line: `m2-like` ([`Self::m2_like`]) or `m2-full`
+    /// ([`Self::m2_full_size`]).
+    pub fn named(name: &str) -> Option<Self> {
+        match name {
+            "m2-like" => Some(Self::m2_like()),
+            "m2-full" => Some(Self::m2_full_size()),
+            _ => None,
+        }
+    }
+
     pub fn mean(&self, phi: f64) -> (f64, f64) {
         (self.alpha1.eval(phi), self.alpha2.eval(phi))
     }
