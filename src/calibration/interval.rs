@@ -400,6 +400,7 @@ pub(crate) fn consistent_angles(
     let Some(test) = Consistency::new(data, global, objective, lab, settings.confidence) else {
         return Some(range);
     };
-    let accepted: Vec<f64> = grid(range).filter(|&phi| test.matches_lab(phi)).collect();
-    Some([*accepted.first()?, *accepted.last()?])
+    let mut accepted = grid(range).filter(|&phi| test.matches_lab(phi));
+    let first = accepted.next()?;
+    Some([first, accepted.last().unwrap_or(first)])
 }
