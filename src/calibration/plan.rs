@@ -16,9 +16,9 @@ use super::identify::{AngleCheck, REACH_SE};
 use super::objective::Objective;
 
 /// The design stops as limited by the lab once more runs, however many, could narrow an
-/// identified estimate's interval by less than this fraction
-/// ([`crate::calibration::IntervalForecast::runs_could_narrow_by`]) [-]. BENCHMARKS.md 14.3 measures the runs
-/// it saves and the coverage of the intervals it stops at.
+/// identified estimate's interval by less than this fraction [-]
+/// ([`crate::calibration::IntervalForecast::runs_could_narrow_by`]). BENCHMARKS.md 14.3
+/// measures the runs it saves and the coverage of the intervals it stops at.
 pub const LAB_LIMITED_GAIN: f64 = 0.3;
 
 /// Friction angles are rounded to a thousandth of a degree, so that a run's key
@@ -186,7 +186,7 @@ pub fn next_step_with(
     // first design's stopped intervals covered 67% where a step's covered 93%, BENCHMARKS.md
     // 14.3).
     if id.identified
-        && runs_used > design.design_points * design.replicates
+        && runs_used > design.design_points.saturating_mul(design.replicates)
         && calibration
             .interval
             .forecast
@@ -194,8 +194,8 @@ pub fn next_step_with(
     {
         return NextStep::Stop(StopReason::LabLimited);
     }
-    let step_runs = design.step_points * design.replicates;
-    if design.step_points == 0 || runs_used + step_runs > design.max_runs {
+    let step_runs = design.step_points.saturating_mul(design.replicates);
+    if design.step_points == 0 || runs_used.saturating_add(step_runs) > design.max_runs {
         return NextStep::Stop(StopReason::Budget);
     }
     let half = LOCAL_MIN_HALF_WIDTH * (range[1] - range[0]);
