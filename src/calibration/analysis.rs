@@ -1,6 +1,7 @@
 //! The calibration proper: fits of alpha1(phi) and alpha2(phi) over the simulated runs, the
 //! best angle of each objective on the fits, whether the data identify it, and its interval.
 
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::fit::{LevellingCurve, Polynomial, ResponseFit, Shape};
@@ -269,6 +270,8 @@ impl RunMeans {
 pub(crate) struct Fits {
     pub alpha1: ResponseFit,
     pub alpha2: ResponseFit,
+    /// [`ResponseFit::cross_gram`] of alpha1's fit and alpha2's.
+    cross: DMatrix<f64>,
 }
 
 impl Fits {
@@ -289,14 +292,24 @@ impl Fits {
     ) -> Option<Self> {
         type Points = Vec<(f64, f64)>;
         let (p1, p2): (Points, Points) = runs.map(|(phi, a1, a2)| ((phi, a1), (phi, a2))).unzip();
+        let (alpha1, alpha2) = (fit(&p1)?, fit(&p2)?);
         Some(Self {
-            alpha1: fit(&p1)?,
-            alpha2: fit(&p2)?,
+            cross: alpha1.cross_gram(&alpha2),
+            alpha1,
+            alpha2,
         })
     }
 
     pub fn eval(&self, phi: f64) -> (f64, f64) {
         (self.alpha1.eval(phi), self.alpha2.eval(phi))
+    }
+
+    /// The covariance of the fitted alpha1 and alpha2 at `phi` over their runs' residual
+    /// covariance ([`ResponseFit::cross_gram`]): each fit's own leverage when the two are
+    /// alike (polynomials of one degree on the same runs), less when a levelling curve bends
+    /// differently in each angle [-].
+    pub fn cross_leverage(&self, phi: f64) -> f64 {
+        self.alpha1.cross_leverage(&self.alpha2, &self.cross, phi)
     }
 
     /// The friction angle minimising `objective` on the fits over `range` [deg].

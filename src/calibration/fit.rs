@@ -40,8 +40,9 @@ impl Polynomial {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResponseFit {
     shape: Shape,
-    /// J^T J of the design (or Jacobian) matrix J, and its (pseudo-)inverse: the parameters'
-    /// covariance over the residual variance.
+    /// The design (or Jacobian) matrix J, a row per run, J^T J, and its (pseudo-)inverse: the
+    /// parameters' covariance over the residual variance.
+    design: DMatrix<f64>,
     gram: DMatrix<f64>,
     inverse_gram: DMatrix<f64>,
     /// Sum of squared residuals [deg^2].
@@ -168,6 +169,7 @@ impl ResponseFit {
                 half,
                 u_coefficients: u,
             },
+            design: a,
             gram,
             inverse_gram,
             residual_ss,
@@ -228,6 +230,7 @@ impl ResponseFit {
         let inverse_gram = gram.clone().pseudo_inverse(1e-10 * gram.norm()).ok()?;
         (c0.is_finite() && c1.is_finite() && residual_ss.is_finite()).then_some(Self {
             shape: Shape::Saturating(curve),
+            design: jacobian,
             gram,
             inverse_gram,
             residual_ss,
@@ -276,6 +279,19 @@ impl ResponseFit {
     pub fn leverage(&self, x: f64) -> f64 {
         let b = self.value_basis(x);
         b.dot(&(&self.inverse_gram * &b))
+    }
+
+    /// (J^T J)^-1 J^T K (K^T K)^-1 with J this fit's design and K `other`'s, over the same runs
+    /// in the same order: b(x)^T C c(x) is the dot product of the two fits' weights of the runs
+    /// in their angles at x, so the angles covary by it times their residuals' covariance
+    /// (it is [`Self::leverage`]'s matrix when the two designs are one).
+    pub fn cross_gram(&self, other: &ResponseFit) -> DMatrix<f64> {
+        &self.inverse_gram * self.design.transpose() * &other.design * &other.inverse_gram
+    }
+
+    /// b(x)^T `cross` c(x), with `cross` from [`Self::cross_gram`] of this fit and `other` [-].
+    pub fn cross_leverage(&self, other: &ResponseFit, cross: &DMatrix<f64>, x: f64) -> f64 {
+        self.value_basis(x).dot(&(cross * other.value_basis(x)))
     }
 
     /// sum over `xs` of b(x)^T (A^T A + sum_k n_k b(x_k) b(x_k)^T)^-1 b(x): the variance of

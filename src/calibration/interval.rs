@@ -238,8 +238,8 @@ impl<'a> Consistency<'a> {
 
     fn misfit(&self, phi: f64) -> Option<Misfit> {
         let fits = self.fits;
-        let leverage = fits.alpha1.leverage(phi);
-        let split = |var: f64| SplitVariance {
+        // Each angle's fit has its own leverage: a levelling curve bends differently in each.
+        let split = |var: f64, leverage: f64| SplitVariance {
             fit: var * leverage,
             lab: var / self.lab_tests,
         };
@@ -249,9 +249,9 @@ impl<'a> Consistency<'a> {
                 fits.alpha1.eval(phi) - self.means.0,
                 fits.alpha2.eval(phi) - self.means.1,
             ),
-            v1: split(s1),
-            v2: split(s2),
-            c12: split(s12),
+            v1: split(s1, fits.alpha1.leverage(phi)),
+            v2: split(s2, fits.alpha2.leverage(phi)),
+            c12: split(s12, fits.cross_leverage(phi)),
         })
     }
 

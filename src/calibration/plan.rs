@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::analysis::{
     Calibration, CalibrationError, CalibrationSettings, LOCAL_MIN_HALF_WIDTH, calibrate,
 };
+use super::fit::ResponseFit;
 use super::identify::{AngleCheck, REACH_SE};
 use super::objective::{LabTarget, Objective};
 use super::summary::RunAngles;
@@ -229,6 +230,14 @@ pub fn next_step_with(
         Some([lo, hi]) => vec![lo.max(window[0]), estimate.friction_deg, hi.min(window[1])],
         None => vec![estimate.friction_deg],
     };
+    // Each angle the objective uses, by its own fit: a levelling curve bends differently in
+    // alpha1 and alpha2, so one angle's leverage does not stand for the other's.
+    let fits = &calibration.fits;
+    let fits_used: Vec<&ResponseFit> = match calibration.objective {
+        Objective::Alpha1 => vec![&fits.alpha1],
+        Objective::Alpha2 => vec![&fits.alpha2],
+        Objective::Combined => vec![&fits.alpha1, &fits.alpha2],
+    };
     let mut picked: Vec<f64> = Vec::new();
     for _ in 0..design.step_points {
         // Within a step the seeds are the same: one angle once.
@@ -239,7 +248,10 @@ pub fn next_step_with(
                 .chain(std::iter::once(&phi))
                 .map(|&p| (p, design.replicates))
                 .collect();
-            calibration.fits.alpha1.value_factor_with(&targets, &added)
+            fits_used
+                .iter()
+                .map(|f| f.value_factor_with(&targets, &added))
+                .sum::<f64>()
         };
         // The estimate itself too: a candidate even where the window is narrower than the
         // spacing.

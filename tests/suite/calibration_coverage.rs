@@ -1,8 +1,8 @@
 //! Coverage of the calibration's 95% interval on synthetic responses with a known answer
 //! (empirical tier: a frequentist check of a claimed confidence level, no DEM). Three response
 //! shapes, each a rise that levels off: M2 at 15% of the fill (BENCHMARKS.md 4.3; truth 18 deg),
-//! M2 at full size (alpha2 rising over a 4 deg scale from 10 deg, then level; truths 15 deg, its
-//! knee, and 30 deg, the paper's answer) and M3 at full size (alpha1 level from 25 deg; truth 30
+//! M2 at full size (alpha2 rising over a 4 deg scale from 10 deg, then level; truths 12 deg,
+//! near the lower bound, 15 deg, its knee, and 30 deg, the paper's answer) and M3 at full size (alpha1 level from 25 deg; truth 30
 //! deg, on its plateau), fitted to the measured curves (BENCHMARKS.md 13.10, 14.5). All carry a
 //! seed's effect shared across angles as measured (0.2 of alpha1's variance, 0.4 of alpha2's,
 //! BENCHMARKS.md 14.4). The lab is a real lab's: the paper's two tests drawn with the DEM's own
@@ -24,6 +24,7 @@ fn interval_covers_the_truth_about_95_percent_of_the_time_with_a_noisy_lab() {
     let lab = SyntheticLab::m2_twin_like(2);
     let cells = [
         (SyntheticResponse::m2_like(), 18.0, [2, 3]),
+        (SyntheticResponse::m2_full_size(), 12.0, [2, 5]),
         (SyntheticResponse::m2_full_size(), 15.0, [2, 3]),
         (SyntheticResponse::m2_full_size(), 30.0, [3, 10]),
         (SyntheticResponse::m3_full_size(), 30.0, [2, 3]),

@@ -2,7 +2,8 @@
 //! (`ResponseFit::fit_saturating`). Analytic tier: noiseless points of such a curve give back
 //! its values and slopes, and of a straight line kappa 0. Cross-check: the linearised standard
 //! error of the fitted angle (Seber & Wild, Nonlinear Regression, ch. 5) against the spread of
-//! the fitted angle over many noisy draws of the same design.
+//! the fitted angle over many noisy draws of the same design, and each angle's leverage and the
+//! two fits' cross leverage against their spread and covariance over such draws.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -87,4 +88,88 @@ fn the_linearised_standard_error_matches_the_spread_over_draws() {
             ALPHA2.eval(x0)
         );
     }
+}
+
+/// M2's full-size alpha1 (BENCHMARKS.md 14.5): nearly a line over the range.
+const ALPHA1: Saturating = Saturating {
+    base_deg: 26.85,
+    rise_deg: 39.36,
+    start_deg: 10.0,
+    scale_deg: 99.75,
+};
+
+/// Cross-check: alpha1 and alpha2 fitted to the same runs bend differently, so each has a
+/// leverage of its own, and their fitted angles covary by the runs' residual covariance times
+/// `cross_leverage` (the dot product of the two fits' weights of the runs). Over 2000 draws
+/// with M2's curves, a test's sd of 1 deg in each and a correlation of 0.5: each fitted
+/// angle's variance within 10% of its own leverage, and the covariance within 3 of its standard
+/// errors of 0.5 times the cross leverage, at the knee (12 deg) and past it (25 deg). One
+/// angle's leverage does not stand for the other's: at 12 deg they differ by more than 20%. Two
+/// polynomial fits of one degree on one design have one leverage, and the cross leverage is it.
+#[test]
+fn each_angle_has_its_own_leverage_and_the_two_covary_by_the_cross_leverage() {
+    let xs = design(3);
+    let rho: f64 = 0.5;
+    let exact =
+        |curve: Saturating| -> Vec<(f64, f64)> { xs.iter().map(|&x| (x, curve.eval(x))).collect() };
+    let fit1 = ResponseFit::fit_saturating(&exact(ALPHA1)).expect("five angles");
+    let fit2 = ResponseFit::fit_saturating(&exact(ALPHA2)).expect("five angles");
+    let (h1, h2) = (fit1.leverage(12.0), fit2.leverage(12.0));
+    assert!((h2 / h1 - 1.0).abs() > 0.2, "leverages {h1} and {h2}");
+    let mut rng = ChaCha8Rng::seed_from_u64(36);
+    for x0 in [12.0, 25.0] {
+        let draws = 2000;
+        let mut samples = Vec::new();
+        for _ in 0..draws {
+            let (mut p1, mut p2) = (Vec::new(), Vec::new());
+            for &x in &xs {
+                let z1: f64 = StandardNormal.sample(&mut rng);
+                let z2: f64 = StandardNormal.sample(&mut rng);
+                p1.push((x, ALPHA1.eval(x) + z1));
+                p2.push((x, ALPHA2.eval(x) + rho * z1 + (1.0 - rho * rho).sqrt() * z2));
+            }
+            let f1 = ResponseFit::fit_saturating(&p1).expect("five angles");
+            let f2 = ResponseFit::fit_saturating(&p2).expect("five angles");
+            let cross = f1.cross_leverage(&f2, &f1.cross_gram(&f2), x0);
+            samples.push((
+                f1.eval(x0),
+                f2.eval(x0),
+                f1.leverage(x0),
+                f2.leverage(x0),
+                cross,
+            ));
+        }
+        let n = draws as f64;
+        let mean =
+            |k: fn(&(f64, f64, f64, f64, f64)) -> f64| samples.iter().map(k).sum::<f64>() / n;
+        let (m1, m2) = (mean(|s| s.0), mean(|s| s.1));
+        let moment = |f: &dyn Fn(&(f64, f64, f64, f64, f64)) -> f64| {
+            samples.iter().map(f).sum::<f64>() / (n - 1.0)
+        };
+        let v1 = moment(&|s| (s.0 - m1).powi(2));
+        let v2 = moment(&|s| (s.1 - m2).powi(2));
+        let c12 = moment(&|s| (s.0 - m1) * (s.1 - m2));
+        let (h1, h2, h12) = (mean(|s| s.2), mean(|s| s.3), mean(|s| s.4));
+        assert!(
+            (v1 / h1 - 1.0).abs() < 0.10,
+            "at {x0}: alpha1 {v1} against {h1}"
+        );
+        assert!(
+            (v2 / h2 - 1.0).abs() < 0.10,
+            "at {x0}: alpha2 {v2} against {h2}"
+        );
+        let se = ((v1 * v2 + c12 * c12) / n).sqrt();
+        assert!(
+            (c12 - rho * h12).abs() < 3.0 * se,
+            "at {x0}: covariance {c12} against {} (SE {se})",
+            rho * h12
+        );
+    }
+    let line = |a: f64, b: f64| -> Vec<(f64, f64)> { xs.iter().map(|&x| (x, a + b * x)).collect() };
+    let (q1, q2) = (
+        ResponseFit::fit(&line(1.0, 0.3), 2).expect("five angles"),
+        ResponseFit::fit(&line(4.0, -0.1), 2).expect("five angles"),
+    );
+    let cross = q1.cross_leverage(&q2, &q1.cross_gram(&q2), 20.0);
+    assert!((cross / q1.leverage(20.0) - 1.0).abs() < 1e-9, "{cross}");
 }
