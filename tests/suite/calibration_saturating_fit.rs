@@ -131,25 +131,22 @@ fn each_angle_has_its_own_leverage_and_the_two_covary_by_the_cross_leverage() {
             let f1 = ResponseFit::fit_saturating(&p1).expect("five angles");
             let f2 = ResponseFit::fit_saturating(&p2).expect("five angles");
             let cross = f1.cross_leverage(&f2, &f1.cross_gram(&f2), x0);
-            samples.push((
+            samples.push([
                 f1.eval(x0),
                 f2.eval(x0),
                 f1.leverage(x0),
                 f2.leverage(x0),
                 cross,
-            ));
+            ]);
         }
         let n = draws as f64;
-        let mean =
-            |k: fn(&(f64, f64, f64, f64, f64)) -> f64| samples.iter().map(k).sum::<f64>() / n;
-        let (m1, m2) = (mean(|s| s.0), mean(|s| s.1));
-        let moment = |f: &dyn Fn(&(f64, f64, f64, f64, f64)) -> f64| {
-            samples.iter().map(f).sum::<f64>() / (n - 1.0)
-        };
-        let v1 = moment(&|s| (s.0 - m1).powi(2));
-        let v2 = moment(&|s| (s.1 - m2).powi(2));
-        let c12 = moment(&|s| (s.0 - m1) * (s.1 - m2));
-        let (h1, h2, h12) = (mean(|s| s.2), mean(|s| s.3), mean(|s| s.4));
+        let mean = |k: usize| samples.iter().map(|s: &[f64; 5]| s[k]).sum::<f64>() / n;
+        let (m1, m2) = (mean(0), mean(1));
+        let moment = |f: &dyn Fn(&[f64; 5]) -> f64| samples.iter().map(f).sum::<f64>() / (n - 1.0);
+        let v1 = moment(&|s| (s[0] - m1).powi(2));
+        let v2 = moment(&|s| (s[1] - m2).powi(2));
+        let c12 = moment(&|s| (s[0] - m1) * (s[1] - m2));
+        let (h1, h2, h12) = (mean(2), mean(3), mean(4));
         assert!(
             (v1 / h1 - 1.0).abs() < 0.10,
             "at {x0}: alpha1 {v1} against {h1}"
