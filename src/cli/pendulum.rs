@@ -42,6 +42,14 @@ pub struct PendulumArgs {
     /// Time step as a fraction of the engine's stable limit.
     #[arg(long, default_value_t = PendulumSetup::default().time_step_fraction)]
     pub time_step_fraction: f64,
+    /// The plane condition: the largest angle of a grain's velocity out of the swing plane
+    /// after the impact for it to count [deg].
+    #[arg(long, default_value_t = PendulumSetup::default().max_out_of_plane_deg)]
+    pub max_out_of_plane_deg: f64,
+    /// The central-impact condition: the largest share of the approach's kinetic energy
+    /// carried away as rotation for an impact to count [-]; 1 keeps every impact.
+    #[arg(long, default_value_t = PendulumSetup::default().max_spin_share)]
+    pub max_spin_share: f64,
     /// Also calibrate the contact e against the material's pendulum records: `--impacts`
     /// impacts at each of these contact e (ascending, comma-separated), e.g. 0.5,0.7,0.9,1.
     #[arg(long, value_delimiter = ',')]
@@ -74,6 +82,8 @@ pub fn run_pendulum(args: &PendulumArgs) -> ExitCode {
         release_deg: args.release_deg,
         start_deg: args.start_deg,
         time_step_fraction: args.time_step_fraction,
+        max_out_of_plane_deg: args.max_out_of_plane_deg,
+        max_spin_share: args.max_spin_share,
         ..PendulumSetup::default()
     };
     let campaign = match run_campaign(&material, &setup, args.impacts, args.seed) {

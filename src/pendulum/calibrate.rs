@@ -16,7 +16,8 @@ use crate::material::Summary;
 pub struct RestitutionPoint {
     pub contact_e: f64,
     pub impacts: usize,
-    /// e read off the accepted impacts (from the velocities); None when none was accepted.
+    /// e read off the accepted impacts (from the energy balance, Eq. 4, as the lab's summary
+    /// reads its records); None when none was accepted.
     pub accepted: Option<Summary>,
 }
 
@@ -79,7 +80,7 @@ pub fn calibrate_restitution(
         let read: Vec<f64> = impacts_between(solid, &at, grains, impacts, seed)?
             .into_iter()
             .filter(|(_, _, i)| i.accepted)
-            .map(|(_, _, i)| i.result.e_velocity)
+            .filter_map(|(_, _, i)| i.result.e_energy)
             .collect();
         data.extend(read.iter().map(|&r| (e, r)));
         points.push(RestitutionPoint {

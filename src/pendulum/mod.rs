@@ -56,6 +56,14 @@ pub struct PendulumSetup {
     /// Largest angle of a grain's velocity out of the swing plane (x, z) after the impact for
     /// the impact to count, the lab's plane condition [deg].
     pub max_out_of_plane_deg: f64,
+    /// Largest share of the approach's kinetic energy that the two grains carry away as
+    /// rotation for the impact to count, the central-impact condition [-]; 1 keeps every
+    /// impact. A grain seen spinning after the impact was struck off its centre, and an
+    /// eccentric impact reads far below the contact law's e (BENCHMARKS.md 15.1); the lab's
+    /// tracking sees the spin where it cannot see the lever arm. The paper states only the
+    /// plane condition: 0.02 is this project's choice, the share under which M2's clumps read
+    /// the contact law's e with the lab's spread (BENCHMARKS.md 15.2).
+    pub max_spin_share: f64,
 }
 
 impl Default for PendulumSetup {
@@ -69,6 +77,7 @@ impl Default for PendulumSetup {
             time_step_fraction: 0.025,
             quiet_after_s: 0.01,
             max_out_of_plane_deg: 5.0,
+            max_spin_share: 0.02,
         }
     }
 }
@@ -112,7 +121,8 @@ pub struct SimulatedImpact {
     /// lab's evaluation makes of it.
     pub record: PendulumRecord,
     pub result: PendulumResult,
-    /// The lab's plane condition and its record filters all pass.
+    /// The lab's record filters, its plane condition and the central-impact condition
+    /// ([`PendulumSetup::max_spin_share`]) all pass.
     pub accepted: bool,
 }
 
@@ -287,7 +297,10 @@ fn read_impact(
         v_b_after_m_s: vb1.x,
     };
     let result = evaluate(&record);
-    let accepted = result.accepted && out_of_plane_deg <= setup.max_out_of_plane_deg;
+    let translational_before_j = translational(ma, va0) + translational(mb, vb0);
+    let accepted = result.accepted
+        && out_of_plane_deg <= setup.max_out_of_plane_deg
+        && rotational_after_j <= setup.max_spin_share * translational_before_j;
     SimulatedImpact {
         m_a_kg: ma,
         m_b_kg: mb,
@@ -299,7 +312,7 @@ fn read_impact(
         contacts,
         out_of_plane_deg,
         lever_arm_m,
-        translational_before_j: translational(ma, va0) + translational(mb, vb0),
+        translational_before_j,
         translational_after_j: translational(ma, va1) + translational(mb, vb1),
         rotational_after_j,
         dissipated_j,
@@ -362,6 +375,9 @@ fn validate(setup: &PendulumSetup) -> Result<(), EngineError> {
     }
     if !(setup.max_out_of_plane_deg >= 0.0 && setup.max_out_of_plane_deg <= 90.0) {
         return bad("max_out_of_plane_deg", "must be in [0, 90] deg");
+    }
+    if !(setup.max_spin_share >= 0.0 && setup.max_spin_share <= 1.0) {
+        return bad("max_spin_share", "must be in [0, 1]");
     }
     Ok(())
 }
