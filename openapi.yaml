@@ -881,6 +881,7 @@ components:
                   v_a_after_m_s: { type: number }
                   v_b_after_m_s: { type: number }
             values: { type: array, items: { type: number }, description: "coefficients measured by other means [-]" }
+            contact_e: { type: number, minimum: 0, maximum: 1, exclusiveMinimum: true, description: "the contact law's e the deposit tests simulate with, calibrated to the pendulum (`repose pendulum --calibrate-e`, a pendulum job's calibration) [-]; without it the mean of the accepted records and values" }
         test:
           type: object
           additionalProperties: false
@@ -915,7 +916,7 @@ components:
       type: object
       additionalProperties: false
       description: The derived grading, restitution and deposit statistics, and each template's size figures
-      required: [valid, errors, name, grading, restitution, deposit, templates]
+      required: [valid, errors, name, grading, restitution, contact_restitution, deposit, templates]
       properties:
         valid: { type: boolean }
         errors:
@@ -964,6 +965,9 @@ components:
               nullable: true
               description: "the accepted coefficients"
               anyOf: [{ $ref: "#/components/schemas/BoxStats" }]
+        contact_restitution:
+          nullable: true
+          anyOf: [{ $ref: "#/components/schemas/ContactRestitution" }]
         deposit:
           type: object
           nullable: true
@@ -988,6 +992,14 @@ components:
               flatness: { type: number, description: S/I }
               sphericity: { type: number, description: "Sneed and Folk's maximum projection sphericity (S^2/(L I))^(1/3)" }
               volume_error: { type: number, description: "the clump's volume against its source solid's, V_clump / V_source - 1 (when the template gives source_volume)" }
+    ContactRestitution:
+      type: object
+      additionalProperties: false
+      description: "The contact law's e the simulations use, and its source: the material's calibrated restitution.contact_e, the mean of its accepted records and values (the paper's practice), or 0.9 without any"
+      required: [e, source]
+      properties:
+        e: { type: number, description: "[-]" }
+        source: { type: string, enum: [calibrated, lab_mean, default] }
     ResolvedJobRequest:
       type: object
       additionalProperties: false
@@ -1020,7 +1032,7 @@ components:
     JobSummary:
       type: object
       additionalProperties: false
-      required: [kind, runs, no_deposit_runs, frictions, calibration, design, engine, superseded_runs]
+      required: [kind, runs, no_deposit_runs, frictions, calibration, design, engine, restitution, superseded_runs]
       properties:
         kind: { type: string, enum: [sweep, calibration] }
         runs: { type: integer }
@@ -1061,6 +1073,10 @@ components:
             stop: { type: string, enum: [target_width, budget, unreachable, lab_limited] }
             stop_text: { type: string }
         engine: { type: string, nullable: true, description: "fingerprint of the engine that computed every run" }
+        restitution:
+          nullable: true
+          description: "the contact law's e every run used, and its source"
+          anyOf: [{ $ref: "#/components/schemas/ContactRestitution" }]
         superseded_runs: { type: integer, description: "runs of another engine found at the start and recomputed" }
     Calibration:
       type: object

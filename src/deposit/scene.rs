@@ -184,11 +184,7 @@ impl TestInputs {
         fidelity: Fidelity,
     ) -> Self {
         let report = material.report();
-        let restitution = report
-            .restitution
-            .as_ref()
-            .and_then(|r| r.summary)
-            .map_or(0.9, |s| s.mean);
+        let restitution = material.contact_restitution().e;
         let d50 = report.grading.map_or(0.01, |g| g.d50_mm * 1e-3);
         Self {
             friction_deg,

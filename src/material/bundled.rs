@@ -408,6 +408,7 @@ pub fn bundled_material_with(
         restitution: RestitutionData {
             pendulum,
             values: Vec::new(),
+            contact_e: None,
         },
         test: TestGeometry {
             cylinder_diameter_mm: 144.0,

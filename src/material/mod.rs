@@ -34,7 +34,7 @@ pub use shape::{
 pub use stats::{Summary, quantile};
 pub use validate::{ValidationError, parse, validate};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::dem::{ClumpTemplate, EngineError};
 
@@ -75,9 +75,35 @@ pub struct CheckReport {
     pub name: Option<String>,
     pub grading: Option<GradingSummary>,
     pub restitution: Option<RestitutionSummary>,
+    /// The contact law's e the simulations use, and its source.
+    pub contact_restitution: Option<ContactRestitution>,
     pub deposit: Option<DepositSummary>,
     pub templates: Vec<TemplateReport>,
 }
+
+/// The contact law's coefficient of restitution a material's simulations use, and where it
+/// came from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactRestitution {
+    /// [-]
+    pub e: f64,
+    pub source: RestitutionSource,
+}
+
+/// Where a [`ContactRestitution`] came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RestitutionSource {
+    /// The material's `restitution.contact_e`, calibrated to the pendulum.
+    Calibrated,
+    /// The mean e of the accepted records and values, the paper's practice.
+    LabMean,
+    /// No accepted record: the paper's 0.9.
+    Default,
+}
+
+/// The paper's e when a material has no accepted record [-].
+pub const DEFAULT_RESTITUTION: f64 = 0.9;
 
 /// A validated material with its templates built.
 #[derive(Debug, Clone)]
@@ -143,6 +169,26 @@ impl Material {
         )
     }
 
+    /// The contact law's e its simulations use: the calibrated `restitution.contact_e` when
+    /// given, else the mean of the accepted records and values, else [`DEFAULT_RESTITUTION`].
+    pub fn contact_restitution(&self) -> ContactRestitution {
+        let r = &self.definition.restitution;
+        match (r.contact_e, summarise(r).summary) {
+            (Some(e), _) => ContactRestitution {
+                e,
+                source: RestitutionSource::Calibrated,
+            },
+            (None, Some(s)) => ContactRestitution {
+                e: s.mean,
+                source: RestitutionSource::LabMean,
+            },
+            (None, None) => ContactRestitution {
+                e: DEFAULT_RESTITUTION,
+                source: RestitutionSource::Default,
+            },
+        }
+    }
+
     /// The derived quantities.
     pub fn report(&self) -> CheckReport {
         let d = &self.definition;
@@ -158,6 +204,7 @@ impl Material {
             name: Some(d.name.clone()),
             grading: self.grading.summary(),
             restitution: Some(summarise(&d.restitution)),
+            contact_restitution: Some(self.contact_restitution()),
             deposit: Some(DepositSummary {
                 alpha1_deg: Summary::of(&all(|t| &t.alpha1_deg)),
                 alpha2_deg: Summary::of(&all(|t| &t.alpha2_deg)),
@@ -196,6 +243,7 @@ pub fn check(text: &str) -> (CheckReport, Option<Material>) {
         name: None,
         grading: None,
         restitution: None,
+        contact_restitution: None,
         deposit: None,
         templates: Vec::new(),
     };

@@ -146,6 +146,12 @@ pub struct RestitutionData {
     /// Coefficients measured by other means.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub values: Vec<f64>,
+    /// The contact law's e the deposit tests simulate with, when it was calibrated to the
+    /// pendulum (`repose pendulum --calibrate-e`, BENCHMARKS.md 15.2) [-], in (0, 1]. Without
+    /// it they take the mean of the records and values, as the paper does
+    /// ([`crate::material::Material::contact_restitution`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_e: Option<f64>,
 }
 
 /// One double-pendulum impact: masses [kg] and velocities along the line of impact [m/s],
@@ -227,7 +233,7 @@ const WALL: &[&str] = &["youngs_pa", "poisson", "friction_deg", "plate_friction_
 const SIEVE: &[&str] = &["size_mm", "passing_pct"];
 const CLUMP: &[&str] = &["name", "spheres", "weight", "source_volume"];
 const DEPOSIT: &[&str] = &["alpha1_deg", "alpha2_deg"];
-const RESTITUTION: &[&str] = &["pendulum", "values"];
+const RESTITUTION: &[&str] = &["pendulum", "values", "contact_e"];
 const PENDULUM: &[&str] = &[
     "m_a_kg",
     "m_b_kg",

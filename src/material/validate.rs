@@ -327,6 +327,14 @@ fn restitution(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {
             ));
         }
     }
+    if let Some(v) = r.contact_e
+        && !(v.is_finite() && v > 0.0 && v <= 1.0)
+    {
+        e.push(error(
+            "restitution.contact_e",
+            format!("the contact law's e must lie in (0, 1], got {v}"),
+        ));
+    }
 }
 
 fn test_geometry(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {

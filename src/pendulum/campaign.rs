@@ -65,6 +65,7 @@ pub fn run_campaign(
     let simulated = summarise(&RestitutionData {
         pendulum: accepted,
         values: Vec::new(),
+        contact_e: None,
     })
     .summary;
     Ok(PendulumCampaign {

@@ -10,7 +10,7 @@ use crate::calibration::{
 };
 use crate::deposit::{DirectionAngles, Profile, ProfileMode, TestResult};
 use crate::figures::{FigureError, deposit_svg};
-use crate::material::{Material, Summary};
+use crate::material::{ContactRestitution, Material, Summary};
 
 /// Observation directions of a deposit (the lab's eight).
 pub const DIRECTIONS: usize = 8;
@@ -30,6 +30,9 @@ pub struct JobSummary {
     pub design: Option<DesignReport>,
     /// The engine fingerprint that computed every run (set by the worker).
     pub engine: Option<String>,
+    /// The contact law's e every run used and where it came from (set by the worker; the
+    /// material's calibrated `restitution.contact_e`, or its records' mean).
+    pub restitution: Option<ContactRestitution>,
     /// Runs of another engine found when the job started, moved to `superseded_runs` and
     /// recomputed.
     pub superseded_runs: u64,
@@ -118,6 +121,7 @@ impl JobSummary {
             calibration,
             design,
             engine: None,
+            restitution: None,
             superseded_runs: 0,
         }
     }

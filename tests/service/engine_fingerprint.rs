@@ -1,7 +1,8 @@
 //! Every stored run records the engine that computed it, and a job resumed on another engine
 //! recomputes that engine's runs instead of mixing two engines in one result (cross-check
 //! tier: the same job's runs against the worker's own fingerprint). The stale run is kept in
-//! `superseded_runs` and the job's summary counts it.
+//! `superseded_runs` and the job's summary counts it; the summary also names the contact e the
+//! runs used and its source.
 
 use crate::common::*;
 use repose::deposit::Fidelity;
@@ -63,6 +64,10 @@ async fn runs_of_another_engine_are_recomputed(backend: Backend) {
     assert_eq!(job.status, "succeeded", "{:?}", job.error);
     let summary: serde_json::Value = serde_json::from_str(job.summary.as_deref().unwrap()).unwrap();
     assert_eq!(summary["superseded_runs"], 1, "{summary}");
+    // The contact e every run used, and where it came from: M2 has no calibrated one.
+    assert_eq!(summary["restitution"]["source"], "lab_mean", "{summary}");
+    let e = summary["restitution"]["e"].as_f64().unwrap();
+    assert!((e - 0.896).abs() < 0.001, "{summary}");
     let engine = summary["engine"].as_str().unwrap().to_string();
     assert_eq!(engine.len(), 16);
     assert_ne!(engine, "0000000000000000");

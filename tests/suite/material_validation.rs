@@ -209,3 +209,38 @@ fn the_alpha1_window_is_the_labs_protocol() {
     assert!((d50 - 12.4).abs() < 0.05);
     assert_eq!(window(&m2()).0, repose::deposit::DEFAULT_WINDOW_GRAINS);
 }
+
+/// A contact e calibrated to the pendulum (`restitution.contact_e`) is what the deposit tests
+/// simulate with, and the material says so; without it, the mean of the accepted records (the
+/// paper's practice). Out of (0, 1] it is refused, naming the field.
+#[test]
+fn a_calibrated_contact_e_replaces_the_records_mean() {
+    use repose::material::{Material, RestitutionSource};
+    let restitution = |v: &Value| {
+        let m = Material::new(parse(&v.to_string()).unwrap()).unwrap();
+        let inputs = repose::deposit::TestInputs::for_material(
+            &m,
+            30.0,
+            1,
+            repose::deposit::Fidelity::default(),
+        );
+        (m.contact_restitution(), inputs.restitution)
+    };
+    let (raw, e) = restitution(&m2());
+    assert_eq!(raw.source, RestitutionSource::LabMean);
+    assert!((raw.e - 0.896).abs() < 0.001 && e == raw.e, "{raw:?}");
+    let mut v = m2();
+    v["restitution"]["contact_e"] = json!(0.93);
+    let (calibrated, e) = restitution(&v);
+    assert_eq!(calibrated.source, RestitutionSource::Calibrated);
+    assert!(calibrated.e == 0.93 && e == 0.93, "{calibrated:?}");
+    for bad in [json!(0.0), json!(1.5), json!(-0.2)] {
+        let mut v = m2();
+        v["restitution"]["contact_e"] = bad.clone();
+        assert!(
+            has(&errors(&v), "restitution.contact_e", "(0, 1]"),
+            "{bad}: {:?}",
+            errors(&v)
+        );
+    }
+}

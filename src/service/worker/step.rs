@@ -216,6 +216,11 @@ impl Worker {
         };
         let mut summary = JobSummary::new(spec.kind(), &runs, calibration);
         summary.engine = Some(engine.to_string());
+        summary.restitution = match self.job_inputs(&job.id).await {
+            Ok(i) => Some(i.material.contact_restitution()),
+            Err(super::InputsError::Store(e)) => return Err(e),
+            Err(super::InputsError::Unusable(_)) => None,
+        };
         summary.superseded_runs = self.store.superseded_count(&job.id).await?;
         Ok(Planned {
             steps,
