@@ -163,6 +163,7 @@ mod tests {
                 record(0.1, 0.1, 1.0, 0.0, 0.0, 1.3),
             ],
             values: vec![0.9],
+            contact_e: None,
         });
         assert_eq!(s.summary.unwrap().n, 2);
     }
