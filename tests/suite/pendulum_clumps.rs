@@ -76,3 +76,45 @@ fn the_pendulum_s_e_spreads_less_for_rounder_clumps() {
         assert!(w[0].2 < w[1].2 && w[0].1 > w[1].1, "{spreads:?}");
     }
 }
+
+/// Empirical: the central-impact condition (`max_spin_share`, 2% of the approach's energy
+/// left as rotation) keeps the impacts whose normal passes near both centres, and those read
+/// nearly the contact law's e (BENCHMARKS.md 15.2), where all impacts of the same dimers read
+/// far less; with the condition off (1) more impacts count, and lower ones.
+#[test]
+fn the_central_impact_condition_keeps_impacts_that_read_the_contact_e() {
+    let setup = PendulumSetup::default();
+    let all = impacts(0.6, &setup, 80);
+    let accepted: Vec<&SimulatedImpact> = all.iter().filter(|i| i.accepted).collect();
+    assert!(!accepted.is_empty());
+    for i in &accepted {
+        assert!(
+            i.rotational_after_j <= setup.max_spin_share * i.translational_before_j,
+            "{i:?}"
+        );
+    }
+    let mean = |v: &[&SimulatedImpact]| {
+        v.iter().filter_map(|i| i.result.e_energy).sum::<f64>() / v.len() as f64
+    };
+    let everything: Vec<&SimulatedImpact> = all.iter().collect();
+    let (central, overall) = (mean(&accepted), mean(&everything));
+    assert!(
+        (central - setup.restitution).abs() < 0.03 && overall < setup.restitution - 0.05,
+        "accepted {central} of {}, all {overall}",
+        accepted.len()
+    );
+    let lenient = PendulumSetup {
+        max_spin_share: 1.0,
+        ..setup
+    };
+    let more: Vec<SimulatedImpact> = impacts(0.6, &lenient, 80)
+        .into_iter()
+        .filter(|i| i.accepted)
+        .collect();
+    let more: Vec<&SimulatedImpact> = more.iter().collect();
+    assert!(
+        more.len() > accepted.len() && mean(&more) < central,
+        "{}",
+        mean(&more)
+    );
+}
