@@ -73,7 +73,7 @@ fn calibrate_request(args: &CalibrateArgs, material_id: String) -> Result<JobReq
         } else {
             service::request::JobKind::Calibration
         }),
-        friction_deg: sweep.then(|| args.friction_deg.clone()),
+        friction_deg: sweep.then(|| service::request::FrictionDeg::List(args.friction_deg.clone())),
         replicates: args.replicates,
         objective: args.objective,
         friction_range_deg: range,
@@ -82,6 +82,7 @@ fn calibrate_request(args: &CalibrateArgs, material_id: String) -> Result<JobReq
         target_interval_deg: args.target_interval_deg,
         max_runs: args.max_runs,
         fidelity: Some(fidelity),
+        ..JobRequest::default()
     })
 }
 

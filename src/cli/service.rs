@@ -43,6 +43,9 @@ pub struct ServeArgs {
     /// Most triangles a mesh of POST /v1/clumps may have.
     #[arg(long, env = "REPOSE_MAX_MESH_TRIANGLES", default_value_t = Limits::default().max_mesh_triangles)]
     pub max_mesh_triangles: usize,
+    /// Most pendulum impacts one job may simulate (its impacts x (1 + its calibrate_e)).
+    #[arg(long, env = "REPOSE_MAX_PENDULUM_IMPACTS", default_value_t = Limits::default().max_pendulum_impacts)]
+    pub max_pendulum_impacts: usize,
     /// API token: when set, every route but /health needs `Authorization: Bearer <token>`
     /// (prefer the environment variable: a flag shows in the process list).
     #[arg(long, env = "REPOSE_API_TOKEN", hide_env_values = true)]
@@ -113,6 +116,7 @@ pub fn run_serve(args: ServeArgs) -> ExitCode {
             max_queued_jobs: args.max_queued_jobs,
             max_mesh_bytes: args.max_mesh_bytes,
             max_mesh_triangles: args.max_mesh_triangles,
+            max_pendulum_impacts: args.max_pendulum_impacts,
         },
         api_token: args.api_token.filter(|t| !t.is_empty()),
         lease: args.worker.lease(),

@@ -292,15 +292,19 @@ pub struct Links {
     pub this: String,
     pub runs_csv: String,
     pub summary_csv: String,
+    /// Pendulum jobs only: their impacts.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub impacts_csv: Option<String>,
     pub cancel: String,
 }
 
 impl Links {
-    fn of(id: &str) -> Self {
+    fn of(id: &str, kind: &str) -> Self {
         Self {
             this: format!("/v1/jobs/{id}"),
             runs_csv: format!("/v1/jobs/{id}/runs.csv"),
             summary_csv: format!("/v1/jobs/{id}/summary.csv"),
+            impacts_csv: (kind == "pendulum").then(|| format!("/v1/jobs/{id}/impacts.csv")),
             cancel: format!("/v1/jobs/{id}/cancel"),
         }
     }
@@ -352,7 +356,7 @@ pub async fn job_view(state: &AppState, job: JobRow) -> Result<JobView, ApiError
         Vec::new()
     };
     Ok(JobView {
-        links: Links::of(&job.id),
+        links: Links::of(&job.id, &job.kind),
         request: serde_json::from_str(&job.request).ok(),
         summary: job
             .summary

@@ -72,13 +72,17 @@ pub struct Limits {
     pub max_mesh_bytes: usize,
     /// Most triangles such a mesh may have.
     pub max_mesh_triangles: usize,
+    /// Most pendulum impacts one job may simulate: its campaign's `impacts` and as many at
+    /// each contact e of its calibration (`impacts x (1 + calibrate_e)`).
+    pub max_pendulum_impacts: usize,
 }
 
 impl Default for Limits {
     /// 1 MiB bodies (the bundled materials are 20-30 kB), 500 runs per job, 100,000 spheres per
     /// run (a full 8 kg M2 test is about 30,000), 100 queued jobs; meshes of 32 MiB and 500,000
     /// triangles (a binary STL holds 50 bytes a triangle; a grain's scan decimated for
-    /// clumping needs tens of thousands).
+    /// clumping needs tens of thousands); 20,000 pendulum impacts a job (an impact of two M2
+    /// clumps takes about 0.1 s of a core: under an hour on two cores).
     fn default() -> Self {
         Self {
             max_body_bytes: 1 << 20,
@@ -87,6 +91,7 @@ impl Default for Limits {
             max_queued_jobs: 100,
             max_mesh_bytes: 32 << 20,
             max_mesh_triangles: 500_000,
+            max_pendulum_impacts: 20_000,
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod client;
 pub mod config;
 pub mod db;
 pub mod error;
+pub mod impacts;
 pub mod page;
 pub mod request;
 pub mod results;

@@ -33,6 +33,10 @@ pub struct JobSummary {
     /// Runs of another engine found when the job started, moved to `superseded_runs` and
     /// recomputed.
     pub superseded_runs: u64,
+    /// Pendulum jobs only: the campaign without its impacts (counted; `impacts.csv` has
+    /// them), and the calibration of the contact e when asked ([`crate::service::impacts`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pendulum: Option<serde_json::Value>,
 }
 
 /// How a calibration's adaptive design went.
@@ -119,6 +123,7 @@ impl JobSummary {
             design,
             engine: None,
             superseded_runs: 0,
+            pendulum: None,
         }
     }
 }
@@ -267,7 +272,7 @@ pub fn angles(runs: &[RunRow]) -> Vec<RunAngles> {
         .collect()
 }
 
-fn cell(v: Option<f64>) -> String {
+pub(super) fn cell(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
 
@@ -405,7 +410,7 @@ pub fn summary_csv(
     into_string(w)
 }
 
-fn into_string(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error> {
+pub(super) fn into_string(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error> {
     let bytes = w
         .into_inner()
         .map_err(|e| csv::Error::from(e.into_error()))?;
@@ -438,6 +443,10 @@ impl AnglesPlan {
             },
             Plan::Sweep { friction_deg } => Self::Sweep {
                 friction_deg: Some(friction_deg.clone()),
+            },
+            // No deposit: nothing is drawn (the route refuses the kind first).
+            Plan::Pendulum(p) => Self::Sweep {
+                friction_deg: Some(vec![p.friction_deg]),
             },
         }
     }

@@ -12,6 +12,7 @@ mod clumps;
 mod engine_fingerprint;
 mod openapi_contract;
 mod page;
+mod pendulum;
 mod queue;
 mod restart;
 mod run_threads;

@@ -8,7 +8,9 @@
 use proptest::prelude::*;
 use repose::material::{self, BundledMaterial};
 use repose::service::Limits;
-use repose::service::request::{JobKind, JobRequest, design, estimated_spheres, job_spec};
+use repose::service::request::{
+    FrictionDeg, JobKind, JobRequest, design, estimated_spheres, job_spec,
+};
 use serde_json::{Map, Value, json};
 
 /// Integers as a client may send them: small, near a limit, and each width's extremes.
@@ -114,7 +116,7 @@ prop_compose! {
         JobRequest {
             material_id: "m-1".to_string(),
             kind,
-            friction_deg: friction,
+            friction_deg: friction.map(FrictionDeg::List),
             replicates,
             objective: None,
             friction_range_deg: range,
@@ -123,6 +125,7 @@ prop_compose! {
             target_interval_deg: target,
             max_runs,
             fidelity: Some(fidelity),
+            ..JobRequest::default()
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use axum::http::StatusCode;
 
-use super::{JobKind, JobSpec};
+use super::{JobKind, JobSpec, Plan};
 use crate::deposit::Fidelity;
 use crate::material::Material;
 use crate::service::config::Limits;
@@ -34,12 +34,33 @@ pub fn estimated_spheres(material: &Material, fidelity: &Fidelity) -> u64 {
         .sum()
 }
 
-/// Checks the work of a valid spec against the limits: its runs, then its spheres a run.
+/// Checks the work of a valid spec against the limits: its runs, then its spheres a run (a
+/// pendulum's: its impacts in all).
 pub(super) fn within_limits(
     spec: &JobSpec,
     material: &Material,
     limits: &Limits,
 ) -> Result<(), ApiError> {
+    if let Plan::Pendulum(work) = &spec.plan {
+        let impacts = work.total_impacts();
+        if impacts > limits.max_pendulum_impacts as u64 {
+            return Err(ApiError::limit(
+                StatusCode::UNPROCESSABLE_ENTITY,
+                "impacts",
+                format!(
+                    "the job asks for {impacts} impacts (impacts x (1 + the {} contact e of \
+                     calibrate_e)), more than the limit max_pendulum_impacts = {}: fewer \
+                     impacts or contact e",
+                    work.calibrate_e.len(),
+                    limits.max_pendulum_impacts
+                ),
+                "max_pendulum_impacts",
+                limits.max_pendulum_impacts,
+                Some(impacts),
+            ));
+        }
+        return Ok(());
+    }
     let runs = spec.planned_runs();
     if runs > limits.max_runs_per_job as u64 {
         return Err(ApiError::limit(

@@ -34,7 +34,10 @@ pub(super) fn calibration_plan(
     errors: &mut Vec<FieldError>,
 ) -> Plan {
     if request.friction_deg.is_some() {
-        errors.push(FieldError::new("friction_deg", "only for kind sweep"));
+        errors.push(FieldError::new(
+            "friction_deg",
+            "only for kind sweep or pendulum",
+        ));
     }
     let range = request
         .friction_range_deg

@@ -1,12 +1,14 @@
 //! Job requests: what a client may send, how it is read (serde_path_to_error, so a wrong type
 //! names its path; unknown fields rejected), checked, and normalised into the [`JobSpec`] the
 //! worker executes. Each kind's fields are checked beside their bounds (`sweep`,
-//! `calibration`, `fidelity`); the work the whole request implies is then bounded by the
+//! `calibration`, `pendulum`, `fidelity`); the work the whole request implies is then bounded by the
 //! server's limits (`bounds`) before anything is planned or allocated.
 
 mod bounds;
 mod calibration;
 mod fidelity;
+mod friction;
+mod pendulum;
 mod sweep;
 
 use serde::de::DeserializeOwned;
@@ -22,6 +24,8 @@ use crate::material::Material;
 pub use bounds::estimated_spheres;
 pub use calibration::{MAX_DESIGN_POINTS, MAX_STEP_POINTS, default_budget};
 pub use fidelity::fidelity_from;
+pub use friction::FrictionDeg;
+pub use pendulum::{DEFAULT_IMPACTS, PendulumWork};
 
 /// Replicates (runs per friction angle) when a request gives none.
 pub const DEFAULT_REPLICATES: u32 = 3;
@@ -40,6 +44,7 @@ pub const DEFAULT_BUDGET_ANGLES: u32 = 15;
 pub enum JobKind {
     Sweep,
     Calibration,
+    Pendulum,
 }
 
 /// The body of `POST /v1/jobs`.
@@ -48,8 +53,9 @@ pub enum JobKind {
 pub struct JobRequest {
     pub material_id: String,
     pub kind: Option<JobKind>,
-    /// Sweep: the friction angles [deg].
-    pub friction_deg: Option<Vec<f64>>,
+    /// Sweep: the friction angles [deg] (a list); pendulum: the contact friction angle [deg]
+    /// (a number).
+    pub friction_deg: Option<FrictionDeg>,
     /// Runs per friction angle: a sweep's seeds 1..=replicates, the same at every angle; a
     /// calibration's, seeds of their own (`calibration::step_runs`).
     pub replicates: Option<u32>,
@@ -67,6 +73,22 @@ pub struct JobRequest {
     pub max_runs: Option<u32>,
     /// Fidelity knobs by name; missing ones take their defaults.
     pub fidelity: Option<Map<String, Value>>,
+    /// Pendulum: impacts of the campaign, and at each `calibrate_e`.
+    pub impacts: Option<u32>,
+    /// Pendulum: the seed of the grains drawn and of their orientations.
+    pub seed: Option<u64>,
+    /// Pendulum: the contact law's coefficient of restitution [-].
+    pub restitution: Option<f64>,
+    /// Pendulum: the apparatus and the conditions on an impact (`PendulumSetup`).
+    pub string_length_m: Option<f64>,
+    pub release_deg: Option<f64>,
+    pub start_deg: Option<f64>,
+    pub time_step_fraction: Option<f64>,
+    pub max_out_of_plane_deg: Option<f64>,
+    pub max_spin_share: Option<f64>,
+    /// Pendulum: calibrate the contact e against the material's pendulum records at these
+    /// contact e (ascending).
+    pub calibrate_e: Option<Vec<f64>>,
 }
 
 /// What a job simulates, normalised: every default filled in. Stored as the job's `request`.
@@ -97,6 +119,9 @@ pub enum Plan {
         #[serde(default)]
         max_runs: Option<u32>,
     },
+    /// One campaign of `impacts` impacts (and the calibration of the contact e when
+    /// `calibrate_e` lists contact e), one unit of work: its run is (friction_deg, seed).
+    Pendulum(PendulumWork),
 }
 
 fn default_target_interval() -> f64 {
@@ -108,12 +133,16 @@ impl JobSpec {
         match self.plan {
             Plan::Sweep { .. } => JobKind::Sweep,
             Plan::Calibration { .. } => JobKind::Calibration,
+            Plan::Pendulum(_) => JobKind::Pendulum,
         }
     }
 
-    /// The seeds of every friction angle.
+    /// The seeds of every friction angle (a pendulum's campaign: its own seed).
     pub fn seeds(&self) -> std::ops::RangeInclusive<u64> {
-        1..=u64::from(self.replicates)
+        match &self.plan {
+            Plan::Pendulum(p) => p.seed..=p.seed,
+            _ => 1..=u64::from(self.replicates),
+        }
     }
 
     /// Simulations planned: a sweep's, or a calibration's budget (it may stop before); in
@@ -124,6 +153,7 @@ impl JobSpec {
                 (friction_deg.len() as u64).saturating_mul(u64::from(self.replicates))
             }
             Plan::Calibration { .. } => self.design().map_or(0, |d| d.max_runs as u64),
+            Plan::Pendulum(_) => 1,
         }
     }
 
@@ -178,16 +208,28 @@ pub fn job_spec(
     limits: &Limits,
 ) -> Result<JobSpec, ApiError> {
     let mut errors = Vec::new();
-    let replicates = request.replicates.unwrap_or(DEFAULT_REPLICATES);
+    let pendulum = request.kind == Some(JobKind::Pendulum);
+    // A pendulum's campaign is one unit of work: one "replicate", no deposit fidelity.
+    let replicates = if pendulum {
+        1
+    } else {
+        request.replicates.unwrap_or(DEFAULT_REPLICATES)
+    };
     if replicates == 0 {
         errors.push(FieldError::new("replicates", "must be at least 1"));
     }
-    let fidelity = fidelity_from(&request.fidelity.clone().unwrap_or_default())
-        .map_err(|e| errors.extend(e))
-        .ok();
+    let overrides = if pendulum {
+        Map::new()
+    } else {
+        request.fidelity.clone().unwrap_or_default()
+    };
+    let fidelity = fidelity_from(&overrides).map_err(|e| errors.extend(e)).ok();
     let plan = match request.kind {
         None => {
-            errors.push(FieldError::new("kind", "missing: `sweep` or `calibration`"));
+            errors.push(FieldError::new(
+                "kind",
+                "missing: `sweep`, `calibration` or `pendulum`",
+            ));
             None
         }
         Some(JobKind::Sweep) => Some(sweep::sweep_plan(request, &mut errors)),
@@ -198,7 +240,11 @@ pub fn job_spec(
             limits,
             &mut errors,
         )),
+        Some(JobKind::Pendulum) => Some(pendulum::pendulum_plan(request, material, &mut errors)),
     };
+    if !pendulum {
+        pendulum::reject_pendulum_fields(request, &mut errors);
+    }
     let (Some(fidelity), Some(plan), true) = (fidelity, plan, errors.is_empty()) else {
         return Err(ApiError::Invalid(errors));
     };
@@ -211,10 +257,11 @@ pub fn job_spec(
     Ok(spec)
 }
 
-/// The first-stage angles of a calibration.
+/// The first-stage angles of a calibration (a sweep's angles, a pendulum's contact friction).
 pub fn design(plan: &Plan) -> Vec<f64> {
     match plan {
         Plan::Sweep { friction_deg } => friction_deg.clone(),
+        Plan::Pendulum(p) => vec![p.friction_deg],
         Plan::Calibration {
             friction_range_deg,
             design_points: n,

@@ -1,11 +1,11 @@
 //! A sweep's fields: the friction angles, each in (0, 90) deg and listed once.
 
-use super::{JobRequest, Plan};
+use super::{FrictionDeg, JobRequest, Plan};
 use crate::calibration::round_friction;
 use crate::service::error::FieldError;
 
 /// Fields only a calibration takes, each with whether the request gives it.
-fn calibration_only(request: &JobRequest) -> [(&'static str, bool); 6] {
+pub(super) fn calibration_only(request: &JobRequest) -> [(&'static str, bool); 6] {
     [
         ("objective", request.objective.is_some()),
         ("friction_range_deg", request.friction_range_deg.is_some()),
@@ -27,23 +27,32 @@ pub(super) fn sweep_plan(request: &JobRequest, errors: &mut Vec<FieldError>) -> 
             errors.push(FieldError::new(field, "only for kind calibration"));
         }
     }
-    match &request.friction_deg {
-        None => errors.push(FieldError::new(
-            "friction_deg",
-            "missing: a sweep needs the friction angles [deg]",
-        )),
-        Some(list) if list.is_empty() => errors.push(FieldError::new(
-            "friction_deg",
-            "must list at least one friction angle [deg]",
-        )),
-        Some(_) => {}
-    }
-    let list: Vec<f64> = request
-        .friction_deg
-        .iter()
-        .flatten()
-        .map(|&phi| round_friction(phi))
-        .collect();
+    let given: &[f64] = match &request.friction_deg {
+        None => {
+            errors.push(FieldError::new(
+                "friction_deg",
+                "missing: a sweep needs the friction angles [deg]",
+            ));
+            &[]
+        }
+        Some(FrictionDeg::One(_)) => {
+            errors.push(FieldError::new(
+                "friction_deg",
+                "a sweep takes a list of friction angles [deg], e.g. [30]",
+            ));
+            &[]
+        }
+        Some(FrictionDeg::List(list)) => {
+            if list.is_empty() {
+                errors.push(FieldError::new(
+                    "friction_deg",
+                    "must list at least one friction angle [deg]",
+                ));
+            }
+            list
+        }
+    };
+    let list: Vec<f64> = given.iter().map(|&phi| round_friction(phi)).collect();
     for (i, &phi) in list.iter().enumerate() {
         if let Some(p) = friction_problem(phi) {
             errors.push(FieldError::new(format!("friction_deg[{i}]"), p));

@@ -8,6 +8,7 @@ use super::{Body, page, query, svg_response};
 use crate::service::app::{AppState, cancel_job, job_view, load_material, submit_job};
 use crate::service::db::{JobRow, STATUSES};
 use crate::service::error::ApiError;
+use crate::service::impacts::{impacts_csv as write_impacts, pendulum_summary_csv};
 use crate::service::request::{JobRequest, JobSpec, parse_json};
 use crate::service::results::{
     AnglesPlan, JobSummary, angles, angles_figure, answer_of, deposit_figure,
@@ -99,13 +100,46 @@ pub async fn runs_csv(
     csv_response("runs.csv", write_runs(&runs))
 }
 
-/// `GET /v1/jobs/{id}/summary.csv`: per friction angle, from the runs stored so far.
+/// The job `id` unless it is a pendulum job, which has no deposit to draw (404 naming `id`).
+async fn find_deposit_job(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
+    let job = find(state, id).await?;
+    if job.kind == "pendulum" {
+        return Err(ApiError::not_found(
+            "id",
+            format!("job `{id}` is a pendulum job: no deposit (its impacts are impacts.csv)"),
+        ));
+    }
+    Ok(job)
+}
+
+/// `GET /v1/jobs/{id}/impacts.csv`: a pendulum job's impacts, one row each (none until its
+/// campaign is stored); 404 naming `id` for a job of another kind.
+pub async fn impacts_csv(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let job = find(&state, &id).await?;
+    if job.kind != "pendulum" {
+        return Err(ApiError::not_found(
+            "id",
+            format!("job `{id}` is a {} job: no pendulum impacts", job.kind),
+        ));
+    }
+    let runs = state.store.runs(&id).await?;
+    csv_response("impacts.csv", write_impacts(&runs))
+}
+
+/// `GET /v1/jobs/{id}/summary.csv`: per friction angle, from the runs stored so far (a
+/// pendulum job's: its campaign, each contact e calibrated at, and the lab).
 pub async fn summary_csv(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
     let job = find(&state, &id).await?;
     let runs = state.store.runs(&id).await?;
+    if job.kind == "pendulum" {
+        return csv_response("summary.csv", pendulum_summary_csv(&runs));
+    }
     let kind = serde_json::from_value(json!(job.kind))
         .map_err(|e| ApiError::Internal(format!("stored job kind unreadable: {e}")))?;
     let summary = JobSummary::new(kind, &runs, None);
@@ -122,7 +156,7 @@ pub async fn angles_svg(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
-    let job = find(&state, &id).await?;
+    let job = find_deposit_job(&state, &id).await?;
     let spec: JobSpec = serde_json::from_str(&job.request)
         .map_err(|e| ApiError::Internal(format!("stored job request unreadable: {e}")))?;
     let (row, material) = load_material(&state, &job.material_id, "material_id").await?;
@@ -147,7 +181,7 @@ pub async fn deposit_svg(
         .and_then(|(f, s)| Some((f.parse::<f64>().ok()?, s.parse::<u64>().ok()?)))
         .filter(|(f, _)| f.is_finite())
         .ok_or_else(|| ApiError::malformed("run", format!("{rule}, got `{run}`")))?;
-    let job = find(&state, &id).await?;
+    let job = find_deposit_job(&state, &id).await?;
     let row = state
         .store
         .run(&id, friction_deg, seed)

@@ -72,6 +72,7 @@ fn table() -> Vec<Entry> {
         entry("GET", "/v1/jobs/{id}", jobs::show),
         entry("GET", "/v1/jobs/{id}/runs.csv", jobs::runs_csv),
         entry("GET", "/v1/jobs/{id}/summary.csv", jobs::summary_csv),
+        entry("GET", "/v1/jobs/{id}/impacts.csv", jobs::impacts_csv),
         entry("GET", "/v1/jobs/{id}/angles.svg", jobs::angles_svg),
         entry(
             "GET",

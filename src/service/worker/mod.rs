@@ -37,6 +37,7 @@ use tracing::{Instrument, Span, info, info_span, warn};
 
 use super::config::RunThreads;
 use super::db::{ClaimedRun, Store};
+use super::request::Plan;
 use crate::deposit::{TestInputs, engine_fingerprint};
 use crate::material::{self, BundledMaterial};
 use inputs::{InputsError, JobCacheEntry, JobInputs};
@@ -378,15 +379,18 @@ impl Worker {
             local.push((run.job_id.clone(), cancel.clone()));
         }
         let progress: simulate::Progress = Arc::new(Mutex::new(("starting".to_string(), 0.0)));
-        let test = TestInputs::for_material(
-            &inputs.material,
-            run.friction_deg,
-            run.seed,
-            inputs.spec.fidelity,
-        );
+        let task = match &inputs.spec.plan {
+            Plan::Pendulum(work) => simulate::Task::Pendulum(work.clone()),
+            _ => simulate::Task::Deposit(TestInputs::for_material(
+                &inputs.material,
+                run.friction_deg,
+                run.seed,
+                inputs.spec.fidelity,
+            )),
+        };
         let mut done = simulate::start(
             inputs.material.clone(),
-            test,
+            task,
             self.shared.as_ref(),
             threads,
             cancel.clone(),

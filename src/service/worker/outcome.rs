@@ -76,6 +76,20 @@ impl Worker {
                 let row = self.succeeded_row(run, result, outcome.wall_s);
                 self.store_row(run, &row, None).await
             }
+            RunEnd::Pendulum(result) => match serde_json::to_string(result) {
+                Ok(json) => {
+                    let row = RunRow {
+                        status: "succeeded".to_string(),
+                        result: Some(json),
+                        ..self.row(run, outcome.wall_s)
+                    };
+                    self.store_row(run, &row, None).await
+                }
+                Err(e) => {
+                    let message = format!("the campaign cannot be written as JSON: {e}");
+                    self.store_failure(run, &message, outcome.wall_s).await
+                }
+            },
             RunEnd::Cancelled => {}
             RunEnd::Transient(reason) => self.defer(run, reason).await,
             RunEnd::Failed(message) => self.store_failure(run, message, outcome.wall_s).await,

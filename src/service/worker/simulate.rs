@@ -1,5 +1,6 @@
 //! One simulation on rayon threads, never on a tokio one: on the worker's shared pool, or on a
-//! pool of its own on a thread of its own; its end comes back through a channel.
+//! pool of its own on a thread of its own; its end comes back through a channel. A simulation
+//! is a deposit test, or a pendulum job's campaign (one unit of work, its impacts in parallel).
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::AtomicBool;
@@ -12,10 +13,22 @@ use tracing::{Span, info, warn};
 use crate::dem::EngineError;
 use crate::deposit::{ProgressUpdate, TestInputs, TestResult, run_test};
 use crate::material::Material;
+use crate::service::impacts::{PendulumRun, run_pendulum};
+use crate::service::request::PendulumWork;
+
+/// What a run simulates.
+pub enum Task {
+    /// A cylinder-lift test at one friction angle and seed.
+    Deposit(TestInputs),
+    /// A pendulum job's campaign (and calibration): it takes no cancel flag nor reports
+    /// progress, so a cancelled one is found out when it is stored (and not stored).
+    Pendulum(PendulumWork),
+}
 
 /// How one simulation ended.
 pub enum RunEnd {
     Done(Box<TestResult>),
+    Pendulum(Box<PendulumRun>),
     Cancelled,
     /// The engine failed (its guard, a panic): the same inputs would fail again.
     Failed(String),
@@ -42,11 +55,11 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "no message".to_string())
 }
 
-/// Starts the simulation of `inputs` on `shared`, or on `threads` threads of its own; a panic
-/// is a failed run with its message, `cancel` stops it within a step.
+/// Starts the simulation of `task` on `shared`, or on `threads` threads of its own; a panic
+/// is a failed run with its message, `cancel` stops a deposit test within a step.
 pub fn start(
     material: Arc<Material>,
-    inputs: TestInputs,
+    task: Task,
     shared: Option<&Arc<rayon::ThreadPool>>,
     threads: usize,
     cancel: Arc<AtomicBool>,
@@ -75,10 +88,17 @@ pub fn start(
                 p.1 = u.simulated_s;
             }
         };
-        let end = match catch_unwind(AssertUnwindSafe(|| {
-            run_test(&material, &inputs, &mut report, Some(cancel))
+        let end = match catch_unwind(AssertUnwindSafe(|| match &task {
+            Task::Deposit(inputs) => run_test(&material, inputs, &mut report, Some(cancel))
+                .map(|r| RunEnd::Done(Box::new(r))),
+            Task::Pendulum(work) => {
+                if let Ok(mut p) = progress.lock() {
+                    p.0 = "pendulum".to_string();
+                }
+                run_pendulum(&material, work).map(|r| RunEnd::Pendulum(Box::new(r)))
+            }
         })) {
-            Ok(Ok(result)) => RunEnd::Done(Box::new(result)),
+            Ok(Ok(end)) => end,
             Ok(Err(EngineError::Cancelled { .. })) => RunEnd::Cancelled,
             Ok(Err(e)) => RunEnd::Failed(e.to_string()),
             Err(payload) => RunEnd::Failed(format!(
@@ -94,6 +114,13 @@ pub fn start(
                 alpha2_mean_deg = r.alpha2_mean_deg,
                 no_deposit = r.no_deposit,
                 "run finished"
+            ),
+            RunEnd::Pendulum(r) => info!(
+                wall_s,
+                impacts = r.campaign.impacts.len(),
+                accepted = r.accepted(),
+                calibrated = r.calibration.is_some(),
+                "pendulum campaign finished"
             ),
             RunEnd::Cancelled => info!(wall_s, "run cancelled"),
             RunEnd::Failed(m) | RunEnd::Transient(m) => warn!(wall_s, error = %m, "run failed"),

@@ -10,6 +10,7 @@ use crate::calibration::{
     Calibration, CalibrationSettings, LabTarget, NextStep, calibrate, next_step,
 };
 use crate::service::db::{JobRow, RunRow, StepCommit, StoreError};
+use crate::service::impacts::pendulum_report;
 use crate::service::request::{JobSpec, Plan, design};
 use crate::service::results::{CalibrationOutcome, DesignReport, DesignStep, JobSummary, angles};
 
@@ -215,6 +216,13 @@ impl Worker {
             _ => None,
         };
         let mut summary = JobSummary::new(spec.kind(), &runs, calibration);
+        if let Plan::Pendulum(_) = spec.plan {
+            let stored = runs.iter().find_map(|r| r.result.as_deref()).unwrap_or("");
+            match pendulum_report(stored) {
+                Ok(report) => summary.pendulum = Some(report),
+                Err(message) => return Ok(Planned::failed(steps, runs_total, message)),
+            }
+        }
         summary.engine = Some(engine.to_string());
         summary.superseded_runs = self.store.superseded_count(&job.id).await?;
         Ok(Planned {

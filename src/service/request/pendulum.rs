@@ -1,0 +1,255 @@
+//! A pendulum job's fields: the campaign (impacts, seed), the apparatus and contact law
+//! (`PendulumSetup`, each field in the range the engine takes), and the contact e to
+//! calibrate at. Fields of the other kinds are refused with the field named, and these are
+//! refused with theirs.
+
+use serde::{Deserialize, Serialize};
+
+use super::sweep::calibration_only;
+use super::{FrictionDeg, JobRequest, Plan};
+use crate::material::{Material, summarise};
+use crate::pendulum::{MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup};
+use crate::service::error::FieldError;
+
+/// Impacts of a campaign when a request gives none (as `repose pendulum`).
+pub const DEFAULT_IMPACTS: u32 = 40;
+
+/// A pendulum job's work, every default filled in (stored in the job's request).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PendulumWork {
+    pub impacts: u32,
+    pub seed: u64,
+    pub restitution: f64,
+    pub friction_deg: f64,
+    pub string_length_m: f64,
+    pub release_deg: f64,
+    pub start_deg: f64,
+    pub time_step_fraction: f64,
+    pub max_out_of_plane_deg: f64,
+    pub max_spin_share: f64,
+    /// Empty: no calibration of the contact e.
+    #[serde(default)]
+    pub calibrate_e: Vec<f64>,
+}
+
+impl PendulumWork {
+    /// The engine's setup (its `quiet_after_s` the default).
+    pub fn setup(&self) -> PendulumSetup {
+        PendulumSetup {
+            string_length_m: self.string_length_m,
+            release_deg: self.release_deg,
+            start_deg: self.start_deg,
+            restitution: self.restitution,
+            friction_deg: self.friction_deg,
+            time_step_fraction: self.time_step_fraction,
+            max_out_of_plane_deg: self.max_out_of_plane_deg,
+            max_spin_share: self.max_spin_share,
+            ..PendulumSetup::default()
+        }
+    }
+
+    /// Impacts simulated in all: the campaign's and as many at each contact e calibrated at,
+    /// saturating.
+    pub fn total_impacts(&self) -> u64 {
+        let sets = 1u64.saturating_add(self.calibrate_e.len() as u64);
+        u64::from(self.impacts).saturating_mul(sets)
+    }
+}
+
+/// Fields only a pendulum job takes, each with whether the request gives it.
+fn pendulum_only(request: &JobRequest) -> [(&'static str, bool); 10] {
+    [
+        ("impacts", request.impacts.is_some()),
+        ("seed", request.seed.is_some()),
+        ("restitution", request.restitution.is_some()),
+        ("string_length_m", request.string_length_m.is_some()),
+        ("release_deg", request.release_deg.is_some()),
+        ("start_deg", request.start_deg.is_some()),
+        ("time_step_fraction", request.time_step_fraction.is_some()),
+        (
+            "max_out_of_plane_deg",
+            request.max_out_of_plane_deg.is_some(),
+        ),
+        ("max_spin_share", request.max_spin_share.is_some()),
+        ("calibrate_e", request.calibrate_e.is_some()),
+    ]
+}
+
+/// A sweep's or a calibration's request giving a pendulum's field: each one named.
+pub(super) fn reject_pendulum_fields(request: &JobRequest, errors: &mut Vec<FieldError>) {
+    for (field, present) in pendulum_only(request) {
+        if present {
+            errors.push(FieldError::new(field, "only for kind pendulum"));
+        }
+    }
+}
+
+/// A value in its range, or the range's rule.
+fn in_range(errors: &mut Vec<FieldError>, field: &str, value: f64, ok: bool, rule: &str) -> f64 {
+    if !ok {
+        errors.push(FieldError::new(field, format!("{rule} (got {value})")));
+    }
+    value
+}
+
+/// The pendulum's plan, every problem of its fields added to `errors`: each field's range is
+/// the engine's (`simulate_impact` would refuse it), checked here so that the field is named.
+pub(super) fn pendulum_plan(
+    request: &JobRequest,
+    material: &Material,
+    errors: &mut Vec<FieldError>,
+) -> Plan {
+    for (field, present) in calibration_only(request) {
+        if present {
+            errors.push(FieldError::new(field, "only for kind calibration"));
+        }
+    }
+    if request.replicates.is_some() {
+        errors.push(FieldError::new(
+            "replicates",
+            "not for kind pendulum: one campaign of `impacts` impacts",
+        ));
+    }
+    if request.fidelity.is_some() {
+        errors.push(FieldError::new(
+            "fidelity",
+            "not for kind pendulum: its grains are at full stiffness, its step is \
+             time_step_fraction",
+        ));
+    }
+    let d = PendulumSetup::default();
+    let friction = match &request.friction_deg {
+        None => d.friction_deg,
+        Some(FrictionDeg::One(phi)) => *phi,
+        Some(FrictionDeg::List(_)) => {
+            errors.push(FieldError::new(
+                "friction_deg",
+                "a pendulum takes one contact friction angle [deg], a number",
+            ));
+            d.friction_deg
+        }
+    };
+    let impacts = request.impacts.unwrap_or(DEFAULT_IMPACTS);
+    if !(1..=MAX_IMPACTS).contains(&(impacts as usize)) {
+        errors.push(FieldError::new(
+            "impacts",
+            format!("must be in 1..={MAX_IMPACTS}"),
+        ));
+    }
+    let mut field = |name: &str, given: Option<f64>, default: f64, ok: fn(f64) -> bool, rule| {
+        let v = given.unwrap_or(default);
+        in_range(errors, name, v, ok(v), rule)
+    };
+    let restitution = field(
+        "restitution",
+        request.restitution,
+        d.restitution,
+        |e| e > 0.0 && e <= 1.0,
+        "must be in (0, 1]",
+    );
+    let friction_deg = field(
+        "friction_deg",
+        Some(friction),
+        d.friction_deg,
+        |phi| (0.0..90.0).contains(&phi),
+        "must be in [0, 90) deg",
+    );
+    let string_length_m = field(
+        "string_length_m",
+        request.string_length_m,
+        d.string_length_m,
+        |l| l > 0.0 && l <= 10.0,
+        "must be in (0, 10] m",
+    );
+    let release_deg = field(
+        "release_deg",
+        request.release_deg,
+        d.release_deg,
+        |a| a > 0.0 && a <= 60.0,
+        "must be in (0, 60] deg",
+    );
+    let time_step_fraction = field(
+        "time_step_fraction",
+        request.time_step_fraction,
+        d.time_step_fraction,
+        |f| f > 0.0 && f <= 1.0,
+        "must be in (0, 1]",
+    );
+    let max_out_of_plane_deg = field(
+        "max_out_of_plane_deg",
+        request.max_out_of_plane_deg,
+        d.max_out_of_plane_deg,
+        |a| (0.0..=90.0).contains(&a),
+        "must be in [0, 90] deg",
+    );
+    let max_spin_share = field(
+        "max_spin_share",
+        request.max_spin_share,
+        d.max_spin_share,
+        |s| (0.0..=1.0).contains(&s),
+        "must be in [0, 1]",
+    );
+    let start_deg = request.start_deg.unwrap_or(d.start_deg.min(release_deg));
+    in_range(
+        errors,
+        "start_deg",
+        start_deg,
+        start_deg > 0.0 && start_deg <= release_deg,
+        "must be in (0, release_deg] deg",
+    );
+    let calibrate_e = request.calibrate_e.clone().unwrap_or_default();
+    if request.calibrate_e.is_some() {
+        errors.extend(contact_e_problems(&calibrate_e, material));
+    }
+    Plan::Pendulum(PendulumWork {
+        impacts,
+        seed: request.seed.unwrap_or(1),
+        restitution,
+        friction_deg,
+        string_length_m,
+        release_deg,
+        start_deg,
+        time_step_fraction,
+        max_out_of_plane_deg,
+        max_spin_share,
+        calibrate_e,
+    })
+}
+
+/// The contact e of a calibration: 2 to [`MAX_CONTACT_E`], each in (0, 1], ascending; and a
+/// material with 2 accepted pendulum records or more to calibrate against.
+fn contact_e_problems(contact_e: &[f64], material: &Material) -> Vec<FieldError> {
+    let mut errors = Vec::new();
+    if !(2..=MAX_CONTACT_E).contains(&contact_e.len()) {
+        errors.push(FieldError::new(
+            "calibrate_e",
+            format!("must list 2 to {MAX_CONTACT_E} contact e"),
+        ));
+    }
+    for (i, &e) in contact_e.iter().enumerate() {
+        if !(e > 0.0 && e <= 1.0) {
+            errors.push(FieldError::new(
+                format!("calibrate_e[{i}]"),
+                "a contact e must be in (0, 1]",
+            ));
+        } else if i > 0 && !(e > contact_e[i - 1]) {
+            errors.push(FieldError::new(
+                format!("calibrate_e[{i}]"),
+                "the contact e must ascend",
+            ));
+        }
+    }
+    let records = summarise(&material.definition.restitution)
+        .summary
+        .map_or(0, |s| s.n);
+    if records < 2 {
+        errors.push(FieldError::new(
+            "calibrate_e",
+            format!(
+                "the material has {records} accepted pendulum records: 2 or more are needed to \
+                 calibrate the contact e against"
+            ),
+        ));
+    }
+    errors
+}
