@@ -220,7 +220,7 @@ paths:
   /v1/jobs:
     post:
       operationId: createJob
-      summary: Queue a sweep or a calibration
+      summary: Queue a sweep, a calibration or a pendulum campaign
       requestBody:
         required: true
         content:
@@ -245,6 +245,9 @@ paths:
               parameters: { id: "$response.body#/id" }
             GetJobSummary:
               operationId: getJobSummary
+              parameters: { id: "$response.body#/id" }
+            GetJobImpacts:
+              operationId: getJobImpacts
               parameters: { id: "$response.body#/id" }
             GetJobAngles:
               operationId: getJobAngles
@@ -327,6 +330,11 @@ paths:
         max, mean, std [deg] over every direction of every run with a deposit; then a finished
         calibration's answer on every row: answer_friction_deg, answer_interval_low_deg,
         answer_interval_high_deg, identified, not_identified_because (empty otherwise).
+        A pendulum job's instead: set (campaign, calibration: one per contact e, lab),
+        contact_e, impacts, accepted, e_mean, e_std, e_median, e_min, e_max (e of the accepted
+        impacts, energy balance), then its calibration's answer on every row:
+        answer_contact_e, answer_interval_low, answer_interval_high, identified,
+        not_identified_because.
       parameters:
         - $ref: "#/components/parameters/id"
       responses:
@@ -339,6 +347,32 @@ paths:
             text/csv:
               schema: { type: string }
         "404": { $ref: "#/components/responses/NotFound" }
+  /v1/jobs/{id}/impacts.csv:
+    get:
+      operationId: getJobImpacts
+      summary: A pendulum job's impacts, one row each (none until its campaign is stored)
+      description: |
+        impact, grain_a, grain_b (indices into the summary's pendulum.grains), m_a_kg, m_b_kg,
+        v_a_before_x_m_s, v_b_before_x_m_s, v_a_after_x_m_s, v_b_after_x_m_s (along the line
+        of impact), e_energy (empty when energy was gained), e_velocity, accepted,
+        out_of_plane_deg, lever_arm_m, rotational_share (rotational energy after over the
+        translational energy before), contacts, contact_duration_s.
+      parameters:
+        - $ref: "#/components/parameters/id"
+      responses:
+        "405": { $ref: "#/components/responses/MethodNotAllowed" }
+        "500": { $ref: "#/components/responses/Internal" }
+        "401": { $ref: "#/components/responses/Unauthorized" }
+        "200":
+          description: CSV
+          content:
+            text/csv:
+              schema: { type: string }
+        "404":
+          description: No such job, or not a pendulum job
+          content:
+            application/json:
+              schema: { $ref: "#/components/schemas/Error" }
   /v1/jobs/{id}/angles.svg:
     get:
       operationId: getJobAngles
@@ -359,7 +393,7 @@ paths:
             image/svg+xml:
               schema: { type: string }
         "404":
-          description: No such job, or no run has left a deposit yet
+          description: No such job, a pendulum job, or no run has left a deposit yet
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Error" }
@@ -391,8 +425,8 @@ paths:
               schema: { type: string }
         "404":
           description: >-
-            No such job or run, or nothing to draw: the run failed, left no deposit, or was
-            stored by a build that did not keep its profiles
+            No such job or run, a pendulum job, or nothing to draw: the run failed, left no
+            deposit, or was stored by a build that did not keep its profiles
           content:
             application/json:
               schema: { $ref: "#/components/schemas/Error" }
@@ -582,7 +616,7 @@ components:
             properties:
               field: { type: string }
               message: { type: string }
-        limit: { type: string, enum: [max_body_bytes, max_runs_per_job, max_spheres_per_run, max_queued_jobs, max_mesh_bytes, max_mesh_triangles, max_concurrent_clumps] }
+        limit: { type: string, enum: [max_body_bytes, max_runs_per_job, max_spheres_per_run, max_queued_jobs, max_mesh_bytes, max_mesh_triangles, max_concurrent_clumps, max_pendulum_impacts] }
         max: { type: integer }
         requested: { type: integer, nullable: true }
     Fidelity:
@@ -615,11 +649,12 @@ components:
       required: [material_id, kind]
       properties:
         material_id: { type: string }
-        kind: { type: string, enum: [sweep, calibration] }
+        kind: { type: string, enum: [sweep, calibration, pendulum] }
         friction_deg:
-          type: array
-          items: { type: number }
-          description: "sweep only: friction angles [deg]"
+          description: "sweep: the friction angles [deg], a list; pendulum: the contact friction angle [deg], a number in [0, 90), default 30"
+          oneOf:
+            - { type: array, items: { type: number } }
+            - { type: number }
         replicates: { type: integer, minimum: 1, maximum: 4294967295, default: 3, description: "runs per angle: a sweep runs seeds 1..=n at every angle; a calibration gives every run a seed of its own (angle by angle, each step after the last)" }
         objective: { type: string, enum: [alpha1, alpha2, combined], default: combined }
         friction_range_deg:
@@ -647,6 +682,21 @@ components:
           maximum: 4294967295
           description: "calibration only: run budget; default 15 x replicates, capped by max_runs_per_job"
         fidelity: { $ref: "#/components/schemas/Fidelity" }
+        impacts: { type: integer, minimum: 1, maximum: 10000, default: 40, description: "pendulum only: impacts of the campaign, and as many at each calibrate_e; impacts x (1 + calibrate_e) is bounded by max_pendulum_impacts" }
+        seed: { type: integer, minimum: 0, maximum: 18446744073709551615, default: 1, description: "pendulum only: seed of the grains drawn and their orientations" }
+        restitution: { type: number, minimum: 0, exclusiveMinimum: true, maximum: 1, default: 0.9, description: "pendulum only: the contact law's coefficient of restitution [-]" }
+        string_length_m: { type: number, minimum: 0, exclusiveMinimum: true, maximum: 10, default: 0.5, description: "pendulum only: pivot to centre of mass [m]" }
+        release_deg: { type: number, minimum: 0, exclusiveMinimum: true, maximum: 60, default: 15, description: "pendulum only: A's string from the vertical at release [deg]" }
+        start_deg: { type: number, minimum: 0, exclusiveMinimum: true, default: 1, description: "pendulum only: where A's simulation starts on its swing [deg], at most release_deg" }
+        time_step_fraction: { type: number, minimum: 0, exclusiveMinimum: true, maximum: 1, default: 0.025, description: "pendulum only: time step as a fraction of the engine's stable limit" }
+        max_out_of_plane_deg: { type: number, minimum: 0, maximum: 90, default: 5, description: "pendulum only: the plane condition [deg]" }
+        max_spin_share: { type: number, minimum: 0, maximum: 1, default: 0.02, description: "pendulum only: the central-impact condition, the largest share of the approach's energy carried away as rotation [-]" }
+        calibrate_e:
+          type: array
+          minItems: 2
+          maxItems: 20
+          items: { type: number, minimum: 0, exclusiveMinimum: true, maximum: 1 }
+          description: "pendulum only: also calibrate the contact e against the material's accepted pendulum records (2 or more needed), impacts at each of these contact e, ascending"
     WorkerList:
       type: object
       additionalProperties: false
@@ -725,7 +775,7 @@ components:
       properties:
         id: { type: string }
         material_id: { type: string }
-        kind: { type: string, enum: [sweep, calibration] }
+        kind: { type: string, enum: [sweep, calibration, pendulum] }
         status: { $ref: "#/components/schemas/Status" }
         runs_done: { type: integer }
         runs_total: { type: integer }
@@ -749,7 +799,7 @@ components:
       properties:
         id: { type: string }
         material_id: { type: string }
-        kind: { type: string, enum: [sweep, calibration] }
+        kind: { type: string, enum: [sweep, calibration, pendulum] }
         status: { $ref: "#/components/schemas/Status" }
         request:
           nullable: true
@@ -781,7 +831,7 @@ components:
                 properties:
                   friction_deg: { type: number }
                   seed: { type: integer }
-                  phase: { type: string, enum: [starting, fill, lift, rest] }
+                  phase: { type: string, enum: [starting, fill, lift, rest, pendulum], description: "a deposit test's phase; pendulum: a pendulum job's campaign (no finer progress)" }
                   simulated_s: { type: number, description: "simulated time in the phase [s], as of the run's last heartbeat" }
                   worker: { type: string, description: the worker process simulating it }
             eta_s: { type: number, nullable: true }
@@ -797,6 +847,7 @@ components:
             self: { type: string }
             runs_csv: { type: string }
             summary_csv: { type: string }
+            impacts_csv: { type: string, description: pendulum jobs only }
             cancel: { type: string }
     Material:
       type: object
@@ -994,7 +1045,7 @@ components:
       description: A job request as the server read it, every default filled in (the material id aside)
       required: [kind, replicates, fidelity]
       properties:
-        kind: { type: string, enum: [sweep, calibration] }
+        kind: { type: string, enum: [sweep, calibration, pendulum] }
         replicates: { type: integer }
         friction_deg: { type: array, items: { type: number } }
         objective: { type: string, enum: [alpha1, alpha2, combined] }
@@ -1003,7 +1054,18 @@ components:
         step_points: { type: integer }
         target_interval_deg: { type: number }
         max_runs: { type: integer }
+        impacts: { type: integer }
+        seed: { type: integer }
+        restitution: { type: number }
+        string_length_m: { type: number }
+        release_deg: { type: number }
+        start_deg: { type: number }
+        time_step_fraction: { type: number }
+        max_out_of_plane_deg: { type: number }
+        max_spin_share: { type: number }
+        calibrate_e: { type: array, items: { type: number } }
         fidelity:
+          description: "a pendulum job's is the defaults, unused (its grains are at full stiffness; replicates is 1: one campaign)"
           allOf: [{ $ref: "#/components/schemas/Fidelity" }]
           required: [stiffness_scale, time_step_fraction, fill_mass_fraction, lift_speed_m_s,
             rest_speed_m_s, spheres_per_clump, sleep_speed_m_s, fill_candidates]
@@ -1022,7 +1084,7 @@ components:
       additionalProperties: false
       required: [kind, runs, no_deposit_runs, frictions, calibration, design, engine, superseded_runs]
       properties:
-        kind: { type: string, enum: [sweep, calibration] }
+        kind: { type: string, enum: [sweep, calibration, pendulum] }
         runs: { type: integer }
         no_deposit_runs: { type: integer }
         frictions:
@@ -1062,6 +1124,66 @@ components:
             stop_text: { type: string }
         engine: { type: string, nullable: true, description: "fingerprint of the engine that computed every run" }
         superseded_runs: { type: integer, description: "runs of another engine found at the start and recomputed" }
+        pendulum: { $ref: "#/components/schemas/PendulumSummary" }
+    PendulumSummary:
+      type: object
+      additionalProperties: false
+      description: "pendulum jobs only: the campaign as `repose pendulum` prints it, its impacts counted (their rows are impacts.csv), and the calibration of the contact e when asked"
+      required: [setup, seed, grains, impacts, accepted_impacts, simulated, lab, calibration]
+      properties:
+        setup:
+          type: object
+          additionalProperties: false
+          required: [string_length_m, release_deg, start_deg, restitution, friction_deg, time_step_fraction, quiet_after_s, max_out_of_plane_deg, max_spin_share]
+          properties:
+            string_length_m: { type: number }
+            release_deg: { type: number }
+            start_deg: { type: number }
+            restitution: { type: number }
+            friction_deg: { type: number }
+            time_step_fraction: { type: number }
+            quiet_after_s: { type: number }
+            max_out_of_plane_deg: { type: number }
+            max_spin_share: { type: number }
+        seed: { type: integer }
+        grains:
+          type: array
+          items:
+            type: object
+            additionalProperties: false
+            required: [template, size_mm, mass_kg]
+            properties:
+              template: { type: integer }
+              size_mm: { type: number }
+              mass_kg: { type: number }
+        impacts: { type: integer }
+        accepted_impacts: { type: integer, description: "impacts the lab's filters, the plane and the central-impact conditions accept" }
+        simulated: { nullable: true, description: "e of the accepted impacts (energy balance)", anyOf: [{ $ref: "#/components/schemas/BoxStats" }] }
+        lab: { nullable: true, description: "the material's accepted records", anyOf: [{ $ref: "#/components/schemas/BoxStats" }] }
+        calibration:
+          type: object
+          nullable: true
+          additionalProperties: false
+          required: [lab_mean, lab_mean_se, lab_records, points, reachable, contact_e, interval, identified, reasons]
+          properties:
+            lab_mean: { type: number }
+            lab_mean_se: { type: number }
+            lab_records: { type: integer }
+            points:
+              type: array
+              items:
+                type: object
+                additionalProperties: false
+                required: [contact_e, impacts, accepted]
+                properties:
+                  contact_e: { type: number }
+                  impacts: { type: integer }
+                  accepted: { nullable: true, anyOf: [{ $ref: "#/components/schemas/BoxStats" }] }
+            reachable: { type: array, items: { type: number }, minItems: 2, maxItems: 2 }
+            contact_e: { type: number }
+            interval: { type: array, nullable: true, items: { type: number }, minItems: 2, maxItems: 2 }
+            identified: { type: boolean }
+            reasons: { type: array, items: { type: string } }
     Calibration:
       type: object
       additionalProperties: false
