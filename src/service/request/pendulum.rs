@@ -232,7 +232,7 @@ fn contact_e_problems(contact_e: &[f64], material: &Material) -> Vec<FieldError>
                 format!("calibrate_e[{i}]"),
                 "a contact e must be in (0, 1]",
             ));
-        } else if i > 0 && !(e > contact_e[i - 1]) {
+        } else if i > 0 && e.partial_cmp(&contact_e[i - 1]) != Some(std::cmp::Ordering::Greater) {
             errors.push(FieldError::new(
                 format!("calibrate_e[{i}]"),
                 "the contact e must ascend",
