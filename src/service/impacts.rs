@@ -165,28 +165,31 @@ fn stored(runs: &[RunRow]) -> Result<Vec<Stored>, csv::Error> {
         .collect()
 }
 
+/// The columns of `impacts.csv`.
+pub const IMPACTS_COLUMNS: [&str; 17] = [
+    "impact",
+    "grain_a",
+    "grain_b",
+    "m_a_kg",
+    "m_b_kg",
+    "v_a_before_x_m_s",
+    "v_b_before_x_m_s",
+    "v_a_after_x_m_s",
+    "v_b_after_x_m_s",
+    "e_energy",
+    "e_velocity",
+    "accepted",
+    "out_of_plane_deg",
+    "lever_arm_m",
+    "rotational_share",
+    "contacts",
+    "contact_duration_s",
+];
+
 /// `impacts.csv`: one row per impact of the stored campaign (none while it runs).
 pub fn impacts_csv(runs: &[RunRow]) -> Result<String, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "impact",
-        "grain_a",
-        "grain_b",
-        "m_a_kg",
-        "m_b_kg",
-        "v_a_before_x_m_s",
-        "v_b_before_x_m_s",
-        "v_a_after_x_m_s",
-        "v_b_after_x_m_s",
-        "e_energy",
-        "e_velocity",
-        "accepted",
-        "out_of_plane_deg",
-        "lever_arm_m",
-        "rotational_share",
-        "contacts",
-        "contact_duration_s",
-    ])?;
+    w.write_record(IMPACTS_COLUMNS)?;
     for campaign in stored(runs)? {
         for (k, (a, b, i)) in campaign.impacts.iter().enumerate() {
             let share = (i.translational_before_j > 0.0)

@@ -9,6 +9,7 @@ use crate::common::{
     Backend, add_material, csv_rows, get, is_final, m2, post, start, submit, wait_for,
 };
 use repose::service::Limits;
+use repose::service::impacts::IMPACTS_COLUMNS;
 
 /// The fields a 4xx names: its `field` and each of its `errors`.
 fn named(r: &Value) -> Vec<String> {
@@ -56,25 +57,8 @@ async fn pendulum_job_runs_and_downloads(backend: Backend) {
     assert_eq!(csv.status, 200);
     let rows = csv_rows(&csv.text());
     assert_eq!(rows.len(), 6, "{}", csv.text());
-    for column in [
-        "impact",
-        "grain_a",
-        "grain_b",
-        "m_a_kg",
-        "m_b_kg",
-        "v_a_before_x_m_s",
-        "v_b_before_x_m_s",
-        "v_a_after_x_m_s",
-        "v_b_after_x_m_s",
-        "e_energy",
-        "e_velocity",
-        "accepted",
-        "out_of_plane_deg",
-        "lever_arm_m",
-        "rotational_share",
-        "contacts",
-        "contact_duration_s",
-    ] {
+    assert!(IMPACTS_COLUMNS.contains(&"v_a_before_x_m_s"));
+    for column in IMPACTS_COLUMNS {
         assert!(rows[0].contains_key(column), "{column}: {}", csv.text());
     }
     let accepted = rows.iter().filter(|r| r["accepted"] == "true").count();

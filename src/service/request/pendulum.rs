@@ -136,59 +136,76 @@ pub(super) fn pendulum_plan(
             format!("must be in 1..={MAX_IMPACTS}"),
         ));
     }
-    let mut field = |name: &str, given: Option<f64>, default: f64, ok: fn(f64) -> bool, rule| {
+    type Rule = (
+        &'static str,
+        Option<f64>,
+        f64,
+        fn(f64) -> bool,
+        &'static str,
+    );
+    let rules: [Rule; 7] = [
+        (
+            "restitution",
+            request.restitution,
+            d.restitution,
+            |e| e > 0.0 && e <= 1.0,
+            "must be in (0, 1]",
+        ),
+        (
+            "friction_deg",
+            Some(friction),
+            d.friction_deg,
+            |phi| (0.0..90.0).contains(&phi),
+            "must be in [0, 90) deg",
+        ),
+        (
+            "string_length_m",
+            request.string_length_m,
+            d.string_length_m,
+            |l| l > 0.0 && l <= 10.0,
+            "must be in (0, 10] m",
+        ),
+        (
+            "release_deg",
+            request.release_deg,
+            d.release_deg,
+            |a| a > 0.0 && a <= 60.0,
+            "must be in (0, 60] deg",
+        ),
+        (
+            "time_step_fraction",
+            request.time_step_fraction,
+            d.time_step_fraction,
+            |f| f > 0.0 && f <= 1.0,
+            "must be in (0, 1]",
+        ),
+        (
+            "max_out_of_plane_deg",
+            request.max_out_of_plane_deg,
+            d.max_out_of_plane_deg,
+            |a| (0.0..=90.0).contains(&a),
+            "must be in [0, 90] deg",
+        ),
+        (
+            "max_spin_share",
+            request.max_spin_share,
+            d.max_spin_share,
+            |s| (0.0..=1.0).contains(&s),
+            "must be in [0, 1]",
+        ),
+    ];
+    let [
+        restitution,
+        friction_deg,
+        string_length_m,
+        release_deg,
+        time_step_fraction,
+        max_out_of_plane_deg,
+        max_spin_share,
+    ] = rules.map(|(name, given, default, ok, rule)| {
         let v = given.unwrap_or(default);
         in_range(errors, name, v, ok(v), rule)
-    };
-    let restitution = field(
-        "restitution",
-        request.restitution,
-        d.restitution,
-        |e| e > 0.0 && e <= 1.0,
-        "must be in (0, 1]",
-    );
-    let friction_deg = field(
-        "friction_deg",
-        Some(friction),
-        d.friction_deg,
-        |phi| (0.0..90.0).contains(&phi),
-        "must be in [0, 90) deg",
-    );
-    let string_length_m = field(
-        "string_length_m",
-        request.string_length_m,
-        d.string_length_m,
-        |l| l > 0.0 && l <= 10.0,
-        "must be in (0, 10] m",
-    );
-    let release_deg = field(
-        "release_deg",
-        request.release_deg,
-        d.release_deg,
-        |a| a > 0.0 && a <= 60.0,
-        "must be in (0, 60] deg",
-    );
-    let time_step_fraction = field(
-        "time_step_fraction",
-        request.time_step_fraction,
-        d.time_step_fraction,
-        |f| f > 0.0 && f <= 1.0,
-        "must be in (0, 1]",
-    );
-    let max_out_of_plane_deg = field(
-        "max_out_of_plane_deg",
-        request.max_out_of_plane_deg,
-        d.max_out_of_plane_deg,
-        |a| (0.0..=90.0).contains(&a),
-        "must be in [0, 90] deg",
-    );
-    let max_spin_share = field(
-        "max_spin_share",
-        request.max_spin_share,
-        d.max_spin_share,
-        |s| (0.0..=1.0).contains(&s),
-        "must be in [0, 1]",
-    );
+    });
     let start_deg = request.start_deg.unwrap_or(d.start_deg.min(release_deg));
     in_range(
         errors,
