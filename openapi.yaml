@@ -682,7 +682,7 @@ components:
           maximum: 4294967295
           description: "calibration only: run budget; default 15 x replicates, capped by max_runs_per_job"
         fidelity: { $ref: "#/components/schemas/Fidelity" }
-        impacts: { type: integer, minimum: 1, maximum: 10000, default: 40, description: "pendulum only: impacts of the campaign, and as many at each calibrate_e; impacts x (1 + calibrate_e) is bounded by max_pendulum_impacts" }
+        impacts: { type: integer, minimum: 1, maximum: 10000, default: 400, description: "pendulum only: impacts of the campaign, and as many at each calibrate_e; impacts x (1 + calibrate_e) is bounded by max_pendulum_impacts" }
         seed: { type: integer, minimum: 0, maximum: 18446744073709551615, default: 1, description: "pendulum only: seed of the grains drawn and their orientations" }
         restitution: { type: number, minimum: 0, exclusiveMinimum: true, maximum: 1, default: 0.9, description: "pendulum only: the contact law's coefficient of restitution [-]" }
         string_length_m: { type: number, minimum: 0, exclusiveMinimum: true, maximum: 10, default: 0.5, description: "pendulum only: pivot to centre of mass [m]" }

@@ -7,8 +7,8 @@ use serde::Serialize;
 
 use super::load_material;
 use crate::pendulum::{
-    MAX_IMPACTS, PendulumCampaign, PendulumSetup, RestitutionCalibration, calibrate_restitution,
-    draw_grains, grain_shapes, run_campaign, solid_of,
+    DEFAULT_IMPACTS, MAX_IMPACTS, PendulumCampaign, PendulumSetup, RestitutionCalibration,
+    calibrate_restitution, draw_grains, grain_shapes, run_campaign, solid_of,
 };
 
 #[derive(Debug, clap::Args)]
@@ -18,7 +18,7 @@ pub struct PendulumArgs {
     #[arg(long)]
     pub material: PathBuf,
     /// Impacts to simulate, 1 to 10000.
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = DEFAULT_IMPACTS)]
     pub impacts: usize,
     /// Seed of the grains drawn and of their orientations.
     #[arg(long, default_value_t = 1)]

@@ -15,6 +15,11 @@ use crate::material::{Material, RestitutionData, Summary, summarise};
 /// Grains a campaign draws from the material, as the lab's four.
 pub const PENDULUM_GRAINS: usize = 4;
 
+/// Impacts of a campaign when none is asked for: about 3% of random impacts of M2's clumps
+/// pass the central-impact condition (BENCHMARKS.md 15.2), so 400 give about a dozen accepted,
+/// in under a minute on 2 cores.
+pub const DEFAULT_IMPACTS: usize = 400;
+
 /// Impacts one campaign may simulate at most.
 pub const MAX_IMPACTS: usize = 10_000;
 

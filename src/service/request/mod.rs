@@ -25,7 +25,7 @@ pub use bounds::estimated_spheres;
 pub use calibration::{MAX_DESIGN_POINTS, MAX_STEP_POINTS, default_budget};
 pub use fidelity::fidelity_from;
 pub use friction::FrictionDeg;
-pub use pendulum::{DEFAULT_IMPACTS, PendulumWork};
+pub use pendulum::PendulumWork;
 
 /// Replicates (runs per friction angle) when a request gives none.
 pub const DEFAULT_REPLICATES: u32 = 3;

@@ -8,11 +8,8 @@ use serde::{Deserialize, Serialize};
 use super::sweep::calibration_only;
 use super::{FrictionDeg, JobRequest, Plan};
 use crate::material::{Material, summarise};
-use crate::pendulum::{MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup};
+use crate::pendulum::{DEFAULT_IMPACTS, MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup};
 use crate::service::error::FieldError;
-
-/// Impacts of a campaign when a request gives none (as `repose pendulum`).
-pub const DEFAULT_IMPACTS: u32 = 40;
 
 /// A pendulum job's work, every default filled in (stored in the job's request).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -129,7 +126,7 @@ pub(super) fn pendulum_plan(
             d.friction_deg
         }
     };
-    let impacts = request.impacts.unwrap_or(DEFAULT_IMPACTS);
+    let impacts = request.impacts.unwrap_or(DEFAULT_IMPACTS as u32);
     if !(1..=MAX_IMPACTS).contains(&(impacts as usize)) {
         errors.push(FieldError::new(
             "impacts",
