@@ -158,7 +158,7 @@ pub fn run(cli: Cli) -> ExitCode {
     match cli.command {
         Command::Verify { json } => engine::run_verify(json),
         Command::Impact(args) => engine::run_impact(&args),
-        Command::Pendulum(args) => pendulum::run_pendulum(&args),
+        Command::Pendulum(args) => pendulum::pendulum_command(&args),
         Command::Material { which } => material::run_material(which),
         Command::Simulate(args) => simulate::run_simulate(&args),
         Command::Measure(args) => simulate::run_measure(&args),

@@ -3,13 +3,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use serde::Serialize;
-
 use super::load_material;
-use crate::pendulum::{
-    DEFAULT_IMPACTS, MAX_IMPACTS, PendulumCampaign, PendulumSetup, RestitutionCalibration,
-    calibrate_restitution, draw_grains, grain_shapes, run_campaign, solid_of,
-};
+use crate::material::summarise;
+use crate::pendulum::{DEFAULT_IMPACTS, MAX_IMPACTS, PendulumSetup, run_pendulum};
 
 #[derive(Debug, clap::Args)]
 pub struct PendulumArgs {
@@ -56,18 +52,9 @@ pub struct PendulumArgs {
     pub calibrate_e: Vec<f64>,
 }
 
-/// The campaign, and the calibration when asked for.
-#[derive(Serialize)]
-struct PendulumOutput {
-    #[serde(flatten)]
-    campaign: PendulumCampaign,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    calibration: Option<RestitutionCalibration>,
-}
-
 /// Runs the campaign and prints it as JSON; bad input exits 2 with a JSON error naming the
 /// flag.
-pub fn run_pendulum(args: &PendulumArgs) -> ExitCode {
+pub fn pendulum_command(args: &PendulumArgs) -> ExitCode {
     let (_, material) = match load_material(&args.material) {
         Ok(m) => m,
         Err(code) => return code,
@@ -86,36 +73,27 @@ pub fn run_pendulum(args: &PendulumArgs) -> ExitCode {
         max_spin_share: args.max_spin_share,
         ..PendulumSetup::default()
     };
-    let campaign = match run_campaign(&material, &setup, args.impacts, args.seed) {
-        Ok(c) => c,
-        Err(e) => return bad("pendulum", &e.to_string()),
-    };
-    let calibration = if args.calibrate_e.is_empty() {
-        None
-    } else {
-        let Some(lab) = campaign.lab else {
-            return bad(
-                "--calibrate-e",
-                "the material has no accepted pendulum record to calibrate against",
-            );
-        };
-        let calibrated = draw_grains(&material, args.seed).and_then(|grains| {
-            calibrate_restitution(
-                solid_of(&material),
-                &setup,
-                &grain_shapes(&material, &grains),
-                (&args.calibrate_e, args.impacts, args.seed),
-                &lab,
-            )
-        });
-        match calibrated {
-            Ok(c) => Some(c),
-            Err(e) => return bad("--calibrate-e", &e.to_string()),
+    if !args.calibrate_e.is_empty()
+        && summarise(&material.definition.restitution)
+            .summary
+            .is_none()
+    {
+        return bad(
+            "--calibrate-e",
+            "the material has no accepted pendulum record to calibrate against",
+        );
+    }
+    let calibrate_e = &args.calibrate_e;
+    let out = match run_pendulum(&material, &setup, (args.impacts, args.seed), calibrate_e) {
+        Ok(out) => out,
+        // The calibration's own refusals (too few contact e, too few accepted impacts).
+        Err(e)
+            if e.to_string().contains("pendulum calibration")
+                || e.to_string().contains("contact e") =>
+        {
+            return bad("--calibrate-e", &e.to_string());
         }
-    };
-    let out = PendulumOutput {
-        campaign,
-        calibration,
+        Err(e) => return bad("pendulum", &e.to_string()),
     };
     println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
     ExitCode::SUCCESS

@@ -7,7 +7,10 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{PendulumGrain, PendulumSetup, SimulatedImpact, simulate_impact};
+use super::{
+    PendulumGrain, PendulumSetup, RestitutionCalibration, SimulatedImpact, calibrate_restitution,
+    simulate_impact,
+};
 use crate::dem::{ClumpTemplate, EngineError, Material as Solid};
 use crate::deposit::random_orientation;
 use crate::material::{Material, RestitutionData, Summary, summarise};
@@ -80,6 +83,59 @@ pub fn run_campaign(
         impacts,
         simulated,
         lab: summarise(&material.definition.restitution).summary,
+    })
+}
+
+/// A campaign, and the calibration of the contact e against the material's accepted records
+/// when asked for: what `repose pendulum` prints and a pendulum job stores.
+#[derive(Debug, Clone, Serialize)]
+pub struct PendulumRun {
+    #[serde(flatten)]
+    pub campaign: PendulumCampaign,
+    pub calibration: Option<RestitutionCalibration>,
+}
+
+impl PendulumRun {
+    /// The campaign's accepted impacts.
+    pub fn accepted(&self) -> usize {
+        self.campaign
+            .impacts
+            .iter()
+            .filter(|(_, _, i)| i.accepted)
+            .count()
+    }
+}
+
+/// [`run_campaign`], then, when `calibrate_e` lists contact e, [`calibrate_restitution`] at
+/// them with as many impacts each against the material's accepted records (an error when it
+/// has none). Deterministic: the same inputs give the same run whatever the thread count.
+pub fn run_pendulum(
+    material: &Material,
+    setup: &PendulumSetup,
+    (impacts, seed): (usize, u64),
+    calibrate_e: &[f64],
+) -> Result<PendulumRun, EngineError> {
+    let campaign = run_campaign(material, setup, impacts, seed)?;
+    let calibration = if calibrate_e.is_empty() {
+        None
+    } else {
+        let lab = campaign.lab.ok_or_else(|| {
+            EngineError::InvalidInput(
+                "pendulum calibration: the material has no accepted pendulum record".to_string(),
+            )
+        })?;
+        let grains = draw_grains(material, seed)?;
+        Some(calibrate_restitution(
+            solid_of(material),
+            setup,
+            &grain_shapes(material, &grains),
+            (calibrate_e, impacts, seed),
+            &lab,
+        )?)
+    };
+    Ok(PendulumRun {
+        campaign,
+        calibration,
     })
 }
 

@@ -17,8 +17,8 @@ pub use calibrate::{
     MAX_CONTACT_E, RestitutionCalibration, RestitutionPoint, calibrate_restitution,
 };
 pub use campaign::{
-    CampaignGrain, DEFAULT_IMPACTS, MAX_IMPACTS, PENDULUM_GRAINS, PendulumCampaign, draw_grains,
-    grain_shapes, impacts_between, run_campaign, solid_of,
+    CampaignGrain, DEFAULT_IMPACTS, MAX_IMPACTS, PENDULUM_GRAINS, PendulumCampaign, PendulumRun,
+    draw_grains, grain_shapes, impacts_between, run_campaign, run_pendulum, solid_of,
 };
 
 use nalgebra::{UnitQuaternion, Vector3};

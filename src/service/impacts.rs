@@ -4,7 +4,7 @@
 //! (one row per impact) and `summary.csv` (the campaign, each contact e calibrated at, the
 //! lab).
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use serde_json::Value;
 
 use super::db::RunRow;
@@ -12,58 +12,20 @@ use super::request::PendulumWork;
 use super::results::{cell, into_string};
 use crate::dem::EngineError;
 use crate::material::Material;
-use crate::pendulum::{
-    PendulumCampaign, RestitutionCalibration, calibrate_restitution, draw_grains, grain_shapes,
-    run_campaign, solid_of,
-};
+use crate::pendulum::{PendulumRun, run_pendulum};
 
-/// What a pendulum job computed: the campaign, and the calibration when asked for (as
-/// `repose pendulum` prints them).
-#[derive(Debug, Clone, Serialize)]
-pub struct PendulumRun {
-    #[serde(flatten)]
-    pub campaign: PendulumCampaign,
-    pub calibration: Option<RestitutionCalibration>,
-}
-
-impl PendulumRun {
-    pub fn accepted(&self) -> usize {
-        self.campaign
-            .impacts
-            .iter()
-            .filter(|(_, _, i)| i.accepted)
-            .count()
-    }
-}
-
-/// Runs the pendulum job `work` on the calling thread's rayon pool: the campaign, then the
-/// calibration of the contact e against the material's accepted records when `calibrate_e`
-/// lists contact e. Deterministic: the same work gives the same result.
-pub fn run_pendulum(material: &Material, work: &PendulumWork) -> Result<PendulumRun, EngineError> {
-    let setup = work.setup();
-    let impacts = work.impacts as usize;
-    let campaign = run_campaign(material, &setup, impacts, work.seed)?;
-    let calibration = if work.calibrate_e.is_empty() {
-        None
-    } else {
-        let lab = campaign.lab.ok_or_else(|| {
-            EngineError::InvalidInput(
-                "pendulum calibration: the material has no accepted pendulum record".to_string(),
-            )
-        })?;
-        let grains = draw_grains(material, work.seed)?;
-        Some(calibrate_restitution(
-            solid_of(material),
-            &setup,
-            &grain_shapes(material, &grains),
-            (&work.calibrate_e, impacts, work.seed),
-            &lab,
-        )?)
-    };
-    Ok(PendulumRun {
-        campaign,
-        calibration,
-    })
+/// Runs the pendulum job `work` on the calling thread's rayon pool, as `repose pendulum` runs
+/// it ([`run_pendulum`]).
+pub fn run_pendulum_job(
+    material: &Material,
+    work: &PendulumWork,
+) -> Result<PendulumRun, EngineError> {
+    run_pendulum(
+        material,
+        &work.setup(),
+        (work.impacts as usize, work.seed),
+        &work.calibrate_e,
+    )
 }
 
 /// The job's summary of a stored pendulum run (its result's JSON): everything but the

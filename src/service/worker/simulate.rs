@@ -13,7 +13,8 @@ use tracing::{Span, info, warn};
 use crate::dem::EngineError;
 use crate::deposit::{ProgressUpdate, TestInputs, TestResult, run_test};
 use crate::material::Material;
-use crate::service::impacts::{PendulumRun, run_pendulum};
+use crate::pendulum::PendulumRun;
+use crate::service::impacts::run_pendulum_job;
 use crate::service::request::PendulumWork;
 
 /// What a run simulates.
@@ -95,7 +96,7 @@ pub fn start(
                 if let Ok(mut p) = progress.lock() {
                     p.0 = "pendulum".to_string();
                 }
-                run_pendulum(&material, work).map(|r| RunEnd::Pendulum(Box::new(r)))
+                run_pendulum_job(&material, work).map(|r| RunEnd::Pendulum(Box::new(r)))
             }
         })) {
             Ok(Ok(end)) => end,
