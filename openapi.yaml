@@ -1137,7 +1137,7 @@ components:
         engine: { type: string, nullable: true, description: "fingerprint of the engine that computed every run" }
         restitution:
           nullable: true
-          description: "the contact law's e every run used, and its source"
+          description: "the contact law's e every run of a sweep or calibration used, and its source; null for a pendulum job (its setup gives its contact e)"
           anyOf: [{ $ref: "#/components/schemas/ContactRestitution" }]
         superseded_runs: { type: integer, description: "runs of another engine found at the start and recomputed" }
         pendulum: { $ref: "#/components/schemas/PendulumSummary" }

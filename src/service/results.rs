@@ -30,8 +30,9 @@ pub struct JobSummary {
     pub design: Option<DesignReport>,
     /// The engine fingerprint that computed every run (set by the worker).
     pub engine: Option<String>,
-    /// The contact law's e every run used and where it came from (set by the worker; the
-    /// material's calibrated `restitution.contact_e`, or its records' mean).
+    /// The contact law's e every run of a sweep or calibration used and where it came from
+    /// (set by the worker; the material's calibrated `restitution.contact_e`, or its records'
+    /// mean); None for a pendulum job, whose setup gives its contact e.
     pub restitution: Option<ContactRestitution>,
     /// Runs of another engine found when the job started, moved to `superseded_runs` and
     /// recomputed.

@@ -50,6 +50,9 @@ async fn pendulum_job_runs_and_downloads(backend: Backend) {
         "M2 has pendulum records: {p}"
     );
     assert!(p["calibration"].is_null());
+    // Its contact e is the setup's, not the material's.
+    assert_eq!(p["setup"]["restitution"], 0.8);
+    assert!(view["summary"]["restitution"].is_null(), "{view}");
     let link = view["links"]["impacts_csv"]
         .as_str()
         .expect("impacts_csv link");

@@ -224,11 +224,14 @@ impl Worker {
             }
         }
         summary.engine = Some(engine.to_string());
-        summary.restitution = match self.job_inputs(&job.id).await {
-            Ok(i) => Some(i.material.contact_restitution()),
-            Err(super::InputsError::Store(e)) => return Err(e),
-            Err(super::InputsError::Unusable(_)) => None,
-        };
+        // A deposit job's contact e is the material's; a pendulum job's is in its setup.
+        if !matches!(spec.plan, Plan::Pendulum(_)) {
+            summary.restitution = match self.job_inputs(&job.id).await {
+                Ok(i) => Some(i.material.contact_restitution()),
+                Err(super::InputsError::Store(e)) => return Err(e),
+                Err(super::InputsError::Unusable(_)) => None,
+            };
+        }
         summary.superseded_runs = self.store.superseded_count(&job.id).await?;
         Ok(Planned {
             steps,
