@@ -35,6 +35,7 @@ mod figures;
 mod hertz_rebound;
 mod incline_block;
 mod mass_properties;
+mod material_schema_file;
 mod material_validation;
 mod mesh_clump;
 mod mesh_polar;
