@@ -78,6 +78,12 @@ pub enum Command {
     /// A generated natural stone (a closed triangulated surface, OBJ in mm) of given Zingg
     /// ratios, roundness and irregularity: a stand-in for a scanned grain.
     Stone(stone::StoneArgs),
+    /// Print a shell completion script for `repose` to standard output (for example `repose
+    /// completions bash > ~/.local/share/bash-completion/completions/repose`).
+    Completions {
+        /// The shell to complete for.
+        shell: clap_complete::Shell,
+    },
     /// The paper's figures as SVG (grading, angles, restitution, a deposit, shapes, a clump).
     Plot {
         #[command(subcommand)]
@@ -170,12 +176,25 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Plot { which } => plot::run_plot(&which),
         Command::Clump(args) => clump::run_clump(&args),
         Command::Stone(args) => stone::run_stone(&args),
+        Command::Completions { shell } => completions(shell),
         Command::Bench {
             which: BenchCommand::Engine(args),
         } => engine::run_engine_bench(args),
         Command::Bench {
             which: BenchCommand::Fidelity(args),
         } => fidelity::run_fidelity_bench(&args),
+    }
+}
+
+/// Writes `shell`'s completion script; a reader that closes early (`| head`) ends it quietly.
+fn completions(shell: clap_complete::Shell) -> ExitCode {
+    use clap::CommandFactory;
+    use std::io::Write;
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut Cli::command(), "repose", &mut script);
+    match std::io::stdout().write_all(&script) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(_) => ExitCode::from(1),
     }
 }
 
