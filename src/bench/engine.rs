@@ -38,7 +38,7 @@ pub const BENCH_MATERIAL: Material = Material {
 };
 
 /// A box of `nx * ny * layers` copies of `template` (scaled by 1) on a jittered lattice of
-/// pitch `pitch` [m], with floor and four side walls, time step 0.2 of the critical one.
+/// pitch `pitch` \[m\], with floor and four side walls, time step 0.2 of the critical one.
 pub fn lattice_pile(
     template: &ClumpTemplate,
     nx: usize,

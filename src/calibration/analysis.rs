@@ -16,7 +16,7 @@ use super::summary::RunAngles;
 pub struct CalibrationSettings {
     /// The objective whose estimate is the job's answer (all three are reported).
     pub objective: Objective,
-    /// Friction angles searched [deg].
+    /// Friction angles searched \[deg\].
     pub friction_range_deg: [f64; 2],
     /// Coverage of the interval [-].
     pub confidence: f64,
@@ -51,7 +51,7 @@ pub enum CalibrationError {
     Search(String),
 }
 
-/// Mean angles at one evaluated friction angle, over the replicates that left a deposit [deg].
+/// Mean angles at one evaluated friction angle, over the replicates that left a deposit \[deg\].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EvaluatedPoint {
     pub friction_deg: f64,
@@ -66,7 +66,7 @@ pub struct CurveReport {
     #[serde(flatten)]
     pub curve: Curve,
     /// Standard deviation of a run's mean angle about the fit (seed noise and lack of fit)
-    /// [deg]; None without residual degrees of freedom.
+    /// \[deg\]; None without residual degrees of freedom.
     pub residual_sd_deg: Option<f64>,
 }
 
@@ -87,7 +87,7 @@ impl Curve {
         }
     }
 
-    /// The fitted angle at `phi` [deg].
+    /// The fitted angle at `phi` \[deg\].
     pub fn eval(&self, phi: f64) -> f64 {
         match self {
             Self::Polynomial(polynomial) => polynomial.eval(phi),
@@ -105,7 +105,7 @@ impl Curve {
 }
 
 /// The least-squares fits, over every run with a deposit (degree by AICc, see
-/// [`MAX_DEGREE`]), and over the runs near the chosen estimate, which it is read from.
+/// `MAX_DEGREE`), and over the runs near the chosen estimate, which it is read from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitReport {
     pub degree: usize,
@@ -113,7 +113,7 @@ pub struct FitReport {
     pub dof: usize,
     pub alpha1: CurveReport,
     pub alpha2: CurveReport,
-    /// The friction angles the local fit covers [deg].
+    /// The friction angles the local fit covers \[deg\].
     pub local_span_deg: [f64; 2],
     pub local_alpha1: CurveReport,
     pub local_alpha2: CurveReport,
@@ -122,16 +122,16 @@ pub struct FitReport {
 /// The best friction angle of one objective.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Estimate {
-    /// [deg]
+    /// \[deg\]
     pub friction_deg: f64,
-    /// Identified: the interval of [`Calibration::interval`]'s method [deg]. Not identified:
+    /// Identified: the interval of [`Calibration::interval`]'s method \[deg\]. Not identified:
     /// that interval widened to the lowest and highest angle of the range the runs find
     /// consistent with the lab, or None when no angle is: never an interval about a number the
     /// data do not pin.
     pub interval_deg: Option<[f64; 2]>,
     /// The minimum lies on an end of the searched range: the answer may lie beyond it.
     pub at_bound: bool,
-    /// The fits at the estimate [deg].
+    /// The fits at the estimate \[deg\].
     pub fitted_alpha1_deg: f64,
     pub fitted_alpha2_deg: f64,
     /// The objective's value there [-].
@@ -141,7 +141,7 @@ pub struct Estimate {
 }
 
 impl Estimate {
-    /// [deg]; None when no angle is consistent with the lab.
+    /// \[deg\]; None when no angle is consistent with the lab.
     pub fn interval_width_deg(&self) -> Option<f64> {
         self.interval_deg.map(|[lo, hi]| hi - lo)
     }
@@ -170,7 +170,7 @@ impl Estimates {
     }
 }
 
-/// The lab's means and the spreads that standardise the errors [deg].
+/// The lab's means and the spreads that standardise the errors \[deg\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LabReport {
     pub alpha1_mean_deg: f64,
@@ -185,7 +185,7 @@ pub struct LabReport {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Calibration {
     pub objective: Objective,
-    /// The chosen objective's estimate and interval [deg] (see [`Estimate::interval_deg`]).
+    /// The chosen objective's estimate and interval \[deg\] (see [`Estimate::interval_deg`]).
     pub friction_deg: f64,
     pub interval_deg: Option<[f64; 2]>,
     /// The chosen estimate is identified: inside the range, the lab's angle reached, matched
@@ -209,7 +209,7 @@ impl Calibration {
     }
 }
 
-/// The runs with a deposit, as (friction [deg], seed, alpha1 mean, alpha2 mean [deg]).
+/// The runs with a deposit, as (friction \[deg\], seed, alpha1 mean, alpha2 mean \[deg\]).
 #[derive(Debug, Clone)]
 pub(crate) struct RunMeans {
     pub runs: Vec<(f64, u64, f64, f64)>,
@@ -233,7 +233,7 @@ impl RunMeans {
         Self { runs, seeds }
     }
 
-    /// The runs at friction angles inside `span` [deg].
+    /// The runs at friction angles inside `span` \[deg\].
     fn within(&self, span: [f64; 2]) -> Self {
         Self::of(
             self.runs
@@ -312,7 +312,7 @@ impl Fits {
         self.alpha1.cross_leverage(&self.alpha2, &self.cross, phi)
     }
 
-    /// The friction angle minimising `objective` on the fits over `range` [deg].
+    /// The friction angle minimising `objective` on the fits over `range` \[deg\].
     pub fn best(
         &self,
         objective: Objective,
@@ -373,12 +373,12 @@ pub(crate) struct LocalFit {
     pub data: RunMeans,
     pub fits: Fits,
     /// The friction angles it covers: its evaluated angles, and on to the range's end past
-    /// the outermost evaluated angle [deg].
+    /// the outermost evaluated angle \[deg\].
     pub span: [f64; 2],
     pub best: f64,
 }
 
-/// The local fit of `objective` started at `start` [deg]: the runs at the [`LOCAL_ANGLES`]
+/// The local fit of `objective` started at `start` \[deg\]: the runs at the [`LOCAL_ANGLES`]
 /// evaluated angles nearest the estimate, refitted around a new estimate while it lands on an
 /// inner edge of the window, as a curve that levels off ([`ResponseFit::fit_saturating`];
 /// a line over fewer than 4 angles). A polynomial over the whole range is biased where the
@@ -458,9 +458,9 @@ fn local_fit(
 }
 
 /// Calibrates: fits alpha1(phi) and alpha2(phi) to the runs' mean angles over the whole range,
-/// minimises each objective there, refits locally around each estimate ([`LOCAL_ANGLES`]),
+/// minimises each objective there, refits locally around each estimate (`LOCAL_ANGLES`),
 /// checks whether the data identify each estimate (reach on the whole-range fit, the rest on
-/// the local one), and inverts a t test on the local fits for the intervals ([`IntervalMethod`]).
+/// the local one), and inverts a t test on the local fits for the intervals ([`IntervalMethod`](super::IntervalMethod)).
 pub fn calibrate(
     runs: &[RunAngles],
     lab: &LabTarget,

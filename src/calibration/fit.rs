@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::search::minimise;
 
-/// c0 + c1 x + c2 x^2 + ...; x is the friction angle [deg], the value an angle [deg].
+/// c0 + c1 x + c2 x^2 + ...; x is the friction angle \[deg\], the value an angle \[deg\].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Polynomial {
     /// Coefficients, constant first.
@@ -67,7 +67,7 @@ pub enum Shape {
 }
 
 /// c0 + c1 (1 - exp(-kappa u)) / kappa with u = (phi - start_deg) / width_deg in [0, 1] over
-/// the fitted angles: c0 the angle at start_deg [deg], c1 / width_deg the slope there
+/// the fitted angles: c0 the angle at start_deg \[deg\], c1 / width_deg the slope there
 /// [deg/deg], kappa the fall of the log-slope across the width [-]. A straight line at kappa =
 /// 0 and near a quadratic at small kappa; a response that levels off (alpha1 and alpha2 against
 /// phi_mu, BENCHMARKS.md 4.3, 13.10) is one exactly.
@@ -85,7 +85,7 @@ impl LevellingCurve {
         (phi - self.start_deg) / self.width_deg
     }
 
-    /// The fitted angle at `phi` [deg].
+    /// The fitted angle at `phi` \[deg\].
     pub fn eval(&self, phi: f64) -> f64 {
         self.c0_deg + self.c1_deg * rise_basis(self.kappa, self.u(phi))
     }
@@ -137,7 +137,7 @@ fn rise_basis_d_kappa(kappa: f64, u: f64) -> f64 {
 }
 
 impl ResponseFit {
-    /// The fit of `degree` through `points` (friction [deg], angle [deg]); None when there are
+    /// The fit of `degree` through `points` (friction \[deg\], angle \[deg\]); None when there are
     /// fewer distinct friction angles than coefficients.
     pub fn fit(points: &[(f64, f64)], degree: usize) -> Option<Self> {
         let mut xs: Vec<f64> = points.iter().map(|p| p.0).collect();
@@ -177,9 +177,9 @@ impl ResponseFit {
         })
     }
 
-    /// The [`Shape::Saturating`] fit through `points` (friction [deg], angle [deg]): for each
+    /// The [`Shape::Saturating`] fit through `points` (friction \[deg\], angle \[deg\]): for each
     /// rate kappa the line in (1 - exp(-kappa u)) / kappa is linear least squares, so the rate
-    /// is found on its profile over +-[`MAX_KAPPA`] ([`minimise`]). None with fewer than 4 distinct friction angles (3 parameters and one to spare
+    /// is found on its profile over +-`MAX_KAPPA` ([`minimise`]). None with fewer than 4 distinct friction angles (3 parameters and one to spare
     /// for the lack of fit the shape is for).
     pub fn fit_saturating(points: &[(f64, f64)]) -> Option<Self> {
         let mut xs: Vec<f64> = points.iter().map(|p| p.0).collect();
@@ -269,7 +269,7 @@ impl ResponseFit {
         Some((self.residual_variance()? * g.dot(&(&self.inverse_gram * &g))).sqrt())
     }
 
-    /// Standard error of the fitted angle at `x` [deg], from the residual variance.
+    /// Standard error of the fitted angle at `x` \[deg\], from the residual variance.
     pub fn value_se(&self, x: f64) -> Option<f64> {
         Some((self.residual_variance()? * self.leverage(x)).sqrt())
     }
@@ -295,7 +295,7 @@ impl ResponseFit {
     }
 
     /// sum over `xs` of b(x)^T (A^T A + sum_k n_k b(x_k) b(x_k)^T)^-1 b(x): the variance of
-    /// the fitted angle at each x, over the residual variance, after `added` (friction [deg],
+    /// the fitted angle at each x, over the residual variance, after `added` (friction \[deg\],
     /// runs) were added to the design. What an experimental design minimises to pin the
     /// response across `xs` (a c-optimal criterion; Atkinson, Donev & Tobias, Optimum
     /// Experimental Designs, ch. 10).

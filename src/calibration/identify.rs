@@ -33,15 +33,15 @@ const REACH_SCAN: usize = 400;
 pub struct AngleCheck {
     pub lab_mean_deg: f64,
     pub fitted_deg: f64,
-    /// Lowest and highest fitted angle over the friction range [deg].
+    /// Lowest and highest fitted angle over the friction range \[deg\].
     pub reachable_deg: [f64; 2],
-    /// How far the lab's mean lies outside `reachable_deg` [deg] (0 inside).
+    /// How far the lab's mean lies outside `reachable_deg` \[deg\] (0 inside).
     pub reach_gap_deg: f64,
     /// The lab's mean lies inside `reachable_deg`, or outside it by at most [`REACH_SE`]
     /// standard errors of the gap (`reach_gap_se_deg`); without that SE, inside only.
     pub target_reached: bool,
     /// Standard error of the gap between the fitted extreme nearest the lab's mean and that
-    /// mean [deg]: the extreme's variance plus the lab mean's, a test's scatter pooled from
+    /// mean \[deg\]: the extreme's variance plus the lab mean's, a test's scatter pooled from
     /// the runs and the lab as the interval's is (None without residual degrees of freedom).
     /// With the lab's own noise left out, a 2-test lab's alpha2 above M2's plateau stopped
     /// 13-19% of synthetic calibrations at 30 deg as unreachable (BENCHMARKS.md 14.3).
@@ -73,7 +73,7 @@ pub struct Identification {
     pub reasons: Vec<String>,
 }
 
-/// One angle of the lab: its mean and standardising scale [deg], the variance of its mean from
+/// One angle of the lab: its mean and standardising scale \[deg\], the variance of its mean from
 /// its tests' spread [deg^2], and its tests.
 struct LabAngle {
     mean: f64,
@@ -123,7 +123,7 @@ fn scan(range: [f64; 2]) -> impl Iterator<Item = f64> {
     (0..=REACH_SCAN).map(move |i| range[0] + (range[1] - range[0]) * i as f64 / REACH_SCAN as f64)
 }
 
-/// The friction angle [deg] where the fit is highest (or lowest), for the messages.
+/// The friction angle \[deg\] where the fit is highest (or lowest), for the messages.
 fn where_extreme(fit: &ResponseFit, range: [f64; 2], want_high: bool) -> f64 {
     let pick = |a: &f64, b: &f64| fit.eval(*a).total_cmp(&fit.eval(*b));
     if want_high {
@@ -134,7 +134,7 @@ fn where_extreme(fit: &ResponseFit, range: [f64; 2], want_high: bool) -> f64 {
     .unwrap_or(range[0])
 }
 
-/// Checks the estimate `phi` [deg] of `objective`, read from the `local` fit; what the
+/// Checks the estimate `phi` \[deg\] of `objective`, read from the `local` fit; what the
 /// response reaches over the range comes from the whole-range fit `global`. `single` holds the
 /// alpha1-alone and alpha2-alone estimates, to say when the two angles disagree.
 pub(crate) fn identify(

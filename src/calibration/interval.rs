@@ -62,11 +62,11 @@ pub struct IntervalForecast {
     /// [`FORECAST_LAB_TESTS`].
     pub more_lab_tests: usize,
     /// About the width those lab tests would give, the scatter of a test as now estimated and
-    /// the runs as they are [deg].
+    /// the runs as they are \[deg\].
     pub width_with_more_lab_tests_deg: f64,
 }
 
-/// The interval of each objective (in [`Objective::ALL`] order) from its local fit [deg], and
+/// The interval of each objective (in [`Objective::ALL`] order) from its local fit \[deg\], and
 /// the report of the chosen one (`chosen`, an index into [`Objective::ALL`]).
 pub(crate) fn estimate_intervals(
     data: &RunMeans,
@@ -189,7 +189,7 @@ impl SplitVariance {
     }
 }
 
-/// [`Consistency::misfit`]: fit minus lab mean (alpha1, alpha2) [deg], and the parts of their
+/// [`Consistency::misfit`]: fit minus lab mean (alpha1, alpha2) \[deg\], and the parts of their
 /// variances and covariance [deg^2].
 struct Misfit {
     d: (f64, f64),
@@ -284,7 +284,7 @@ impl<'a> Consistency<'a> {
         Some(v.lab / v.total())
     }
 
-    /// [`IntervalForecast`] at `phi` for an interval `width` wide [deg].
+    /// [`IntervalForecast`] at `phi` for an interval `width` wide \[deg\].
     fn forecast(&self, phi: f64, width: f64) -> Option<IntervalForecast> {
         let (_, v) = self.statistic(phi)?;
         let z = Normal::new(0.0, 1.0).ok()?.inverse_cdf(self.level);
@@ -337,7 +337,7 @@ fn t_quantile(dof: f64, level: f64) -> Option<f64> {
     Some(StudentsT::new(0.0, 1.0, dof).ok()?.inverse_cdf(level))
 }
 
-/// The grid of [`INVERSION_GRID`] steps over `span` [deg].
+/// The grid of [`INVERSION_GRID`] steps over `span` \[deg\].
 fn grid(span: [f64; 2]) -> impl Iterator<Item = f64> {
     (0..=INVERSION_GRID)
         .map(move |i| span[0] + (span[1] - span[0]) * i as f64 / INVERSION_GRID as f64)

@@ -23,11 +23,11 @@ impl Objective {
     pub const ALL: [Objective; 3] = [Objective::Alpha1, Objective::Alpha2, Objective::Combined];
 }
 
-/// Floor of the standardising spread [deg]: lab angles are read to about half a degree, and a
+/// Floor of the standardising spread \[deg\]: lab angles are read to about half a degree, and a
 /// zero spread (identical observations) must not divide by zero.
 pub const MIN_SCALE_DEG: f64 = 0.5;
 
-/// The lab's deposit observations the simulation must match [deg], kept per test: the
+/// The lab's deposit observations the simulation must match \[deg\], kept per test: the
 /// directions of one deposit are one test, not independent observations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LabTarget {
@@ -61,13 +61,13 @@ impl LabTarget {
         (of(|t| &t.alpha1_deg), of(|t| &t.alpha2_deg))
     }
 
-    /// Means of all observations of alpha1 and alpha2 [deg].
+    /// Means of all observations of alpha1 and alpha2 \[deg\].
     pub fn means(&self) -> (f64, f64) {
         let (a1, a2) = self.pooled();
         (mean(&a1), mean(&a2))
     }
 
-    /// Means of the observations of the tests `picks` [deg]: a resample of whole tests.
+    /// Means of the observations of the tests `picks` \[deg\]: a resample of whole tests.
     pub fn means_over(&self, picks: &[usize]) -> (f64, f64) {
         let (a1, a2) = self.pooled_over(picks);
         (mean(&a1), mean(&a2))
@@ -100,7 +100,7 @@ impl LabTarget {
     }
 
     /// Standardising spreads of alpha1 and alpha2: the sample standard deviations of all
-    /// observations, floored at [`MIN_SCALE_DEG`] [deg].
+    /// observations, floored at [`MIN_SCALE_DEG`] \[deg\].
     pub fn scales(&self) -> (f64, f64) {
         let (s1, s2) = self.summaries();
         (s1.std.max(MIN_SCALE_DEG), s2.std.max(MIN_SCALE_DEG))
@@ -116,7 +116,7 @@ fn mean(v: &[f64]) -> f64 {
 }
 
 /// The discrepancy of simulated mean angles `(alpha1, alpha2)` from lab means `means`, with
-/// standardising spreads `scales` (all [deg]); dimensionless.
+/// standardising spreads `scales` (all \[deg\]); dimensionless.
 pub fn discrepancy(
     objective: Objective,
     simulated: (f64, f64),

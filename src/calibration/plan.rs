@@ -32,7 +32,7 @@ pub fn round_friction(phi_deg: f64) -> f64 {
     (phi_deg * 1000.0).round() / 1000.0
 }
 
-/// `n` (>= 2) angles evenly spaced over `range` [deg], both ends included.
+/// `n` (>= 2) angles evenly spaced over `range` \[deg\], both ends included.
 pub fn design_points(range: [f64; 2], n: usize) -> Vec<f64> {
     let n = n.max(2);
     (0..n)
@@ -40,7 +40,7 @@ pub fn design_points(range: [f64; 2], n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Spacing of the candidate angles of a step [deg]. A step may revisit an angle: its seeds
+/// Spacing of the candidate angles of a step \[deg\]. A step may revisit an angle: its seeds
 /// are new.
 pub const CANDIDATE_SPACING_DEG: f64 = 0.5;
 
@@ -74,7 +74,7 @@ pub struct DesignSettings {
     pub step_points: usize,
     /// Runs per angle of a step, each with a seed of its own ([`step_runs`]).
     pub replicates: usize,
-    /// Stop once the chosen estimate's interval is narrower [deg].
+    /// Stop once the chosen estimate's interval is narrower \[deg\].
     pub target_interval_deg: f64,
     /// Runs the calibration may use in all.
     pub max_runs: usize,
@@ -158,7 +158,7 @@ pub enum NextStep {
 /// (BENCHMARKS.md section 7), but against a lab of 2-5 noisy tests, where the interval stays
 /// 10-30 deg wide, its intervals covered 0.92-0.95 against 0.94-0.96 with the interval's ends
 /// (BENCHMARKS.md 14.5). Candidates lie inside the window every local fit spans (the estimate
-/// +/- [`LOCAL_MIN_HALF_WIDTH`] of the range), where the fit that reads the estimate uses
+/// +/- `LOCAL_MIN_HALF_WIDTH` of the range), where the fit that reads the estimate uses
 /// them.
 pub fn next_step(
     calibration: &Calibration,
@@ -277,7 +277,7 @@ pub struct DesignOutcome {
 
 /// Drives a calibration's design as the service does: the first design's angles
 /// ([`step_runs`] from seed 1), a calibration of everything so far, then [`next_step_with`]'s
-/// angles with the next seeds, until it stops. `simulate` runs the given (friction [deg],
+/// angles with the next seeds, until it stops. `simulate` runs the given (friction \[deg\],
 /// seed) pairs and returns their results; a study passes a synthetic response or the engine
 /// itself.
 pub fn run_design(

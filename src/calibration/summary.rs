@@ -7,13 +7,13 @@ use crate::material::Summary;
 /// What one simulation measured, as the calibration reads it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunAngles {
-    /// Contact friction angle phi_mu [deg].
+    /// Contact friction angle phi_mu \[deg\].
     pub friction_deg: f64,
     pub seed: u64,
-    /// alpha1 and alpha2 per observation direction [deg] (None where no flank was found).
+    /// alpha1 and alpha2 per observation direction \[deg\] (None where no flank was found).
     pub alpha1_deg: Vec<Option<f64>>,
     pub alpha2_deg: Vec<Option<f64>>,
-    /// Mean angles [deg]; None when the run left no deposit.
+    /// Mean angles \[deg\]; None when the run left no deposit.
     pub alpha1_mean_deg: Option<f64>,
     pub alpha2_mean_deg: Option<f64>,
 }
@@ -28,12 +28,12 @@ impl RunAngles {
 /// Statistics of all runs at one friction angle.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FrictionSummary {
-    /// [deg]
+    /// \[deg\]
     pub friction_deg: f64,
     /// Runs at this angle, and how many of them left a deposit.
     pub runs: usize,
     pub deposit_runs: usize,
-    /// Box-plot statistics over every direction of every run with a deposit [deg] (as the lab
+    /// Box-plot statistics over every direction of every run with a deposit \[deg\] (as the lab
     /// pools its observations: two deposits x eight directions).
     pub alpha1_deg: Option<Summary>,
     pub alpha2_deg: Option<Summary>,

@@ -15,7 +15,7 @@ use super::plan::{
 use super::summary::RunAngles;
 use crate::material::DepositTest;
 
-/// a + b (1 - exp(-(phi - phi0) / tau)) [deg]: a rise that levels off, as alpha1 and alpha2 do
+/// a + b (1 - exp(-(phi - phi0) / tau)) \[deg\]: a rise that levels off, as alpha1 and alpha2 do
 /// with phi_mu (BENCHMARKS.md 4.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Saturating {
@@ -41,7 +41,7 @@ pub const SMOKE_SEED_SHARE: (f64, f64) = (0.2, 0.4);
 pub struct SyntheticResponse {
     pub alpha1: Saturating,
     pub alpha2: Saturating,
-    /// Seed-to-seed standard deviation of a test's mean alpha1 and alpha2 [deg].
+    /// Seed-to-seed standard deviation of a test's mean alpha1 and alpha2 \[deg\].
     pub sd_deg: (f64, f64),
     /// Their correlation [-].
     pub correlation: f64,
@@ -206,7 +206,7 @@ impl SyntheticResponse {
             .collect()
     }
 
-    /// The lab of repetition `repetition` at the truth `phi` [deg] (see [`SyntheticLab`]).
+    /// The lab of repetition `repetition` at the truth `phi` \[deg\] (see [`SyntheticLab`]).
     pub fn lab(&self, kind: SyntheticLab, phi: f64, repetition: u64) -> LabTarget {
         let (m1, m2) = self.mean(phi);
         let tests: Vec<DepositTest> = match kind {
@@ -264,7 +264,7 @@ pub enum SyntheticLab {
     Exact,
     /// `tests` tests drawn as the DEM's own are: a test's mean angles scatter about the
     /// response as a simulated test's do (`sd_deg`, `correlation`), and its eight directions
-    /// about the test's level by `direction_sd_deg` [deg], so that the directions of one test
+    /// about the test's level by `direction_sd_deg` \[deg\], so that the directions of one test
     /// are correlated through their shared level.
     Noisy {
         tests: usize,
@@ -303,7 +303,7 @@ pub struct CoverageOutcome {
     pub calibrated: usize,
     /// Per objective (alpha1, alpha2, combined): intervals that held the truth.
     pub covered: [usize; 3],
-    /// Median interval width per objective [deg].
+    /// Median interval width per objective \[deg\].
     pub median_width_deg: [f64; 3],
     pub runs_per_repetition: usize,
 }

@@ -13,7 +13,7 @@ pub struct CalibrateArgs {
     /// Material file (JSON); default the bundled M2 (embedded in the binary).
     #[arg(long)]
     pub material: Option<PathBuf>,
-    /// Sweep these friction angles [deg] instead of calibrating.
+    /// Sweep these friction angles \[deg\] instead of calibrating.
     #[arg(long, value_delimiter = ',')]
     pub friction_deg: Vec<f64>,
     /// Seeds 1..=N at every friction angle (default 3).
@@ -22,7 +22,7 @@ pub struct CalibrateArgs {
     /// Calibration objective (default combined).
     #[arg(long, value_enum)]
     pub objective: Option<Objective>,
-    /// Range searched, LO,HI [deg] (default the material's test.friction_range_deg).
+    /// Range searched, LO,HI \[deg\] (default the material's test.friction_range_deg).
     #[arg(long, value_delimiter = ',')]
     pub friction_range_deg: Vec<f64>,
     /// Evenly spaced angles of the first stage (default 5).
@@ -31,7 +31,7 @@ pub struct CalibrateArgs {
     /// Angles added by each adaptive step (default 2).
     #[arg(long)]
     pub step_points: Option<u32>,
-    /// Stop once the interval is narrower than this [deg] (default 2).
+    /// Stop once the interval is narrower than this \[deg\] (default 2).
     #[arg(long)]
     pub target_interval_deg: Option<f64>,
     /// Runs the calibration may use in all (default 15 x replicates).

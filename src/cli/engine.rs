@@ -16,13 +16,13 @@ pub enum TargetArg {
 
 #[derive(Debug, clap::Args)]
 pub struct ImpactArgs {
-    /// Sphere radius [m].
+    /// Sphere radius \[m\].
     #[arg(long, default_value_t = 0.01)]
     pub radius_m: f64,
     /// Solid density [kg/m^3].
     #[arg(long, default_value_t = 2650.0)]
     pub density: f64,
-    /// Young's modulus [Pa].
+    /// Young's modulus \[Pa\].
     #[arg(long, default_value_t = 5e7)]
     pub youngs_pa: f64,
     /// Poisson's ratio [-].

@@ -11,7 +11,7 @@ pub struct FidelityBenchArgs {
     /// Material file (JSON).
     #[arg(long)]
     pub material: PathBuf,
-    /// Contact friction angle phi_mu [deg].
+    /// Contact friction angle phi_mu \[deg\].
     #[arg(long, default_value_t = 30.0)]
     pub friction_deg: f64,
     /// Seeds 1..=N per setting (default 2 with the quick plan, 5 otherwise).

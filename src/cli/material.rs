@@ -24,7 +24,7 @@ pub enum MaterialCommand {
         file: PathBuf,
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Fill mass [kg]; default the material's test fill mass.
+        /// Fill mass \[kg\]; default the material's test fill mass.
         #[arg(long)]
         fill_mass_kg: Option<f64>,
         /// A human-readable table instead of JSON.
@@ -80,7 +80,7 @@ pub enum MaterialCommand {
         /// A bundled material (as embedded in the binary).
         #[arg(long, value_enum)]
         bundled: Option<BundledMaterial>,
-        /// Contact friction angle the tests run at [deg].
+        /// Contact friction angle the tests run at \[deg\].
         #[arg(long, default_value_t = 30.0)]
         friction_deg: f64,
         /// Lab tests (each of eight directions), 1-32.

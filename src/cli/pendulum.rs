@@ -22,16 +22,16 @@ pub struct PendulumArgs {
     /// The contact law's coefficient of restitution, in (0, 1].
     #[arg(long, default_value_t = PendulumSetup::default().restitution)]
     pub restitution: f64,
-    /// Contact friction angle [deg].
+    /// Contact friction angle \[deg\].
     #[arg(long, default_value_t = PendulumSetup::default().friction_deg)]
     pub friction_deg: f64,
-    /// String length, pivot to the grain's centre of mass [m].
+    /// String length, pivot to the grain's centre of mass \[m\].
     #[arg(long, default_value_t = PendulumSetup::default().string_length_m)]
     pub string_length_m: f64,
-    /// A's string from the vertical at release [deg].
+    /// A's string from the vertical at release \[deg\].
     #[arg(long, default_value_t = PendulumSetup::default().release_deg)]
     pub release_deg: f64,
-    /// Where A's simulation starts on its swing [deg], at the speed the release gives there;
+    /// Where A's simulation starts on its swing \[deg\], at the speed the release gives there;
     /// the release's angle simulates the whole swing.
     #[arg(long, default_value_t = PendulumSetup::default().start_deg)]
     pub start_deg: f64,
@@ -39,7 +39,7 @@ pub struct PendulumArgs {
     #[arg(long, default_value_t = PendulumSetup::default().time_step_fraction)]
     pub time_step_fraction: f64,
     /// The plane condition: the largest angle of a grain's velocity out of the swing plane
-    /// after the impact for it to count [deg].
+    /// after the impact for it to count \[deg\].
     #[arg(long, default_value_t = PendulumSetup::default().max_out_of_plane_deg)]
     pub max_out_of_plane_deg: f64,
     /// The central-impact condition: the largest share of the approach's kinetic energy

@@ -25,7 +25,7 @@ pub enum PlotCommand {
         /// The population's seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Fill mass [kg]; default the material's test fill mass.
+        /// Fill mass \[kg\]; default the material's test fill mass.
         #[arg(long)]
         fill_mass_kg: Option<f64>,
         #[arg(long, default_value = "grading.svg")]
@@ -44,7 +44,7 @@ pub enum PlotCommand {
         /// Draw as a calibration with this objective.
         #[arg(long, value_enum)]
         objective: Option<Objective>,
-        /// The calibration's range, LO,HI [deg] (default the material's
+        /// The calibration's range, LO,HI \[deg\] (default the material's
         /// test.friction_range_deg); implies a calibration.
         #[arg(long, value_delimiter = ',')]
         friction_range_deg: Vec<f64>,
@@ -58,7 +58,7 @@ pub enum PlotCommand {
         /// CSV with header x,y,z,r (metres), the plate centred at the origin, its face at z = 0.
         #[arg(long)]
         spheres: PathBuf,
-        /// Grain diameter the window is expressed in (the material's d50) [m].
+        /// Grain diameter the window is expressed in (the material's d50) \[m\].
         #[arg(long)]
         grain_diameter_m: f64,
         /// alpha1 fitting window, in grain diameters.
@@ -66,7 +66,7 @@ pub enum PlotCommand {
         window_grains: f64,
         #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
         profile: ProfileMode,
-        /// Diameter of the plate [mm] (the material's test.plate_diameter_mm); default none
+        /// Diameter of the plate \[mm\] (the material's test.plate_diameter_mm); default none
         /// known.
         #[arg(long)]
         plate_diameter_mm: Option<f64>,

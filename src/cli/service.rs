@@ -25,7 +25,7 @@ pub struct ServeArgs {
     pub workers: Option<usize>,
     #[command(flatten)]
     pub worker: WorkerOptions,
-    /// Largest request body [bytes].
+    /// Largest request body \[bytes\].
     #[arg(long, env = "REPOSE_MAX_BODY_BYTES", default_value_t = Limits::default().max_body_bytes)]
     pub max_body_bytes: usize,
     /// Most simulations one job may ask for.
@@ -37,7 +37,7 @@ pub struct ServeArgs {
     /// Most jobs waiting in the queue.
     #[arg(long, env = "REPOSE_MAX_QUEUED_JOBS", default_value_t = Limits::default().max_queued_jobs)]
     pub max_queued_jobs: usize,
-    /// Largest mesh body of POST /v1/clumps [bytes].
+    /// Largest mesh body of POST /v1/clumps \[bytes\].
     #[arg(long, env = "REPOSE_MAX_MESH_BYTES", default_value_t = Limits::default().max_mesh_bytes)]
     pub max_mesh_bytes: usize,
     /// Most triangles a mesh of POST /v1/clumps may have.
@@ -61,7 +61,7 @@ pub struct WorkerOptions {
     pub run_threads: RunThreads,
     #[arg(long, env = "REPOSE_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
-    /// Lease of a claimed run [s]: renewed every third of it (at most every 2 s); a run whose
+    /// Lease of a claimed run \[s\]: renewed every third of it (at most every 2 s); a run whose
     /// lease expires (its worker was killed) is claimed again by any worker on the database.
     #[arg(long, env = "REPOSE_LEASE_S", default_value_t = DEFAULT_LEASE.as_secs_f64(), value_parser = lease_seconds)]
     pub lease_s: f64,

@@ -17,7 +17,7 @@ pub struct TestArgs {
     /// Material file (JSON).
     #[arg(long)]
     pub material: PathBuf,
-    /// Contact friction angle phi_mu [deg].
+    /// Contact friction angle phi_mu \[deg\].
     #[arg(long)]
     pub friction_deg: f64,
     /// Restitution coefficient; default the material's mean.
@@ -109,7 +109,7 @@ pub struct MeasureArgs {
     /// CSV with header x,y,z,r (metres), the plate centred at the origin, its face at z = 0.
     #[arg(long)]
     pub spheres: PathBuf,
-    /// Grain diameter the window is expressed in (the material's d50) [m].
+    /// Grain diameter the window is expressed in (the material's d50) \[m\].
     #[arg(long)]
     pub grain_diameter_m: f64,
     /// alpha1 fitting windows to report, in grain diameters.
@@ -117,11 +117,11 @@ pub struct MeasureArgs {
     pub window_grains: Vec<f64>,
     #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
     pub profile: ProfileMode,
-    /// Azimuths of the first of the 8 directions to report [deg] (0: the directions of
+    /// Azimuths of the first of the 8 directions to report \[deg\] (0: the directions of
     /// `simulate`; others show how much the choice of directions alone moves the means).
     #[arg(long, value_delimiter = ',', default_values_t = [0.0])]
     pub direction_offset_deg: Vec<f64>,
-    /// Diameter of the plate the deposit stands on [mm] (the material's
+    /// Diameter of the plate the deposit stands on \[mm\] (the material's
     /// test.plate_diameter_mm): alpha2's radius is then the plate's where the deposit covers
     /// it; default none known (every radius is the silhouette's foot).
     #[arg(long)]

@@ -21,7 +21,7 @@ pub struct StoneArgs {
     /// Amplitude of the surface's low-order bumps, relative to its radius, in [0, 0.3].
     #[arg(long, default_value_t = 0.1)]
     pub irregularity: f64,
-    /// The long axis L [mm] (the mesh is written in mm).
+    /// The long axis L \[mm\] (the mesh is written in mm).
     #[arg(long, default_value_t = 20.0)]
     pub length_mm: f64,
     #[arg(long, default_value_t = 1)]

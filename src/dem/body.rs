@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 /// State of all rigid bodies. Index `b` addresses body `b` in every array.
 #[derive(Debug, Clone, Default)]
 pub struct Bodies {
-    /// Centre of mass [m].
+    /// Centre of mass \[m\].
     pub position: Vec<Vector3<f64>>,
     /// Velocity of the centre of mass [m/s].
     pub velocity: Vec<Vector3<f64>>,
@@ -17,7 +17,7 @@ pub struct Bodies {
     pub angular_momentum: Vec<Vector3<f64>>,
     /// Angular velocity, world frame [rad/s] (derived from the angular momentum).
     pub angular_velocity: Vec<Vector3<f64>>,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: Vec<f64>,
     /// Principal moments of inertia [kg m^2].
     pub inertia: Vec<Vector3<f64>>,
@@ -25,7 +25,7 @@ pub struct Bodies {
     /// the time loop).
     pub inv_inertia: Vec<Vector3<f64>>,
     pub inv_mass: Vec<f64>,
-    /// Total force of the current step [N].
+    /// Total force of the current step \[N\].
     pub force: Vec<Vector3<f64>>,
     /// Total torque about the centre of mass of the current step [N m].
     pub torque: Vec<Vector3<f64>>,
@@ -36,12 +36,12 @@ pub struct Bodies {
     /// Template the body was made from, and the scale it was made at (for output).
     pub template: Vec<u32>,
     pub scale: Vec<f64>,
-    /// Radius of the sphere about the centre of mass that encloses the body [m].
+    /// Radius of the sphere about the centre of mass that encloses the body \[m\].
     pub reach: Vec<f64>,
     /// Frozen: neither integrated nor its contacts with other sleeping bodies re-evaluated
     /// (see `SleepConfig`).
     pub asleep: Vec<bool>,
-    /// How long the body has been calm enough to fall asleep [s].
+    /// How long the body has been calm enough to fall asleep \[s\].
     pub calm_time: Vec<f64>,
 }
 
@@ -88,7 +88,7 @@ impl Bodies {
         }
     }
 
-    /// Kinetic energy of body `b`, translational plus rotational [J].
+    /// Kinetic energy of body `b`, translational plus rotational \[J\].
     pub fn kinetic_energy(&self, b: usize) -> f64 {
         0.5 * self.mass[b] * self.velocity[b].norm_squared()
             + 0.5 * self.angular_momentum[b].dot(&self.angular_velocity[b])
@@ -109,11 +109,11 @@ impl Bodies {
 /// Component spheres of all bodies. Index `s` addresses sphere `s`.
 #[derive(Debug, Clone, Default)]
 pub struct Spheres {
-    /// World position of the centre [m].
+    /// World position of the centre \[m\].
     pub position: Vec<Vector3<f64>>,
-    /// Centre in the owning body's principal frame [m].
+    /// Centre in the owning body's principal frame \[m\].
     pub local: Vec<Vector3<f64>>,
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: Vec<f64>,
     /// Owning body.
     pub body: Vec<u32>,

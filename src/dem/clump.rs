@@ -4,7 +4,7 @@ use nalgebra::{Matrix3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
 
 use super::error::EngineError;
 
-/// One sphere of a clump: centre [m] in the clump's frame and radius [m].
+/// One sphere of a clump: centre \[m\] in the clump's frame and radius \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sphere {
     pub centre: Vector3<f64>,
@@ -16,7 +16,7 @@ pub struct Sphere {
 pub struct MassProperties {
     /// Volume of the union [m^3] (overlaps counted once).
     pub volume: f64,
-    /// Centre of mass in the input frame [m].
+    /// Centre of mass in the input frame \[m\].
     pub centre_of_mass: Vector3<f64>,
     /// Inertia tensor about the centre of mass at unit density, input axes [m^5].
     pub inertia: Matrix3<f64>,
@@ -226,7 +226,7 @@ fn principal(inertia: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
 /// axes along the principal axes), with its unit-density mass properties.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClumpTemplate {
-    /// Spheres in the principal body frame [m].
+    /// Spheres in the principal body frame \[m\].
     pub spheres: Vec<Sphere>,
     /// Mass properties of the union, computed in the input frame.
     pub mass: MassProperties,
@@ -260,7 +260,7 @@ impl ClumpTemplate {
         })
     }
 
-    /// A single sphere of radius `radius` [m].
+    /// A single sphere of radius `radius` \[m\].
     pub fn sphere(radius: f64) -> Result<Self, EngineError> {
         Self::new(&[Sphere {
             centre: Vector3::zeros(),
@@ -273,12 +273,12 @@ impl ClumpTemplate {
         self.spheres.len() == 1
     }
 
-    /// Radius of the volume-equivalent sphere [m].
+    /// Radius of the volume-equivalent sphere \[m\].
     pub fn equivalent_radius(&self) -> f64 {
         (3.0 * self.mass.volume / (4.0 * std::f64::consts::PI)).cbrt()
     }
 
-    /// Radius of the smallest sphere enclosing the clump about its centre of mass [m].
+    /// Radius of the smallest sphere enclosing the clump about its centre of mass \[m\].
     pub fn bounding_radius(&self) -> f64 {
         self.spheres
             .iter()

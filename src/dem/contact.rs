@@ -15,20 +15,20 @@ use super::material::ContactPair;
 /// Geometry and kinematics of one sphere-sphere or sphere-wall contact, as the law needs them.
 #[derive(Debug, Clone, Copy)]
 pub struct ContactState {
-    /// Overlap delta > 0 [m].
+    /// Overlap delta > 0 \[m\].
     pub overlap: f64,
     /// Unit normal, from the first solid towards the second.
     pub normal: Vector3<f64>,
     /// Velocity of the second solid relative to the first at the contact point [m/s].
     pub relative_velocity: Vector3<f64>,
-    /// Effective radius R* [m].
+    /// Effective radius R* \[m\].
     pub r_star: f64,
-    /// Effective mass m* [kg] (from the clumps' masses).
+    /// Effective mass m* \[kg\] (from the clumps' masses).
     pub m_star: f64,
 }
 
-/// Force on the second solid [N] (the first receives its opposite) from `state`, updating the
-/// tangential history `xi` [m] over `dt`.
+/// Force on the second solid \[N\] (the first receives its opposite) from `state`, updating the
+/// tangential history `xi` \[m\] over `dt`.
 #[inline(always)]
 pub fn hertz_mindlin(
     pair: &ContactPair,
@@ -73,7 +73,7 @@ pub fn hertz_mindlin(
     n * f_n + f_t
 }
 
-/// Elastic energy stored in a contact [J]: the Hertz potential 8/15 E* sqrt(R*) delta^(5/2)
+/// Elastic energy stored in a contact \[J\]: the Hertz potential 8/15 E* sqrt(R*) delta^(5/2)
 /// plus the tangential spring's F_s^2 / (2 k_t), where F_s = k_t |xi| is the spring force,
 /// at most mu times the elastic normal force. A sliding contact's history is reset to
 /// -(F_t + gamma_t v_t) / k_t, which carries the damping force too: uncapped, its

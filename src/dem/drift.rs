@@ -44,8 +44,8 @@ pub(super) struct DriftChunk<'a> {
 
 /// What the drift found: the largest (displacement since the last list build / allowance)^2 of
 /// any sphere [-] (over 1: the lists are stale), the first body whose state is not finite, and
-/// the first sphere that moved more than its radius in this step (body, distance [m], radius
-/// [m]).
+/// the first sphere that moved more than its radius in this step (body, distance \[m\], radius
+/// \[m\]).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct DriftReport {
     pub max_used2: f64,

@@ -20,9 +20,9 @@ use super::wall::Wall;
 /// Force of one sphere pair on its second sphere, kept for pass 2.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct ContactForce {
-    /// Force on the second solid [N].
+    /// Force on the second solid \[N\].
     pub force: Vector3<f64>,
-    /// Contact point [m].
+    /// Contact point \[m\].
     pub point: Vector3<f64>,
 }
 
@@ -215,7 +215,7 @@ pub(super) fn first_pass(
 /// The second half kick of velocity Verlet, done by pass 2 for each body once its force and
 /// torque are complete (the step's last use of them): v += F dt/2m, L += T dt/2, omega from L.
 pub(super) struct Kick<'a> {
-    /// dt / 2 [s].
+    /// dt / 2 \[s\].
     pub half: f64,
     pub inv_mass: &'a [f64],
     pub inv_inertia: &'a [Vector3<f64>],

@@ -39,18 +39,18 @@ pub struct WallPair {
 #[derive(Debug, Clone, Default)]
 pub struct NeighborList {
     pub pairs: Vec<SpherePair>,
-    /// Tangential history xi [m] of each sphere pair (kept apart from the keys, which every
+    /// Tangential history xi \[m\] of each sphere pair (kept apart from the keys, which every
     /// step scans, while the history is touched only by pairs in contact).
     pub pair_history: Vec<Vector3<f64>>,
     /// Whether each sphere pair touched at the last force evaluation: a contact that has just
     /// ended must clear its history, even when the lists were rebuilt in between.
     pub pair_touching: Vec<bool>,
     pub wall_pairs: Vec<WallPair>,
-    /// Tangential history of each wall pair [m].
+    /// Tangential history of each wall pair \[m\].
     pub wall_history: Vec<Vector3<f64>>,
     /// Whether each wall pair touched at the last force evaluation.
     pub wall_touching: Vec<bool>,
-    /// Skin distance [m]: pairs of two slow spheres closer than r_a + r_b + skin are listed.
+    /// Skin distance \[m\]: pairs of two slow spheres closer than r_a + r_b + skin are listed.
     pub skin: f64,
     /// Number of builds so far.
     pub builds: u64,
@@ -71,8 +71,8 @@ pub struct NeighborList {
 /// interval a fast sphere allows, unless a collision speeds it up.
 pub const ALLOWANCE_STEPS: f64 = 50.0;
 
-/// How far a sphere moving at `speed` [m/s] may move before the lists are stale [m]: half the
-/// skin, or the distance it covers in [`ALLOWANCE_STEPS`] steps of `dt` [s] when that is more,
+/// How far a sphere moving at `speed` [m/s] may move before the lists are stale \[m\]: half the
+/// skin, or the distance it covers in [`ALLOWANCE_STEPS`] steps of `dt` \[s\] when that is more,
 /// at most `cap` (the largest radius: a wider allowance lists too many far pairs).
 pub fn allowance(speed: f64, dt: f64, skin: f64, cap: f64) -> f64 {
     (speed * dt * ALLOWANCE_STEPS).min(cap).max(0.5 * skin)
@@ -119,7 +119,7 @@ impl Incidence {
 }
 
 impl NeighborList {
-    /// An empty list with skin `skin` [m].
+    /// An empty list with skin `skin` \[m\].
     pub fn new(skin: f64) -> Self {
         Self {
             skin,
@@ -211,7 +211,7 @@ impl NeighborList {
         );
     }
 
-    /// Rebuilds both lists with each sphere's `allowance` [m] (at least half the skin),
+    /// Rebuilds both lists with each sphere's `allowance` \[m\] (at least half the skin),
     /// carrying the contact state of pairs that stay listed.
     pub fn rebuild(&mut self, spheres: &Spheres, walls: &[Wall], bodies: usize, allowance: &[f64]) {
         let pairs = candidate_pairs(spheres, bodies, self.skin, allowance);

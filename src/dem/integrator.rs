@@ -85,7 +85,7 @@ fn turn<const K: usize, const N: usize>(
     }
 }
 
-/// Advances the orientation `q` (body to world) of a free rigid body over `dt` [s], given its
+/// Advances the orientation `q` (body to world) of a free rigid body over `dt` \[s\], given its
 /// world-frame angular momentum `l` [kg m^2/s] and inverse principal moments `inv_inertia`
 /// [1/(kg m^2)].
 /// Returns the rotation matrix of the new orientation, the world-frame angular momentum (equal

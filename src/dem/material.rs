@@ -9,14 +9,14 @@ use super::error::EngineError;
 pub struct Material {
     /// Solid density [kg/m^3] (unused for walls).
     pub density: f64,
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub youngs_pa: f64,
     /// Poisson's ratio nu [-], in (-1, 0.5).
     pub poisson: f64,
 }
 
 impl Material {
-    /// Shear modulus G = E / (2 (1 + nu)) [Pa].
+    /// Shear modulus G = E / (2 (1 + nu)) \[Pa\].
     pub fn shear_modulus(&self) -> f64 {
         self.youngs_pa / (2.0 * (1.0 + self.poisson))
     }
@@ -43,9 +43,9 @@ impl Material {
 /// LIGGGHTS / LAMMPS `hertz/material` + `mindlin`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactPair {
-    /// Effective Young's modulus, 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b [Pa].
+    /// Effective Young's modulus, 1/E* = (1-nu_a^2)/E_a + (1-nu_b^2)/E_b \[Pa\].
     pub e_star: f64,
-    /// Effective shear modulus, 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b [Pa].
+    /// Effective shear modulus, 1/G* = 2(2-nu_a)(1+nu_a)/E_a + 2(2-nu_b)(1+nu_b)/E_b \[Pa\].
     pub g_star: f64,
     /// Coulomb friction coefficient mu = tan(phi_mu) [-].
     pub friction: f64,
@@ -104,13 +104,13 @@ impl ContactPair {
         4.0 / 3.0 * self.e_star * r_star.sqrt()
     }
 
-    /// Contact duration of an undamped Hertz impact [s] at approach speed `speed` [m/s]:
+    /// Contact duration of an undamped Hertz impact \[s\] at approach speed `speed` [m/s]:
     /// t_c = 2.943275 delta_max / v (Johnson 1985, section 11.4).
     pub fn hertz_contact_time(&self, r_star: f64, m_star: f64, speed: f64) -> f64 {
         HERTZ_DURATION_FACTOR * self.hertz_peak_overlap(r_star, m_star, speed) / speed
     }
 
-    /// Peak overlap of an undamped Hertz impact [m]:
+    /// Peak overlap of an undamped Hertz impact \[m\]:
     /// delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5).
     pub fn hertz_peak_overlap(&self, r_star: f64, m_star: f64, speed: f64) -> f64 {
         (15.0 * m_star * speed * speed / (16.0 * self.e_star * r_star.sqrt())).powf(0.4)
@@ -121,7 +121,7 @@ impl ContactPair {
 /// units of delta_max / v.
 pub const HERTZ_DURATION_FACTOR: f64 = 2.943_275_184;
 
-/// Rayleigh time of a sphere of radius `radius` [m]: the period of the Rayleigh surface wave
+/// Rayleigh time of a sphere of radius `radius` \[m\]: the period of the Rayleigh surface wave
 /// crossing it, T_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766) (Li et al. 2005; the usual DEM
 /// critical step).
 pub fn rayleigh_time(material: &Material, radius: f64) -> f64 {

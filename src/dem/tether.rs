@@ -21,9 +21,9 @@ pub const TETHER_DAMPING_RATIO: f64 = 0.1;
 /// An ideal string, as a stiff, lightly damped axial spring that only pulls.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tether {
-    /// The fixed point the string hangs from [m].
+    /// The fixed point the string hangs from \[m\].
     pub pivot: Vector3<f64>,
-    /// Its length from the pivot to the body's centre of mass [m].
+    /// Its length from the pivot to the body's centre of mass \[m\].
     pub length_m: f64,
     /// Axial stiffness [N/m] and damping [N s/m].
     pub stiffness_n_m: f64,
@@ -62,7 +62,7 @@ impl Tether {
         })
     }
 
-    /// The string's pull on a centre of mass at `position` moving at `velocity` [N]: along the
+    /// The string's pull on a centre of mass at `position` moving at `velocity` \[N\]: along the
     /// string towards the pivot when stretched, zero when slack; the damping never pushes.
     pub fn force(&self, position: Vector3<f64>, velocity: Vector3<f64>) -> Vector3<f64> {
         let arm = position - self.pivot;
@@ -76,7 +76,7 @@ impl Tether {
         -pull.max(0.0) * outward
     }
 
-    /// Elastic energy of its stretch at `position` [J].
+    /// Elastic energy of its stretch at `position` \[J\].
     pub fn energy(&self, position: Vector3<f64>) -> f64 {
         let stretch = ((position - self.pivot).norm() - self.length_m).max(0.0);
         0.5 * self.stiffness_n_m * stretch * stretch

@@ -17,9 +17,9 @@ pub enum WallShape {
         point: Vector3<f64>,
         normal: Vector3<f64>,
     },
-    /// Horizontal disc (flat face plus rim edge), centre `centre`, radius `radius` [m].
+    /// Horizontal disc (flat face plus rim edge), centre `centre`, radius `radius` \[m\].
     Disc { centre: Vector3<f64>, radius: f64 },
-    /// Vertical cylindrical shell of inner radius `radius` [m] spanning z in
+    /// Vertical cylindrical shell of inner radius `radius` \[m\] spanning z in
     /// [base.z, base.z + height], axis through `base`; contacted from inside and at its rims.
     CylinderShell {
         base: Vector3<f64>,
@@ -29,7 +29,7 @@ pub enum WallShape {
 }
 
 /// A wall: shape, material, Coulomb friction of particle-wall contacts, and a prescribed
-/// constant velocity [m/s] (the shape translates; `offset` is the displacement so far [m]).
+/// constant velocity [m/s] (the shape translates; `offset` is the displacement so far \[m\]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wall {
     pub shape: WallShape,
@@ -38,7 +38,7 @@ pub struct Wall {
     pub friction: f64,
     /// Translation velocity [m/s].
     pub velocity: Vector3<f64>,
-    /// Displacement since the start [m].
+    /// Displacement since the start \[m\].
     pub offset: Vector3<f64>,
 }
 
@@ -120,7 +120,7 @@ impl Wall {
         }
     }
 
-    /// Advances the wall's prescribed motion by `dt` [s].
+    /// Advances the wall's prescribed motion by `dt` \[s\].
     pub fn advance(&mut self, dt: f64) {
         self.offset += self.velocity * dt;
     }
@@ -128,7 +128,7 @@ impl Wall {
 
 /// The five fixed planes of a box open at the top: the floor z = 0 (friction
 /// `floor_friction`) and the sides x = x0, x1 and y = y0, y1 (friction `side_friction`), all
-/// facing inwards [m].
+/// facing inwards \[m\].
 pub fn open_box(
     x: (f64, f64),
     y: (f64, f64),
@@ -151,10 +151,10 @@ pub fn open_box(
 /// Result of [`Wall::probe`].
 #[derive(Debug, Clone, Copy)]
 pub struct WallProbe {
-    /// Distance from the point to the surface [m].
+    /// Distance from the point to the surface \[m\].
     pub distance: f64,
     /// Unit normal from the surface towards the point.
     pub normal: Vector3<f64>,
-    /// Closest surface point [m].
+    /// Closest surface point \[m\].
     pub point: Vector3<f64>,
 }

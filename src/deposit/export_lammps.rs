@@ -35,7 +35,7 @@ pub const LAMMPS_DATA_FILE: &str = "data.column";
 pub const LAMMPS_BODIES_FILE: &str = "bodies.txt";
 pub const LAMMPS_INPUT_FILE: &str = "in.lift";
 pub const LAMMPS_README_FILE: &str = "README.txt";
-/// What the deck writes: the final spheres (`x,y,z,r` [m], what `repose measure --spheres`
+/// What the deck writes: the final spheres (`x,y,z,r` \[m\], what `repose measure --spheres`
 /// reads) and the bodies' masses as LAMMPS holds them at the start.
 pub const LAMMPS_SPHERES_OUT: &str = "spheres.csv";
 pub const LAMMPS_BODIES_OUT: &str = "bodies_lammps.txt";
@@ -43,7 +43,7 @@ pub const LAMMPS_BODIES_OUT: &str = "bodies_lammps.txt";
 /// One repose contact pair in the terms of LAMMPS' `granular` model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LammpsContact {
-    /// Young's modulus [Pa] and Poisson's ratio [-] whose same-solid mixing gives the pair's
+    /// Young's modulus \[Pa\] and Poisson's ratio [-] whose same-solid mixing gives the pair's
     /// E* and G*.
     pub youngs_pa: f64,
     pub poisson: f64,

@@ -27,7 +27,7 @@ pub struct Fidelity {
     /// wakes them (`dem::SleepConfig`; at most `rest_speed_m_s`) [m/s]; `None`: no freezing.
     #[serde(default)]
     pub sleep_speed_m_s: Option<f64>,
-    /// Candidate places tried per grain by the fill, the lowest kept ([`fill_column`]): more give
+    /// Candidate places tried per grain by the fill, the lowest kept (`fill_column`): more give
     /// a denser column that settles sooner (BENCHMARKS.md 8) [-].
     #[serde(default = "default_fill_candidates")]
     pub fill_candidates: u32,
@@ -73,7 +73,7 @@ impl Fidelity {
     /// of the critical one (the fidelity report's finest is 0.05); a lift of 0.005-2 m/s (a
     /// tenth of the default to 40x it); a rest speed of 1e-4 to 1 m/s. The engine's guard may
     /// still stop a run whose knobs pass (a too soft or too coarse scene), and the step budget
-    /// ([`MAX_STEPS_PER_PHASE`](super::scene::MAX_STEPS_PER_PHASE)) one whose phases could not end in it.
+    /// (`MAX_STEPS_PER_PHASE`) one whose phases could not end in it.
     pub fn problems(&self) -> Vec<(&'static str, &'static str)> {
         let within = |v: f64, lo: f64, hi: f64| v >= lo && v <= hi;
         [

@@ -13,7 +13,7 @@ use crate::material::Grain;
 /// start [-].
 const FILL_CLEARANCE: f64 = 1.02;
 
-/// Where the fill puts a grain: centre of mass [m] and orientation of its principal frame.
+/// Where the fill puts a grain: centre of mass \[m\] and orientation of its principal frame.
 pub type Placement = (Vector3<f64>, UnitQuaternion<f64>);
 
 /// A uniformly random orientation (Shoemake's method).
@@ -125,7 +125,7 @@ pub fn fill_column(
 /// The column's height and density.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct ColumnShape {
-    /// Mean height of the column's top surface [m]: over square cells of one d50 covering the
+    /// Mean height of the column's top surface \[m\]: over square cells of one d50 covering the
     /// cross-section, the top of the highest sphere of each cell (a lone grain on top counts
     /// for its cell only).
     pub height_m: f64,
@@ -133,8 +133,8 @@ pub struct ColumnShape {
     pub packing_fraction: f64,
 }
 
-/// The shape of the column of `spheres` (centre, radius [m]) in a cylinder of radius `cyl_r`
-/// [m] on a floor at z = 0, holding `solid_volume` [m^3] of grains, with cells of `cell` [m].
+/// The shape of the column of `spheres` (centre, radius \[m\]) in a cylinder of radius `cyl_r`
+/// \[m\] on a floor at z = 0, holding `solid_volume` [m^3] of grains, with cells of `cell` \[m\].
 pub fn column_shape(
     spheres: &[(Vector3<f64>, f64)],
     solid_volume: f64,
@@ -159,7 +159,7 @@ pub fn column_shape(
     }
 }
 
-/// The spheres (centre, radius [m]) of `grains` placed at `placed`.
+/// The spheres (centre, radius \[m\]) of `grains` placed at `placed`.
 pub fn placed_spheres(
     grains: &[Grain],
     templates: &[ClumpTemplate],

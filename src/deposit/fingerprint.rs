@@ -62,7 +62,7 @@ fn measurement_probe() -> Vec<[u64; 2]> {
 /// masses, steps and the final position of every grain, bit for bit) of two tiny tests of
 /// `material` (1% of the fill, cheap knobs, seed 0; the second with freezing and clumps
 /// reduced to 4 spheres, so those code paths count too; a few seconds), and of the
-/// measurement of a rough pile ([`measurement_probe`]). Any change of the code that changes
+/// measurement of a rough pile (`measurement_probe`). Any change of the code that changes
 /// their results changes it, so results of another build are not mixed in.
 pub fn engine_fingerprint(material: &Material) -> String {
     let plain = Fidelity {

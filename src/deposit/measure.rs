@@ -32,16 +32,16 @@ pub enum ProfileMode {
 /// Settings of the measurement.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MeasureConfig {
-    /// Grain diameter the window and bins are expressed in (the material's d50) [m].
+    /// Grain diameter the window and bins are expressed in (the material's d50) \[m\].
     pub grain_diameter_m: f64,
     /// Width of the alpha1 fitting window, in grain diameters.
     pub window_grains: f64,
     /// Width of a profile bin, in grain diameters.
     pub bin_grains: f64,
     pub mode: ProfileMode,
-    /// Azimuth of the first of the 8 directions [deg].
+    /// Azimuth of the first of the 8 directions \[deg\].
     pub direction_offset_deg: f64,
-    /// Radius of the plate the deposit stands on, centred on the deposit's centre [m]; None
+    /// Radius of the plate the deposit stands on, centred on the deposit's centre \[m\]; None
     /// when there is none to know (every direction's radius is then its foot).
     pub plate_radius_m: Option<f64>,
 }
@@ -74,7 +74,7 @@ impl MeasureConfig {
     }
 }
 
-/// The profile of one direction: bin centres s [m] and heights h [m] (NaN-free: empty bins
+/// The profile of one direction: bin centres s \[m\] and heights h \[m\] (NaN-free: empty bins
 /// are absent).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Profile {
@@ -100,11 +100,11 @@ pub struct DirectionAngles {
     pub alpha1_deg: f64,
     /// atan(height / radius).
     pub alpha2_deg: f64,
-    /// The profile's highest point above the base [m].
+    /// The profile's highest point above the base \[m\].
     pub height_m: f64,
-    /// The deposit's radius alpha2 uses [m].
+    /// The deposit's radius alpha2 uses \[m\].
     pub radius_m: f64,
-    /// The profile's foot [m]: the silhouette's (in `Sector` mode the sector profile's).
+    /// The profile's foot \[m\]: the silhouette's (in `Sector` mode the sector profile's).
     pub silhouette_radius_m: f64,
     pub radius_source: RadiusSource,
     /// The least-squares line alpha1 is the slope of, over the steepest window (the whole
@@ -112,8 +112,8 @@ pub struct DirectionAngles {
     pub alpha1_line: FitLine,
 }
 
-/// A fitted line over a stretch of a profile: its ends at lateral positions `s_m` [m], with
-/// the line's heights there `h_m` [m].
+/// A fitted line over a stretch of a profile: its ends at lateral positions `s_m` \[m\], with
+/// the line's heights there `h_m` \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FitLine {
     pub s_m: [f64; 2],
@@ -134,8 +134,8 @@ impl FitLine {
     }
 }
 
-/// Profiles and angles of the 8 directions, for spheres (centre, radius) [m] of a deposit
-/// centred on `centre` (x, y) [m] with its base at z = `base_z` [m]. None for a direction
+/// Profiles and angles of the 8 directions, for spheres (centre, radius) \[m\] of a deposit
+/// centred on `centre` (x, y) \[m\] with its base at z = `base_z` \[m\]. None for a direction
 /// where no flank can be measured (fewer than two occupied bins beyond the peak).
 pub fn measure(
     spheres: &[(Vector3<f64>, f64)],
@@ -276,7 +276,7 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
     })
 }
 
-/// Means of alpha1 and alpha2 [deg] over `sets` sets of the 8 directions, each set turned by
+/// Means of alpha1 and alpha2 \[deg\] over `sets` sets of the 8 directions, each set turned by
 /// 45/`sets` deg from the last (4 sets: 32 directions 11.25 deg apart), or None unless every
 /// direction has a flank. Their expected values over seeds are those of the 8 directions'
 /// means, without most of the noise of which 8 directions a test happens to look along
@@ -302,7 +302,7 @@ pub fn dense_mean_angles(
     mean_angles(&angles)
 }
 
-/// Means of alpha1 and alpha2 [deg] over directions, each None unless every direction has a
+/// Means of alpha1 and alpha2 \[deg\] over directions, each None unless every direction has a
 /// flank.
 pub fn mean_angles(angles: &[Option<DirectionAngles>]) -> (Option<f64>, Option<f64>) {
     let mean = |pick: fn(&DirectionAngles) -> f64| {
@@ -316,7 +316,7 @@ pub fn mean_angles(angles: &[Option<DirectionAngles>]) -> (Option<f64>, Option<f
     (mean(|a| a.alpha1_deg), mean(|a| a.alpha2_deg))
 }
 
-/// Mean of per-direction angles [deg], or None unless every direction has one.
+/// Mean of per-direction angles \[deg\], or None unless every direction has one.
 pub fn mean_angle(angles: &[Option<f64>]) -> Option<f64> {
     let known: Vec<f64> = angles.iter().flatten().copied().collect();
     (!known.is_empty() && known.len() == angles.len())

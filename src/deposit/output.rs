@@ -77,7 +77,7 @@ pub fn write_state(result: &TestResult, dir: &Path) -> Result<(), Box<dyn std::e
     Ok(())
 }
 
-/// The spheres (centre, radius) [m] of a `spheres.csv` (header `x,y,z,r`, metres; blanks
+/// The spheres (centre, radius) \[m\] of a `spheres.csv` (header `x,y,z,r`, metres; blanks
 /// around the fields allowed, as the LAMMPS export's dump writes them).
 pub fn read_spheres(path: &Path) -> Result<Vec<(Vector3<f64>, f64)>, csv::Error> {
     csv::ReaderBuilder::new()

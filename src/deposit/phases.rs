@@ -10,11 +10,11 @@ use super::scene::{Progress, ProgressUpdate};
 use crate::dem::{EngineError, World};
 
 /// The window over which a settling grain must move less than the rest speed times the
-/// window (and stay below the sleep speed to freeze) [s].
+/// window (and stay below the sleep speed to freeze) \[s\].
 pub const REST_DURATION_S: f64 = 0.05;
 
 /// Simulated time between the checks of a settle phase (removal of spilled grains, the speed
-/// cap, the rest windows' ends) [s].
+/// cap, the rest windows' ends) \[s\].
 pub const SETTLE_CHECK_S: f64 = 0.005;
 
 /// Steps between the checks of the lift (removal of spilled grains, the rim against the
@@ -72,7 +72,7 @@ pub const FILL_SPEED_CAP_M_S: f64 = 0.25;
 pub(super) struct Settle {
     /// Rest speed [m/s].
     pub rest_speed: f64,
-    /// Simulated time after which the phase ends anyway [s].
+    /// Simulated time after which the phase ends anyway \[s\].
     pub max_time: f64,
     /// Speed cap [m/s].
     pub speed_cap: Option<f64>,
@@ -157,7 +157,7 @@ fn poses(world: &World) -> Vec<(Vector3<f64>, UnitQuaternion<f64>)> {
 }
 
 /// How far any grain over the plate (inside its radius, above its level) has moved since
-/// `before` [m], counting only what can move another grain: its centre's displacement, and for
+/// `before` \[m\], counting only what can move another grain: its centre's displacement, and for
 /// a grain touching another the travel of the material points at its contacts (with grains and
 /// walls) now. A grain touching only the plate counts its centre alone: its turning in place (a
 /// clump spinning or rolling round on one or two contacts, which the Hertz-Mindlin law, with no
@@ -201,7 +201,7 @@ fn fastest_contact_travel(
     travel.into_iter().fold(0.0, f64::max)
 }
 
-/// The grains that can no longer touch the plate (a disc of radius `plate_r` [m] at z = 0):
+/// The grains that can no longer touch the plate (a disc of radius `plate_r` \[m\] at z = 0):
 /// wholly below it, or with their centre below its top face and farther from its axis than its
 /// radius plus their reach (fallen past the rim).
 fn spilled_grains(world: &World, plate_r: f64) -> Vec<bool> {
@@ -215,7 +215,7 @@ fn spilled_grains(world: &World, plate_r: f64) -> Vec<bool> {
 }
 
 /// Removes the grains that can no longer touch the plate ([`spilled_grains`]). Returns the mass
-/// removed [kg].
+/// removed \[kg\].
 pub(super) fn remove_spilled(world: &mut World, plate_r: f64) -> f64 {
     let gone = spilled_grains(world, plate_r);
     world.remove_bodies(|b, _| gone[b])

@@ -60,7 +60,7 @@ pub struct TestInputs {
 #[derive(Debug, Clone, Serialize)]
 pub struct TestResult {
     pub inputs: TestInputs,
-    /// alpha1 and alpha2 per direction [deg] (None where no flank could be measured).
+    /// alpha1 and alpha2 per direction \[deg\] (None where no flank could be measured).
     pub alpha1_deg: Vec<Option<f64>>,
     pub alpha2_deg: Vec<Option<f64>>,
     pub alpha1_mean_deg: Option<f64>,
@@ -103,7 +103,7 @@ pub struct ClumpState {
     pub orientation: UnitQuaternion<f64>,
 }
 
-/// What is left on the plate at the end: clumps, and spheres (centre, radius) [m].
+/// What is left on the plate at the end: clumps, and spheres (centre, radius) \[m\].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FinalState {
     pub clumps: Vec<ClumpState>,
@@ -123,7 +123,7 @@ pub const WAKE_FORCE_FRACTION: f64 = 0.1;
 pub const SKIN_FRACTION: f64 = 0.05;
 
 /// The rest phase after the lift ends after this much simulated time even if grains still move
-/// [s].
+/// \[s\].
 pub const REST_MAX_TIME_S: f64 = 10.0;
 
 /// Where a running test stands.
@@ -131,14 +131,14 @@ pub const REST_MAX_TIME_S: f64 = 10.0;
 pub struct ProgressUpdate<'a> {
     /// "fill", "lift" or "rest".
     pub phase: &'a str,
-    /// Simulated time in this phase so far [s].
+    /// Simulated time in this phase so far \[s\].
     pub simulated_s: f64,
-    /// Wall time left in this phase [s], where it is known ahead: in the lift, from the rim's
+    /// Wall time left in this phase \[s\], where it is known ahead: in the lift, from the rim's
     /// distance to the material's top at the lift speed and the phase's wall time per
     /// simulated second so far. Settling ends when the grains come to rest, which is not
     /// known ahead.
     pub eta_wall_s: Option<f64>,
-    /// Wall time left at most [s]: until the phase's simulated-time limit at the rate so far.
+    /// Wall time left at most \[s\]: until the phase's simulated-time limit at the rate so far.
     pub eta_bound_wall_s: Option<f64>,
 }
 
@@ -214,19 +214,19 @@ pub struct FilledColumn {
     pub plate: usize,
     /// Index of the cylindrical shell among the world's walls.
     pub shell: usize,
-    /// Radius of the plate [m].
+    /// Radius of the plate \[m\].
     pub plate_radius_m: f64,
-    /// Inner radius of the shell [m].
+    /// Inner radius of the shell \[m\].
     pub cylinder_radius_m: f64,
     /// Height of the shell, standing on the plate: the column as placed plus its largest grain
-    /// [m]. The lift fails when the shell's bottom rim passes this height with grains still
+    /// \[m\]. The lift fails when the shell's bottom rim passes this height with grains still
     /// above it.
     pub shell_height_m: f64,
     /// How the time step was chosen (and the step, `dt_s`).
     pub time_step: TimeStepEstimate,
-    /// Mass of the population filled in [kg].
+    /// Mass of the population filled in \[kg\].
     pub fill_mass_kg: f64,
-    /// Mass removed so far because it could no longer touch the plate [kg].
+    /// Mass removed so far because it could no longer touch the plate \[kg\].
     pub spilled_mass_kg: f64,
     /// The column as the fill placed it, and after it settled.
     pub column_placed: ColumnShape,
@@ -385,7 +385,7 @@ pub fn fill_test(
     })
 }
 
-/// Simulated time after which the fill ends anyway [s].
+/// Simulated time after which the fill ends anyway \[s\].
 const FILL_MAX_TIME_S: f64 = 5.0;
 
 /// Most steps a phase of a test may take [-]: a run whose phase could need more to reach its
@@ -394,8 +394,8 @@ const FILL_MAX_TIME_S: f64 = 5.0;
 /// phase and takes about 1.6e5; the real stiffness at 0.2 of the critical step, 1.9e7.
 pub const MAX_STEPS_PER_PHASE: f64 = 5e7;
 
-/// Refuses a run whose fill, lift (`lift_s` at most [s]) or rest could need more than
-/// [`MAX_STEPS_PER_PHASE`] steps of `dt` [s] to reach its simulated-time limit.
+/// Refuses a run whose fill, lift (`lift_s` at most \[s\]) or rest could need more than
+/// [`MAX_STEPS_PER_PHASE`] steps of `dt` \[s\] to reach its simulated-time limit.
 fn check_step_budget(dt: f64, lift_s: f64) -> Result<(), EngineError> {
     for (phase, limit_s) in [
         ("fill", FILL_MAX_TIME_S),

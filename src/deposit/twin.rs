@@ -21,7 +21,7 @@ pub const TWIN_FIRST_SEED: u64 = 1_000_001;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TwinRecords {
-    /// The contact friction angle the tests ran at: the answer a calibration should find [deg].
+    /// The contact friction angle the tests ran at: the answer a calibration should find \[deg\].
     pub friction_deg: f64,
     pub fidelity: Fidelity,
     /// [`simulation_inputs_hash`] of the material simulated: the records belong to it.
@@ -37,7 +37,7 @@ pub struct TwinRecords {
 #[serde(deny_unknown_fields)]
 pub struct TwinTest {
     pub seed: u64,
-    /// Per direction, as the lab's deposit record holds them [deg].
+    /// Per direction, as the lab's deposit record holds them \[deg\].
     pub alpha1_deg: Vec<f64>,
     pub alpha2_deg: Vec<f64>,
     pub mass_on_plate_kg: f64,

@@ -18,7 +18,7 @@ struct Panel<'a> {
     fit: Option<&'a CurveReport>,
 }
 
-/// alpha1 (left) and alpha2 (right) against the friction angle [deg] over `range_deg`: a box
+/// alpha1 (left) and alpha2 (right) against the friction angle \[deg\] over `range_deg`: a box
 /// per friction angle over every direction of its runs with a deposit, the lab's means and
 /// standard deviations from the material's report (`lab`), and for a calibration its
 /// whole-range fits, the chosen estimate with its interval, and whether it is identified
@@ -214,7 +214,7 @@ fn draw_panel(
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }
 
-/// The smallest gap between two friction angles of the boxes [deg].
+/// The smallest gap between two friction angles of the boxes \[deg\].
 fn spacing(xs: &[f64]) -> Option<f64> {
     let mut xs = xs.to_vec();
     xs.sort_by(f64::total_cmp);

@@ -14,7 +14,7 @@ const CLUMP_SIZE: (u32, u32) = (1000, 540);
 
 type Panel<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// A square panel of +/- `half` [mm] on both axes, L across and I up.
+/// A square panel of +/- `half` \[mm\] on both axes, L across and I up.
 fn panel<'a, 'b>(
     area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
     half: f64,

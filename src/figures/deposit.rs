@@ -23,7 +23,7 @@ const ALPHA2: RGBColor = RGBColor(30, 90, 170);
 /// The 8 directions of one deposit: `profiles[k]` and `angles[k]` of direction k (as
 /// [`crate::deposit::measure`] returns them: the flank at s > 0; direction k + 4 looks the
 /// other way, so its profile mirrored is the flank at s < 0), over the plate of radius
-/// `plate_radius_m` [m] when known. `mode` names what a profile is. Lengths on the axes in
+/// `plate_radius_m` \[m\] when known. `mode` names what a profile is. Lengths on the axes in
 /// mm.
 pub fn deposit_svg(
     title: &str,
@@ -94,7 +94,7 @@ pub fn deposit_svg(
     Ok(svg)
 }
 
-/// The profiles' bin width [m]: their bin centres lie at odd multiples of half of it.
+/// The profiles' bin width \[m\]: their bin centres lie at odd multiples of half of it.
 fn bin_width(profiles: &[Profile]) -> f64 {
     profiles
         .iter()

@@ -11,7 +11,7 @@ use crate::material::{Grading, Material, Population};
 /// materials' full 8 kg fills hold fewer, and are drawn whole).
 pub const GRADING_FIGURE_MAX_GRAINS: usize = 5_000;
 
-/// The population the grading figure draws for a fill of `fill_mass_kg` [kg] and `seed`: the
+/// The population the grading figure draws for a fill of `fill_mass_kg` \[kg\] and `seed`: the
 /// fill's own when it holds at most [`GRADING_FIGURE_MAX_GRAINS`] grains by expectation
 /// (counted without making one), else a sample of the same grading scaled down to that many,
 /// which draws the same curve to within its sampling scatter.

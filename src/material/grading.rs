@@ -40,7 +40,7 @@ impl Grading {
         &self.points
     }
 
-    /// The size [mm] at which `percent` passes, by log-linear interpolation between the two
+    /// The size \[mm\] at which `percent` passes, by log-linear interpolation between the two
     /// sieves around it; None when the curve never reaches it.
     pub fn diameter_at(&self, percent: f64) -> Option<f64> {
         let p = &self.points;

@@ -60,7 +60,7 @@ pub struct TemplateReport {
     pub volume_error: Option<f64>,
 }
 
-/// Deposit statistics over all observations [deg].
+/// Deposit statistics over all observations \[deg\].
 #[derive(Debug, Clone, Serialize)]
 pub struct DepositSummary {
     pub alpha1_deg: Option<Summary>,
@@ -137,7 +137,7 @@ impl Material {
         })
     }
 
-    /// The population for a fill of `fill_mass_kg` [kg] and `seed`.
+    /// The population for a fill of `fill_mass_kg` \[kg\] and `seed`.
     pub fn population(&self, fill_mass_kg: f64, seed: u64) -> Population {
         generate(
             &self.grading,
@@ -154,7 +154,7 @@ impl Material {
         spheres_per_clump.map_or(n, |k| n.min(k as usize))
     }
 
-    /// Expected grains and spheres of a population of `fill_mass_kg` [kg] with at most
+    /// Expected grains and spheres of a population of `fill_mass_kg` \[kg\] with at most
     /// `spheres_per_clump` spheres a grain ([`expected_counts`]; no population is made).
     pub fn expected_counts(&self, fill_mass_kg: f64, spheres_per_clump: Option<u32>) -> (f64, f64) {
         let spheres: Vec<usize> = (0..self.templates.len())

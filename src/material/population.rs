@@ -108,7 +108,7 @@ pub fn expected_counts(
     (grains, grains * per_grain)
 }
 
-/// Generates grains of total mass about `fill_mass_kg` [kg] of solid density `density`
+/// Generates grains of total mass about `fill_mass_kg` \[kg\] of solid density `density`
 /// [kg/m^3] matching `grading`, from `templates`.
 pub fn generate(
     grading: &Grading,

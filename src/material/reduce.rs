@@ -99,7 +99,7 @@ fn greedy_cover(spheres: &[Sphere], k: usize) -> Vec<Sphere> {
 }
 
 /// Centres of the cubic cells (`COVERAGE_RESOLUTION` along the bounding box's longest edge)
-/// that lie inside the union of `spheres` [m].
+/// that lie inside the union of `spheres` \[m\].
 fn interior_samples(spheres: &[Sphere]) -> Vec<Vector3<f64>> {
     let lo = spheres
         .iter()

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 pub const SCHEMA_VERSION: u32 = 1;
 
 /// A material as submitted. Unknown fields are found, all at once, before deserialisation
-/// (see [`unknown_fields`]).
+/// (see `unknown_fields`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDefinition {
@@ -21,7 +21,7 @@ pub struct MaterialDefinition {
     pub note: Option<String>,
     /// Solid density of the grains [kg/m^3].
     pub density_kg_m3: f64,
-    /// Young's modulus of the grains [Pa].
+    /// Young's modulus of the grains \[Pa\].
     pub youngs_pa: f64,
     /// Poisson's ratio of the grains [-].
     pub poisson: f64,
@@ -47,23 +47,23 @@ pub struct MaterialDefinition {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallProperties {
-    /// Young's modulus [Pa]; default 2.1e11 (steel).
+    /// Young's modulus \[Pa\]; default 2.1e11 (steel).
     #[serde(default = "default_wall_youngs")]
     pub youngs_pa: f64,
     /// Poisson's ratio; default 0.3 (steel).
     #[serde(default = "default_wall_poisson")]
     pub poisson: f64,
-    /// Grain-wall friction angle [deg]; default 20 (gravel on steel).
+    /// Grain-wall friction angle \[deg\]; default 20 (gravel on steel).
     #[serde(default = "default_wall_friction")]
     pub friction_deg: f64,
-    /// Grain-plate friction angle [deg], the surface the deposit forms on, when it differs
+    /// Grain-plate friction angle \[deg\], the surface the deposit forms on, when it differs
     /// from the cylinder's (a roughened or glued-grain plate); default `friction_deg`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plate_friction_deg: Option<f64>,
 }
 
 impl WallProperties {
-    /// The plate's friction angle [deg].
+    /// The plate's friction angle \[deg\].
     pub fn plate_friction_deg(&self) -> f64 {
         self.plate_friction_deg.unwrap_or(self.friction_deg)
     }
@@ -94,7 +94,7 @@ impl Default for WallProperties {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SievePoint {
-    /// Square aperture [mm].
+    /// Square aperture \[mm\].
     pub size_mm: f64,
     /// Cumulative percent passing by mass [%].
     pub passing_pct: f64,
@@ -128,7 +128,7 @@ impl ClumpShape {
     }
 }
 
-/// One lab deposit test: alpha1 and alpha2 from each observation direction [deg].
+/// One lab deposit test: alpha1 and alpha2 from each observation direction \[deg\].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DepositTest {
@@ -154,7 +154,7 @@ pub struct RestitutionData {
     pub contact_e: Option<f64>,
 }
 
-/// One double-pendulum impact: masses [kg] and velocities along the line of impact [m/s],
+/// One double-pendulum impact: masses \[kg\] and velocities along the line of impact [m/s],
 /// before (`_before`) and after (`_after`); grain A strikes grain B.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -171,19 +171,19 @@ pub struct PendulumRecord {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TestGeometry {
-    /// Inner diameter of the cylinder [mm]; default 144.
+    /// Inner diameter of the cylinder \[mm\]; default 144.
     #[serde(default = "default_cylinder")]
     pub cylinder_diameter_mm: f64,
-    /// Diameter of the base plate [mm]; default 206.
+    /// Diameter of the base plate \[mm\]; default 206.
     #[serde(default = "default_plate")]
     pub plate_diameter_mm: f64,
-    /// Mass of material filled in [kg]; default 8.
+    /// Mass of material filled in \[kg\]; default 8.
     #[serde(default = "default_fill")]
     pub fill_mass_kg: f64,
-    /// Range of contact friction angles to search [deg]; default [10, 45].
+    /// Range of contact friction angles to search \[deg\]; default [10, 45].
     #[serde(default = "default_friction_range")]
     pub friction_range_deg: [f64; 2],
-    /// The lab's protocol for alpha1: the length of flank [mm], measured along the plate, over
+    /// The lab's protocol for alpha1: the length of flank \[mm\], measured along the plate, over
     /// which the steepest line is fitted, applied alike to every simulated deposit; default
     /// none, 4 d50 (`deposit::DEFAULT_WINDOW_GRAINS`).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -204,8 +204,8 @@ fn grading(e: &mut Vec<ValidationError>, m: &MaterialDefinition) {
 pub const MAX_TEMPLATES: usize = 1000;
 pub const MAX_SPHERES_PER_TEMPLATE: usize = 256;
 
-/// Largest fill mass [kg] (the paper's tests hold about 8 kg) and the range of sieve apertures
-/// [mm] (gravels and sands: 0.01 mm to 1 m).
+/// Largest fill mass \[kg\] (the paper's tests hold about 8 kg) and the range of sieve apertures
+/// \[mm\] (gravels and sands: 0.01 mm to 1 m).
 pub const MAX_FILL_MASS_KG: f64 = 1000.0;
 pub const SIEVE_RANGE_MM: (f64, f64) = (0.01, 1000.0);
 

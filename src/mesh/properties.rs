@@ -16,7 +16,7 @@ pub struct MeshProperties {
     pub vertices: usize,
     /// [L^3].
     pub volume: f64,
-    /// Centre of mass at uniform density [L].
+    /// Centre of mass at uniform density \[L\].
     pub centroid: [f64; 3],
     /// Inertia tensor about the centroid per unit density [L^5] (kg m^2 for a density of
     /// 1 kg/m^3 in metres).
@@ -25,12 +25,12 @@ pub struct MeshProperties {
     /// columns in the same order).
     pub principal_moments: [f64; 3],
     pub principal_axes: [[f64; 3]; 3],
-    /// Diameter of the sphere of the same volume [L].
+    /// Diameter of the sphere of the same volume \[L\].
     pub equivalent_diameter: f64,
     /// The side of the smallest square aperture it passes, its longest principal dimension
-    /// normal to the sieve (the clumps' definition, `material::sieve_size`) [L].
+    /// normal to the sieve (the clumps' definition, `material::sieve_size`) \[L\].
     pub sieve_size: f64,
-    /// Extents along the principal axes, longest first: L >= I >= S [L].
+    /// Extents along the principal axes, longest first: L >= I >= S \[L\].
     pub dimensions: [f64; 3],
     /// I / L and S / I (Zingg's ratios) [-].
     pub elongation: f64,

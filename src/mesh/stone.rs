@@ -136,7 +136,7 @@ pub fn generate_stone(shape: &StoneShape, seed: u64) -> TriMesh {
     mesh
 }
 
-/// The largest angle between the normals of two triangles sharing an edge [deg]: near 0 on a
+/// The largest angle between the normals of two triangles sharing an edge \[deg\]: near 0 on a
 /// smooth surface, tens of degrees along a sharp edge sampled by the mesh.
 pub fn sharpest_edge_deg(mesh: &TriMesh) -> f64 {
     let normal = |t: &[usize; 3]| {

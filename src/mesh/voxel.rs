@@ -10,9 +10,9 @@ use super::TriMesh;
 /// Cube centres of a grid around a mesh, one layer of outside cubes all round.
 #[derive(Debug, Clone)]
 pub struct Voxels {
-    /// Centre of cube (0, 0, 0) [L].
+    /// Centre of cube (0, 0, 0) \[L\].
     pub origin: Vector3<f64>,
-    /// Edge of a cube [L].
+    /// Edge of a cube \[L\].
     pub h: f64,
     pub n: [usize; 3],
     /// Inside the mesh, x fastest.
@@ -73,7 +73,7 @@ impl Voxels {
         self.inside.iter().filter(|&&b| b).count()
     }
 
-    /// For each cube, the distance from its centre to the nearest outside centre [L] (0
+    /// For each cube, the distance from its centre to the nearest outside centre \[L\] (0
     /// outside).
     pub fn distance_to_outside(&self) -> Vec<f64> {
         let big = ((self.n[0] + self.n[1] + self.n[2]) as f64).powi(2);

@@ -30,7 +30,7 @@ pub const MAX_IMPACTS: usize = 10_000;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CampaignGrain {
     pub template: usize,
-    /// Sieve size [mm] and mass [kg].
+    /// Sieve size \[mm\] and mass \[kg\].
     pub size_mm: f64,
     pub mass_kg: f64,
 }
@@ -180,7 +180,7 @@ pub fn draw_grains(material: &Material, seed: u64) -> Result<Vec<CampaignGrain>,
         .collect())
 }
 
-/// The grains as (template, scale [m]) for [`impacts_between`].
+/// The grains as (template, scale \[m\]) for [`impacts_between`].
 pub fn grain_shapes<'a>(
     material: &'a Material,
     grains: &[CampaignGrain],
@@ -196,7 +196,7 @@ pub fn grain_shapes<'a>(
         .collect()
 }
 
-/// `impacts` impacts between distinct grains of `grains` (template, scale [m]), each pair and
+/// `impacts` impacts between distinct grains of `grains` (template, scale \[m\]), each pair and
 /// both orientations drawn at random; the same inputs give the same impacts whatever the
 /// thread count (each impact draws from its own generator). Returns (A, B, impact), A and B
 /// indices into `grains`.

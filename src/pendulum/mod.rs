@@ -33,28 +33,28 @@ use crate::material::{PendulumRecord, PendulumResult, evaluate};
 /// speeds in the cylinder-lift flow.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PendulumSetup {
-    /// Pivot to centre of mass [m].
+    /// Pivot to centre of mass \[m\].
     pub string_length_m: f64,
-    /// A's string from the vertical at release [deg].
+    /// A's string from the vertical at release \[deg\].
     pub release_deg: f64,
-    /// Where on its swing A's simulation starts, its string from the vertical [deg], at the
+    /// Where on its swing A's simulation starts, its string from the vertical \[deg\], at the
     /// speed the release gives there (the swing before is a pendulum's alone: no contact, and
     /// no torque on a grain hung by its centre of mass); `release_deg` simulates the whole swing.
     /// From 1 deg, each of 200 impacts of M2's grains read e within 0.0005 of the whole
     /// swing's, 13.6x faster (BENCHMARKS.md 15.1).
     pub start_deg: f64,
-    /// The contact law's coefficient of restitution [-] and friction angle [deg].
+    /// The contact law's coefficient of restitution [-] and friction angle \[deg\].
     pub restitution: f64,
     pub friction_deg: f64,
     /// The time step as a fraction of the engine's stable limit ([`World::auto_time_step`]).
     /// A sphere pair's e is read within 0.25% at 0.025 whatever the step the contact begins
     /// on, and within 2.4% at 0.2 (e 0.5; BENCHMARKS.md 15.1): the impact is the whole scene.
     pub time_step_fraction: f64,
-    /// How long after a separation without a new contact the impact counts as over [s]: a
+    /// How long after a separation without a new contact the impact counts as over \[s\]: a
     /// turning clump can strike again.
     pub quiet_after_s: f64,
     /// Largest angle of a grain's velocity out of the swing plane (x, z) after the impact for
-    /// the impact to count, the lab's plane condition [deg].
+    /// the impact to count, the lab's plane condition \[deg\].
     pub max_out_of_plane_deg: f64,
     /// Largest share of the approach's kinetic energy that the two grains carry away as
     /// rotation for the impact to count, the central-impact condition [-]; 1 keeps every
@@ -82,7 +82,7 @@ impl Default for PendulumSetup {
     }
 }
 
-/// One grain on its string: a template at `scale_m` (the template's lengths times it, [m])
+/// One grain on its string: a template at `scale_m` (the template's lengths times it, \[m\])
 /// turned by `orientation` from its principal frame.
 #[derive(Debug, Clone, Copy)]
 pub struct PendulumGrain<'a> {
@@ -102,20 +102,20 @@ pub struct SimulatedImpact {
     pub v_b_before_m_s: [f64; 3],
     pub v_a_after_m_s: [f64; 3],
     pub v_b_after_m_s: [f64; 3],
-    /// From the first contact to the last separation [s], and the separate contacts in it.
+    /// From the first contact to the last separation \[s\], and the separate contacts in it.
     pub contact_duration_s: f64,
     pub contacts: usize,
-    /// The larger of the two grains' velocity angles out of the swing plane after [deg].
+    /// The larger of the two grains' velocity angles out of the swing plane after \[deg\].
     pub out_of_plane_deg: f64,
     /// The first contact's lever arm: the larger distance of the two centres of mass from the
-    /// line of its normal through its point [m]; 0 for a central impact, as two spheres' is.
+    /// line of its normal through its point \[m\]; 0 for a central impact, as two spheres' is.
     pub lever_arm_m: f64,
-    /// Kinetic energy of translation before, and of translation and of rotation after [J].
+    /// Kinetic energy of translation before, and of translation and of rotation after \[J\].
     pub translational_before_j: f64,
     pub translational_after_j: f64,
     pub rotational_after_j: f64,
     /// The engine's mechanical energy (kinetic, gravity, contacts, strings) lost from just
-    /// before the first contact to just after the last separation [J].
+    /// before the first contact to just after the last separation \[J\].
     pub dissipated_j: f64,
     /// The record the lab would have written (the velocities' x components), and what the
     /// lab's evaluation makes of it.
@@ -240,7 +240,7 @@ pub fn simulate_impact(
 }
 
 /// The larger distance of the two bodies' centres of mass from the line of the deepest
-/// touching sphere pair's normal through its contact point [m] (0 when none touches).
+/// touching sphere pair's normal through its contact point \[m\] (0 when none touches).
 fn lever_arm(world: &World, ia: usize, ib: usize) -> f64 {
     let (s, b) = (world.spheres(), world.bodies());
     let of = |body: usize| (0..s.position.len()).filter(move |&k| s.body[k] as usize == body);
@@ -261,7 +261,7 @@ fn lever_arm(world: &World, ia: usize, ib: usize) -> f64 {
     deepest.1
 }
 
-/// Rotational kinetic energy of the bodies now [J]: their kinetic energy less that of their
+/// Rotational kinetic energy of the bodies now \[J\]: their kinetic energy less that of their
 /// centres' translation. Read once the impact is over: no torque acts between the
 /// separation and now (the strings hold the centres, gravity acts there).
 fn rotational_energy(world: &World, bodies: [usize; 2]) -> f64 {
@@ -322,7 +322,7 @@ fn read_impact(
     }
 }
 
-/// How far left of B's centre A's centre sits when the two, as hung, just touch [m]: the
+/// How far left of B's centre A's centre sits when the two, as hung, just touch \[m\]: the
 /// largest shift along x at which a sphere of A meets a sphere of B.
 fn touching_offset(a: &PendulumGrain, b: &PendulumGrain) -> f64 {
     let spheres = |g: &PendulumGrain| -> Vec<(Vector3<f64>, f64)> {

@@ -71,11 +71,11 @@ impl AppState {
     }
 }
 
-/// Longest a material check may take [s] before the request is refused.
+/// Longest a material check may take \[s\] before the request is refused.
 const CHECK_BUDGET: Duration = Duration::from_secs(30);
 
 /// The materials check (its mass integration and connectivity test are CPU work) on a blocking
-/// thread, so the HTTP threads keep serving, within [`CHECK_BUDGET`].
+/// thread, so the HTTP threads keep serving, within `CHECK_BUDGET`.
 pub async fn check_material(text: String) -> Result<(CheckReport, Option<Material>), ApiError> {
     let task = tokio::task::spawn_blocking(move || material::check(&text));
     match tokio::time::timeout(CHECK_BUDGET, task).await {
@@ -281,7 +281,7 @@ pub struct Progress {
     pub runs_failed: usize,
     /// Simulations in flight on any worker, with their phase as of their last heartbeat.
     pub running: Vec<QueuedProgress>,
-    /// Remaining runs x mean wall time of the finished ones / the live workers' threads [s];
+    /// Remaining runs x mean wall time of the finished ones / the live workers' threads \[s\];
     /// None before the first run finishes or once the job is over.
     pub eta_s: Option<f64>,
 }

@@ -59,7 +59,7 @@ impl Database {
 /// Limits that protect the host; exceeding one is a 4xx naming it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
-    /// Largest request body [bytes].
+    /// Largest request body \[bytes\].
     pub max_body_bytes: usize,
     /// Most simulations one job may ask for.
     pub max_runs_per_job: usize,
@@ -68,7 +68,7 @@ pub struct Limits {
     pub max_spheres_per_run: usize,
     /// Most jobs not finished (queued or running) at once; a submission beyond is a 429.
     pub max_queued_jobs: usize,
-    /// Largest mesh body of `POST /v1/clumps` [bytes].
+    /// Largest mesh body of `POST /v1/clumps` \[bytes\].
     pub max_mesh_bytes: usize,
     /// Most triangles such a mesh may have.
     pub max_mesh_triangles: usize,

@@ -54,7 +54,7 @@ pub struct DesignReport {
     pub stop_text: String,
 }
 
-/// One batch of a design: its friction angles [deg] and its seeds `seeds[0]..=seeds[1]`. A
+/// One batch of a design: its friction angles \[deg\] and its seeds `seeds[0]..=seeds[1]`. A
 /// calibration's step gives each angle `replicates` seeds of its own, in order (angle i from
 /// `seeds[0] + i replicates`, [`step_runs`]); a sweep's (and a calibration's stored before
 /// steps had `replicates`) runs every seed at every angle.
@@ -87,7 +87,7 @@ impl DesignStep {
         }
     }
 
-    /// Its runs as (friction [deg], seed), friction by friction.
+    /// Its runs as (friction \[deg\], seed), friction by friction.
     pub fn runs(&self) -> Vec<(f64, u64)> {
         let [first, last] = self.seeds;
         match self.replicates {
@@ -281,7 +281,7 @@ pub(super) fn cell(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
 
-/// `runs.csv`: one row per simulation; angles [deg], masses [kg], wall time [s], the engine
+/// `runs.csv`: one row per simulation; angles \[deg\], masses \[kg\], wall time \[s\], the engine
 /// fingerprint and repose version that computed it; empty cells
 /// where there is no value (a direction without a flank, a run without a deposit or that
 /// failed).
@@ -342,7 +342,7 @@ pub fn runs_csv(runs: &[RunRow]) -> Result<String, csv::Error> {
 }
 
 /// `summary.csv`: one row per friction angle, the box-plot statistics of alpha1 and alpha2
-/// over every direction of every run with a deposit [deg]; a finished calibration's answer
+/// over every direction of every run with a deposit \[deg\]; a finished calibration's answer
 /// (friction, interval, `identified` and why not) is repeated on every row, so a reader of the
 /// file alone cannot miss it.
 pub fn summary_csv(

@@ -57,9 +57,9 @@ pub struct ImpactReport {
     pub realised_restitution: f64,
     pub contact_duration_s: f64,
     pub peak_overlap_m: f64,
-    /// Undamped Hertz contact duration [s].
+    /// Undamped Hertz contact duration \[s\].
     pub hertz_contact_duration_s: f64,
-    /// Undamped Hertz peak overlap [m].
+    /// Undamped Hertz peak overlap \[m\].
     pub hertz_peak_overlap_m: f64,
     pub time_step_s: f64,
 }

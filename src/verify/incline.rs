@@ -19,7 +19,7 @@ pub struct InclineReport {
     pub incline_deg: f64,
     /// Friction coefficient of the block on the plane [-].
     pub friction: f64,
-    /// Displacement down the slope between 0.1 s and 0.3 s [m].
+    /// Displacement down the slope between 0.1 s and 0.3 s \[m\].
     pub slide_m: f64,
     /// Mean acceleration down the slope between 0.1 s and 0.3 s [m/s^2].
     pub acceleration: f64,

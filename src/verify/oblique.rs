@@ -35,7 +35,7 @@ pub struct ObliqueReport {
     pub omega: f64,
     /// Tangential velocity of the centre after impact [m/s].
     pub vx_after: f64,
-    /// Rebound angle of the centre's velocity from the normal [deg].
+    /// Rebound angle of the centre's velocity from the normal \[deg\].
     pub rebound_angle_deg: f64,
     /// chi = (1 + m R^2/I)(1-nu)/(2-nu) = 3.5 (1-nu)/(2-nu) for a solid sphere.
     pub chi: f64,

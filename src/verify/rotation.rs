@@ -16,7 +16,7 @@ pub struct FreeRotationReport {
     pub energy_drift: f64,
     /// Largest |L(t) - L(0)| / |L(0)| seen [-].
     pub momentum_drift: f64,
-    /// Times of the first two flips of the intermediate-axis spin [s], engine and Euler's
+    /// Times of the first two flips of the intermediate-axis spin \[s\], engine and Euler's
     /// equations (RK4).
     pub flip_times_engine: FlipTimes,
     pub flip_times_euler: FlipTimes,
@@ -129,7 +129,7 @@ pub fn free_rotation(steps: u64) -> Result<FreeRotationReport, EngineError> {
     })
 }
 
-/// Times of the first two flips [s].
+/// Times of the first two flips \[s\].
 pub type FlipTimes = (f64, f64);
 
 /// Times of the first two sign changes of the body-frame spin about the intermediate axis,

@@ -27,7 +27,7 @@ pub struct SettleReport {
     pub steps: u64,
     /// Largest sphere-sphere or sphere-wall overlap at rest / radius [-].
     pub max_overlap_fraction: f64,
-    /// The Hertz overlap of two of the smallest spheres under [`FORCE_CHAIN_FACTOR`] times the
+    /// The Hertz overlap of two of the smallest spheres under `FORCE_CHAIN_FACTOR` times the
     /// mean floor contact force (weight / floor contacts), over their radius [-]: the deepest
     /// overlap static loads explain.
     pub overlap_bound_fraction: f64,

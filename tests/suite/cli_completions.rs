@@ -16,7 +16,12 @@ fn each_shell_gets_a_script_with_the_subcommands_and_their_flags() {
         let o = completions(shell);
         assert!(o.status.success(), "{shell}: {o:?}");
         let script = String::from_utf8(o.stdout).expect("UTF-8");
-        for word in ["calibrate", "pendulum", "max-spin-share", "fill-mass-fraction"] {
+        for word in [
+            "calibrate",
+            "pendulum",
+            "max-spin-share",
+            "fill-mass-fraction",
+        ] {
             assert!(script.contains(word), "{shell}: no {word}");
         }
     }

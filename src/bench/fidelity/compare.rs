@@ -8,7 +8,7 @@ use super::plan::Setting;
 use super::runs::{DENSE_DIRECTION_SETS, RunRecord};
 use crate::material::Summary;
 
-/// The largest change of a mean angle the report accepts for a default [deg].
+/// The largest change of a mean angle the report accepts for a default \[deg\].
 pub const ACCEPTED_ERROR_DEG: f64 = 0.5;
 
 /// The one-sided 95% quantile of the normal distribution: a change is shown to lie within
@@ -49,19 +49,19 @@ pub struct SettingRow {
     /// Tests run / with a measured deposit.
     pub runs: usize,
     pub measured: usize,
-    /// Median wall time of one test [s] and mean steps.
+    /// Median wall time of one test \[s\] and mean steps.
     pub wall_s: f64,
     pub steps: f64,
     pub alpha1_mean_deg: Option<f64>,
     pub alpha2_mean_deg: Option<f64>,
-    /// Seed-to-seed standard deviation of the tests' mean angles [deg].
+    /// Seed-to-seed standard deviation of the tests' mean angles \[deg\].
     pub alpha1_sd_deg: Option<f64>,
     pub alpha2_sd_deg: Option<f64>,
-    /// Change of the mean angles against the reference [deg].
+    /// Change of the mean angles against the reference \[deg\].
     pub d_alpha1_deg: Option<f64>,
     pub d_alpha2_deg: Option<f64>,
     /// The same over 32 directions, from the tests measured so ([`DENSE_DIRECTION_SETS`]):
-    /// how many, their means and sds, and the changes against the reference's [deg].
+    /// how many, their means and sds, and the changes against the reference's \[deg\].
     pub dense_measured: usize,
     pub alpha1_dense_mean_deg: Option<f64>,
     pub alpha2_dense_mean_deg: Option<f64>,
@@ -73,12 +73,12 @@ pub struct SettingRow {
     /// data: 32 when every measured test of the row and of the reference has its 32-direction
     /// means (and two or more a side), else 8 (the lab's). Never the one that looks better.
     pub compared_directions: usize,
-    /// The larger of the two changes of that comparison, in magnitude [deg].
+    /// The larger of the two changes of that comparison, in magnitude \[deg\].
     pub error_deg: Option<f64>,
-    /// Each angle's standard error of its change, sqrt(sd^2 / n + sd_ref^2 / n_ref) [deg].
+    /// Each angle's standard error of its change, sqrt(sd^2 / n + sd_ref^2 / n_ref) \[deg\].
     pub alpha1_se_deg: Option<f64>,
     pub alpha2_se_deg: Option<f64>,
-    /// Each angle's |d| + z SE [deg] ([`tost_z`] of the planned looks): the change is shown
+    /// Each angle's |d| + z SE \[deg\] ([`tost_z`] of the planned looks): the change is shown
     /// within [`ACCEPTED_ERROR_DEG`] at 5% when this is under it.
     pub alpha1_tost_bound_deg: Option<f64>,
     pub alpha2_tost_bound_deg: Option<f64>,
@@ -273,9 +273,9 @@ impl AngleStats {
 struct Change {
     d_deg: f64,
     /// sqrt(sd^2 + sd_ref^2): the standard error the change would have with one test a side,
-    /// so with n a side it is this / sqrt(n) [deg].
+    /// so with n a side it is this / sqrt(n) \[deg\].
     unit_se_deg: Option<f64>,
-    /// sqrt(sd^2 / n + sd_ref^2 / n_ref), with two or more tests on each side [deg].
+    /// sqrt(sd^2 / n + sd_ref^2 / n_ref), with two or more tests on each side \[deg\].
     se_deg: Option<f64>,
 }
 

@@ -51,7 +51,7 @@ pub struct FidelityJob<'a> {
     pub settings: &'a [Setting],
     pub friction_deg: f64,
     pub seeds: &'a [u64],
-    /// The engine's behaviour fingerprint ([`engine_fingerprint`]), part of every run's key.
+    /// The engine's behaviour fingerprint ([`engine_fingerprint`](crate::deposit::engine_fingerprint)), part of every run's key.
     pub fingerprint: &'a str,
     /// Run the tests not found among the recorded ones; false: report on the recorded ones
     /// only (an interim report of a long run).

@@ -5,7 +5,7 @@ use crate::dem::contact::stored_energy;
 use crate::dem::error::EngineError;
 
 impl World {
-    /// Moves the energy guard's reference by `change` [J], energy taken out of (or put into) the
+    /// Moves the energy guard's reference by `change` \[J\], energy taken out of (or put into) the
     /// scene by a caller rather than by the dynamics, so that the guard goes on watching.
     pub(super) fn shift_energy_reference(&mut self, change: f64) {
         if let Some(reference) = &mut self.energy_reference {
@@ -104,14 +104,14 @@ impl World {
         Ok(())
     }
 
-    /// Kinetic energy of all bodies [J].
+    /// Kinetic energy of all bodies \[J\].
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.bodies.len())
             .map(|b| self.bodies.kinetic_energy(b))
             .sum()
     }
 
-    /// Kinetic plus gravitational plus elastic contact and string energy [J] (gravity zero at
+    /// Kinetic plus gravitational plus elastic contact and string energy \[J\] (gravity zero at
     /// the origin).
     pub fn mechanical_energy(&self) -> f64 {
         let g = self.config.gravity;
@@ -127,7 +127,7 @@ impl World {
         self.kinetic_energy() + potential + self.contact_energy() + strings
     }
 
-    /// Elastic energy stored in all contacts [J].
+    /// Elastic energy stored in all contacts \[J\].
     pub fn contact_energy(&self) -> f64 {
         let s = &self.spheres;
         let spheres: f64 = self

@@ -184,7 +184,7 @@ impl World {
     }
 
     /// Adds a rigid body made from `template` scaled by `scale`, with its centre of mass at
-    /// `position` [m], orientation `orientation` (template principal frame to world), velocity
+    /// `position` \[m\], orientation `orientation` (template principal frame to world), velocity
     /// [m/s] and angular velocity [rad/s]. `template_id` is kept for output. Returns its index.
     #[allow(clippy::too_many_arguments)]
     pub fn add_body(
@@ -256,7 +256,7 @@ impl World {
     }
 
     /// Removes the bodies for which `remove` is true (for example material that fell off the
-    /// plate), keeping the contact history of the others. Returns the mass removed [kg].
+    /// plate), keeping the contact history of the others. Returns the mass removed \[kg\].
     pub fn remove_bodies(&mut self, remove: impl Fn(usize, &Bodies) -> bool) -> f64 {
         let n = self.bodies.len();
         let keep: Vec<bool> = (0..n).map(|b| !remove(b, &self.bodies)).collect();
@@ -333,7 +333,7 @@ impl World {
         self.walls[w].velocity = velocity;
     }
 
-    /// Force exerted by the particles on wall `w` in the last step [N].
+    /// Force exerted by the particles on wall `w` in the last step \[N\].
     pub fn wall_force(&self, w: usize) -> Vector3<f64> {
         self.wall_force[w]
     }
@@ -365,7 +365,7 @@ impl World {
         touching
     }
 
-    /// The contact points of the last force evaluation [m], each with the body it belongs to:
+    /// The contact points of the last force evaluation \[m\], each with the body it belongs to:
     /// for two touching spheres, the middle of their overlap on the line of centres (once for
     /// each of the two bodies); for a sphere touching a wall, the wall's closest point.
     pub fn contact_points(&self) -> Vec<(usize, Vector3<f64>)> {
@@ -393,7 +393,7 @@ impl World {
         points
     }
 
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -403,7 +403,7 @@ impl World {
         self.step
     }
 
-    /// Time step [s].
+    /// Time step \[s\].
     pub fn time_step(&self) -> f64 {
         self.dt
     }

@@ -17,7 +17,7 @@ use super::World;
 pub struct SleepConfig {
     /// Speed of a body's fastest point below which it is calm [m/s].
     pub speed_m_s: f64,
-    /// Calm time after which it falls asleep [s].
+    /// Calm time after which it falls asleep \[s\].
     pub time_s: f64,
     /// Net force, as a fraction of the body's weight, that wakes it [-].
     pub wake_force_fraction: f64,

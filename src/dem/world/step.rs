@@ -201,7 +201,7 @@ impl World {
     }
 
     /// Gravity and all contact forces and torques of the current configuration, the contacts'
-    /// histories advanced over `dt` [s] (0: a re-evaluation at the positions of the last one);
+    /// histories advanced over `dt` \[s\] (0: a re-evaluation at the positions of the last one);
     /// with `kick`, each body's second half kick as soon as its force is complete.
     fn compute_forces(&mut self, dt: f64, kick: bool) -> Result<(), EngineError> {
         let t0 = Instant::now();

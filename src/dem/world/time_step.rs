@@ -8,21 +8,21 @@ use crate::dem::material::rayleigh_time;
 /// How the time step was chosen: dt = fraction * min(Rayleigh time, Hertz contact time).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct TimeStepEstimate {
-    /// Rayleigh time of the smallest sphere [s].
+    /// Rayleigh time of the smallest sphere \[s\].
     pub rayleigh_s: f64,
     /// Shortest undamped Hertz contact time at `impact_speed_m_s`, over sphere-sphere (with
-    /// clump masses) and sphere-wall contacts [s].
+    /// clump masses) and sphere-wall contacts \[s\].
     pub hertz_s: f64,
     /// Impact speed the Hertz time was computed for [m/s].
     pub impact_speed_m_s: f64,
     /// Safety fraction [-].
     pub fraction: f64,
-    /// The time step [s].
+    /// The time step \[s\].
     pub dt_s: f64,
 }
 
 impl World {
-    /// Sets the time step [s].
+    /// Sets the time step \[s\].
     pub fn set_time_step(&mut self, dt: f64) -> Result<(), EngineError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(EngineError::InvalidInput(format!(

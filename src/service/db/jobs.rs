@@ -17,7 +17,7 @@ pub struct StepCommit<'a> {
     pub engine: &'a str,
     /// The process taking the step.
     pub owner: &'a str,
-    /// (friction [deg], seed) of the runs to queue.
+    /// (friction \[deg\], seed) of the runs to queue.
     pub queue: &'a [(f64, u64)],
     /// `Some((status, error, summary))` ends the job instead: succeeded or failed.
     pub end: Option<(&'a str, Option<&'a str>, Option<&'a str>)>,

@@ -1,6 +1,6 @@
 //! The store: materials, jobs and runs, in SQLite (one machine) or PostgreSQL (many hosts),
 //! through sqlx's `Any` driver: one set of queries (`$N` parameters, which both take), with the
-//! few expressions the two spell differently (the clock) from [`Dialect`], and a migration
+//! few expressions the two spell differently (the clock) from `Dialect`, and a migration
 //! folder for each (`migrations/sqlite`, `migrations/postgres`). Every write is one statement
 //! or one short transaction; nothing is held open across a simulation. Timestamps are UTC RFC
 //! 3339 text with milliseconds in both, read from the database's clock, so that the hosts'
@@ -144,7 +144,7 @@ pub struct RunRow {
     pub mass_on_plate_kg: Option<f64>,
     pub spilled_mass_kg: Option<f64>,
     pub error: Option<String>,
-    /// Wall time of the simulation [s].
+    /// Wall time of the simulation \[s\].
     pub wall_s: f64,
     /// Set by the database when the row is written.
     pub finished_at: String,

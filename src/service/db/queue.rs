@@ -61,7 +61,7 @@ pub struct QueuedProgress {
     pub seed: u64,
     /// `starting`, `fill`, `lift` or `rest`.
     pub phase: String,
-    /// Simulated time in the phase [s].
+    /// Simulated time in the phase \[s\].
     pub simulated_s: f64,
     /// The worker process simulating it.
     pub worker: String,

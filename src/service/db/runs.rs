@@ -55,7 +55,7 @@ impl Store {
         tx.commit().await?;
         Ok(())
     }
-    /// The status and wall time [s] of each stored run of a job, without the results (what a
+    /// The status and wall time \[s\] of each stored run of a job, without the results (what a
     /// poll of the job needs: its progress and ETA).
     pub async fn run_times(&self, job_id: &str) -> Result<Vec<(String, f64)>, StoreError> {
         let rows = sqlx::query("SELECT status, wall_s FROM runs WHERE job_id = $1")

@@ -175,7 +175,7 @@ fn job_form(materials: &[MaterialRow]) -> String {
     )
 }
 
-/// A duration in words [s].
+/// A duration in words \[s\].
 fn duration(s: f64) -> String {
     if s < 90.0 {
         format!("{s:.0} s")

@@ -16,7 +16,7 @@ const COUNTED_GRAINS: f64 = 100.0;
 
 /// Spheres of one simulation of `material` at `fidelity`, about: the expected count of a
 /// population at the simulated fill mass, computed without making one (a huge fill or tiny
-/// sieves cost nothing to refuse); below [`COUNTED_GRAINS`] expected grains, the population of
+/// sieves cost nothing to refuse); below `COUNTED_GRAINS` expected grains, the population of
 /// seed 1 itself, each grain counted with its template's spheres (so that a fill holding none
 /// is seen). Saturating: an absurd fill reads as `u64::MAX`.
 pub fn estimated_spheres(material: &Material, fidelity: &Fidelity) -> u64 {

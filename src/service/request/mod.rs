@@ -33,7 +33,7 @@ pub const DEFAULT_REPLICATES: u32 = 3;
 pub const DEFAULT_DESIGN_POINTS: u32 = 5;
 /// Angles added by each adaptive step (two: one per worker of a 2-core machine).
 pub const DEFAULT_STEP_POINTS: u32 = 2;
-/// A calibration stops once its interval is narrower than this [deg].
+/// A calibration stops once its interval is narrower than this \[deg\].
 pub const DEFAULT_TARGET_INTERVAL_DEG: f64 = 2.0;
 /// Default run budget of a calibration, in angles times the replicates: the first design and
 /// five steps of two angles.
@@ -53,7 +53,7 @@ pub enum JobKind {
 pub struct JobRequest {
     pub material_id: String,
     pub kind: Option<JobKind>,
-    /// Sweep: the friction angles [deg] (a list); pendulum: the contact friction angle [deg]
+    /// Sweep: the friction angles \[deg\] (a list); pendulum: the contact friction angle \[deg\]
     /// (a number).
     pub friction_deg: Option<FrictionDeg>,
     /// Runs per friction angle: a sweep's seeds 1..=replicates, the same at every angle; a
@@ -61,13 +61,13 @@ pub struct JobRequest {
     pub replicates: Option<u32>,
     /// Calibration: the objective (default combined).
     pub objective: Option<Objective>,
-    /// Calibration: the range searched [deg] (default the material's `test.friction_range_deg`).
+    /// Calibration: the range searched \[deg\] (default the material's `test.friction_range_deg`).
     pub friction_range_deg: Option<[f64; 2]>,
     pub design_points: Option<u32>,
     /// Calibration: angles added by each adaptive step (`refine_points` is its former name).
     #[serde(alias = "refine_points")]
     pub step_points: Option<u32>,
-    /// Calibration: stop once the interval is narrower [deg].
+    /// Calibration: stop once the interval is narrower \[deg\].
     pub target_interval_deg: Option<f64>,
     /// Calibration: runs it may use in all.
     pub max_runs: Option<u32>,
@@ -104,7 +104,7 @@ pub struct JobSpec {
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum Plan {
     Sweep {
-        /// [deg], rounded to 1e-3.
+        /// \[deg\], rounded to 1e-3.
         friction_deg: Vec<f64>,
     },
     Calibration {

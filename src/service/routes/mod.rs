@@ -1,4 +1,4 @@
-//! The HTTP routes. [`table`] is the one list of routes: the router is built from it, and the
+//! The HTTP routes. `table` is the one list of routes: the router is built from it, and the
 //! test against `openapi.yaml` reads it through [`routes`].
 
 mod clumps;

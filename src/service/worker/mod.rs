@@ -5,7 +5,7 @@
 //! wait, the free threads too when it is the last one.
 //!
 //! Leases: a claimed run is this process's (its `name`) until its lease expires; a heartbeat
-//! renews it, with the simulation's progress, every [`Worker::beat`]. A run whose lease
+//! renews it, with the simulation's progress, every `Worker::beat`. A run whose lease
 //! expired (its worker was killed, or lost the database) is claimed again by any worker; one
 //! claimed [`MAX_CLAIMS`] times without ending fails its job, so that a run that kills its
 //! workers does not go round for ever. A heartbeat that finds the claim gone (the job was

@@ -38,13 +38,13 @@ pub enum RunEnd {
     Transient(String),
 }
 
-/// A simulation's end and its wall time [s].
+/// A simulation's end and its wall time \[s\].
 pub struct Outcome {
     pub end: RunEnd,
     pub wall_s: f64,
 }
 
-/// The phase and simulated time [s] in it of a simulation in flight, as the engine reports
+/// The phase and simulated time \[s\] in it of a simulation in flight, as the engine reports
 /// them.
 pub type Progress = Arc<Mutex<(String, f64)>>;
 
