@@ -30,6 +30,7 @@ mod deposit_fill;
 mod deposit_measure_cone;
 mod deposit_measure_window_edge;
 mod deposit_spheres_roll_off;
+mod docs_guide;
 mod export_lammps;
 mod fidelity_report;
 mod figures;
