@@ -853,9 +853,9 @@ components:
       type: object
       additionalProperties: false
       description: |
-        A material definition (README, Materials). Lengths of sieves and of the test in mm,
+        A material definition (the guide, docs/src/materials.md). Lengths of sieves and of the test in mm,
         angles in degrees, the rest SI. Every bound here is checked by the server too, with
-        the rest of README's rules (grading increasing, templates connected, ...): a 422
+        the rest of the materials check's rules (grading increasing, templates connected, ...): a 422
         lists every problem with its JSON path.
       required: [schema_version, name, density_kg_m3, youngs_pa, poisson, grading, clumps]
       properties:
@@ -1203,7 +1203,7 @@ components:
     Calibration:
       type: object
       additionalProperties: false
-      description: The answer of a calibration (README, Calibration)
+      description: The answer of a calibration (the guide, docs/src/calibration.md)
       required: [objective, friction_deg, interval_deg, identified, reasons, estimates, fit, points, lab, interval]
       properties:
         objective: { type: string, enum: [alpha1, alpha2, combined] }

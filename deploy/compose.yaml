@@ -5,7 +5,7 @@
 #   docker compose -f deploy/compose.yaml -p repose up -d --scale worker=4
 #
 # Workers on other hosts join with the same image and `worker`, pointed at this database
-# (publish 5432 to them, not to the internet): see README.md, "Many hosts".
+# (publish 5432 to them, not to the internet): see the guide, docs/src/operations.md, "Many hosts".
 x-database-url: &database-url
   REPOSE_DB: postgres://repose:${POSTGRES_PASSWORD:?set POSTGRES_PASSWORD}@postgres:5432/repose
 
