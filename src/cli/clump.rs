@@ -1,7 +1,8 @@
 //! `repose clump`: a clump of spheres from a scanned grain's surface mesh, with its accuracy.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
+
+use super::CliError;
 
 use crate::mesh::{
     ClumpSettings, DEFAULT_RESOLUTION, LengthUnit, MeshFormat, RESOLUTIONS, Selection,
@@ -14,17 +15,17 @@ pub struct ClumpOptions {
     /// The unit of the mesh's coordinates (the answer's lengths are in it too).
     #[arg(long, value_enum, default_value_t = LengthUnit::Mm)]
     pub units: LengthUnit,
-    /// This many spheres.
+    /// This many spheres; this or --volume-error is required.
     #[arg(long, conflicts_with = "volume_error")]
     pub spheres: Option<usize>,
-    /// The fewest spheres whose volume misses the mesh's by at most this fraction (on the
-    /// grid), e.g. 0.05.
+    /// The fewest spheres whose volume misses the mesh's by at most this fraction [-] (on the
+    /// grid), e.g. 0.05; this or --spheres is required.
     #[arg(long)]
     pub volume_error: Option<f64>,
     /// How the next sphere is chosen.
     #[arg(long, value_enum, default_value_t = Selection::PowerCrust)]
     pub selection: Selection,
-    /// Grid cubes along the mesh's longest edge.
+    /// Grid cubes along the mesh's longest edge [-].
     #[arg(long, default_value_t = DEFAULT_RESOLUTION)]
     pub resolution: usize,
     /// Most triangles a mesh may have.
@@ -34,8 +35,8 @@ pub struct ClumpOptions {
 
 impl ClumpOptions {
     /// The settings for a mesh of `format`, or the flag at fault and why.
-    pub fn settings(&self, format: MeshFormat) -> Result<ClumpSettings, String> {
-        let flag = |e: SettingError| format!("--{}: {}", e.field.replace('_', "-"), e.message);
+    pub fn settings(&self, format: MeshFormat) -> Result<ClumpSettings, CliError> {
+        let flag = |e: SettingError| CliError::field_flag(e.field, e.message);
         Ok(ClumpSettings {
             format,
             units: self.units,
@@ -57,46 +58,38 @@ pub struct ClumpArgs {
     pub format: Option<MeshFormat>,
     #[command(flatten)]
     pub options: ClumpOptions,
-    /// Write the JSON here instead of standard output.
+    /// Write the JSON here; default standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
 
-pub(super) fn refuse(problem: String) -> ExitCode {
-    println!("{}", serde_json::json!({ "error": problem }));
-    ExitCode::from(2)
+/// The format of the mesh file `name`: `format` when given, else from its extension.
+pub(super) fn mesh_format(format: Option<MeshFormat>, name: &str) -> Result<MeshFormat, CliError> {
+    format
+        .or_else(|| MeshFormat::from_name(name))
+        .ok_or_else(|| {
+            CliError::flag(
+                "--format",
+                format!("`{name}` has no .stl, .obj or .ply extension; name the format"),
+            )
+        })
 }
 
-pub fn run_clump(args: &ClumpArgs) -> ExitCode {
+pub fn run_clump(args: &ClumpArgs) -> Result<(), CliError> {
     let name = args.mesh.display().to_string();
-    let Some(format) = args.format.or_else(|| MeshFormat::from_name(&name)) else {
-        return refuse(format!(
-            "--format: `{name}` has no .stl, .obj or .ply extension; name the format"
-        ));
-    };
-    let settings = match args.options.settings(format) {
-        Ok(s) => s,
-        Err(problem) => return refuse(problem),
-    };
-    let bytes = match std::fs::read(&args.mesh) {
-        Ok(b) => b,
-        Err(e) => return refuse(format!("--mesh: cannot read {name}: {e}")),
-    };
-    match clump_mesh(&bytes, settings) {
-        Ok(answer) => {
-            let json = serde_json::to_string_pretty(&answer).unwrap_or_default();
-            match &args.out {
-                Some(path) => {
-                    if let Err(e) = std::fs::write(path, json + "\n") {
-                        eprintln!("cannot write {}: {e}", path.display());
-                        return ExitCode::from(1);
-                    }
-                    eprintln!("wrote {}", path.display());
-                }
-                None => println!("{json}"),
-            }
-            ExitCode::SUCCESS
+    let format = mesh_format(args.format, &name)?;
+    let settings = args.options.settings(format)?;
+    let bytes = std::fs::read(&args.mesh)
+        .map_err(|e| CliError::flag("--mesh", format!("cannot read {name}: {e}")))?;
+    let answer =
+        clump_mesh(&bytes, settings).map_err(|e| CliError::flag("--mesh", e.to_string()))?;
+    let json = serde_json::to_string_pretty(&answer).unwrap_or_default();
+    match &args.out {
+        Some(path) => {
+            std::fs::write(path, json + "\n").map_err(|e| CliError::write(path, e))?;
+            eprintln!("wrote {}", path.display());
         }
-        Err(e) => refuse(format!("--mesh: {e}")),
+        None => println!("{json}"),
     }
+    Ok(())
 }

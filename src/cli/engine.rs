@@ -1,9 +1,9 @@
 //! The engine's commands: the analytic verification suite, one binary impact, the
 //! performance benchmark.
 
-use std::process::ExitCode;
-
 use clap::ValueEnum;
+
+use super::CliError;
 
 use crate::bench::{self, BenchScene};
 use crate::verify::{self, ImpactSetup, ImpactTarget};
@@ -16,19 +16,19 @@ pub enum TargetArg {
 
 #[derive(Debug, clap::Args)]
 pub struct ImpactArgs {
-    /// Sphere radius \[m\].
+    /// Sphere radius [m].
     #[arg(long, default_value_t = 0.01)]
     pub radius_m: f64,
     /// Solid density [kg/m^3].
     #[arg(long, default_value_t = 2650.0)]
     pub density: f64,
-    /// Young's modulus \[Pa\].
+    /// Young's modulus [Pa].
     #[arg(long, default_value_t = 5e7)]
     pub youngs_pa: f64,
     /// Poisson's ratio [-].
     #[arg(long, default_value_t = 0.25)]
     pub poisson: f64,
-    /// Coefficient of restitution, in (0, 1].
+    /// Coefficient of restitution [-], in (0, 1].
     #[arg(long, default_value_t = 0.9)]
     pub restitution: f64,
     /// Approach speed [m/s].
@@ -37,7 +37,7 @@ pub struct ImpactArgs {
     /// What the sphere hits.
     #[arg(long, value_enum, default_value_t = TargetArg::Sphere)]
     pub target: TargetArg,
-    /// Time steps per undamped Hertz contact duration.
+    /// Time steps per undamped Hertz contact duration [-].
     #[arg(long, default_value_t = 400.0)]
     pub steps_per_contact: f64,
 }
@@ -50,10 +50,10 @@ pub struct EngineBenchArgs {
     /// Timed steps per scene (as the LAMMPS deck: 20000).
     #[arg(long, default_value_t = 20000)]
     steps: u64,
-    /// Scenes to run (default: all).
+    /// Scenes to run (comma-separated); default all.
     #[arg(long, value_enum, value_delimiter = ',')]
     scene: Vec<BenchScene>,
-    /// Thread counts to run.
+    /// Thread counts to run (comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = [1, 2])]
     threads: Vec<usize>,
     /// Print JSON instead of Markdown.
@@ -61,19 +61,14 @@ pub struct EngineBenchArgs {
     json: bool,
 }
 
-pub fn run_engine_bench(args: EngineBenchArgs) -> ExitCode {
+pub fn run_engine_bench(args: EngineBenchArgs) -> Result<(), CliError> {
     let scenes = if args.scene.is_empty() {
         BenchScene::value_variants().to_vec()
     } else {
         args.scene
     };
-    let report = match bench::engine(&scenes, &args.threads, args.warmup, args.steps) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("bench: {e}");
-            return ExitCode::from(1);
-        }
-    };
+    let report = bench::engine(&scenes, &args.threads, args.warmup, args.steps)
+        .map_err(|e| CliError::engine(&e))?;
     if args.json {
         println!(
             "{}",
@@ -82,17 +77,13 @@ pub fn run_engine_bench(args: EngineBenchArgs) -> ExitCode {
     } else {
         print!("{}", bench::engine_markdown(&report));
     }
-    ExitCode::SUCCESS
+    Ok(())
 }
 
-pub fn run_verify(json: bool) -> ExitCode {
-    let checks = match verify::run_all() {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("verify: a benchmark could not run: {e}");
-            return ExitCode::from(1);
-        }
-    };
+/// The suite's table (or JSON); a check that fails is a failed run (exit 1).
+pub fn run_verify(json: bool) -> Result<(), CliError> {
+    let checks = verify::run_all()
+        .map_err(|e| CliError::failed(format!("verify: a benchmark could not run: {e}")))?;
     let all_pass = checks.iter().all(|c| c.pass);
     if json {
         let out = serde_json::json!({ "pass": all_pass, "checks": checks });
@@ -117,14 +108,16 @@ pub fn run_verify(json: bool) -> ExitCode {
         let failed = checks.iter().filter(|c| !c.pass).count();
         println!("{} passed, {} failed", checks.len() - failed, failed);
     }
-    if all_pass {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
+    match checks.iter().filter(|c| !c.pass).count() {
+        0 => Ok(()),
+        failed => Err(CliError::failed(format!(
+            "verify: {failed} of {} checks failed",
+            checks.len()
+        ))),
     }
 }
 
-pub fn run_impact(args: &ImpactArgs) -> ExitCode {
+pub fn run_impact(args: &ImpactArgs) -> Result<(), CliError> {
     let setup = ImpactSetup {
         target: match args.target {
             TargetArg::Sphere => ImpactTarget::Sphere,
@@ -138,18 +131,10 @@ pub fn run_impact(args: &ImpactArgs) -> ExitCode {
         speed_m_s: args.speed,
         steps_per_contact: args.steps_per_contact,
     };
-    match verify::normal_impact(&setup) {
-        Ok(report) => {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&report).unwrap_or_default()
-            );
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            let out = serde_json::json!({ "error": e.to_string() });
-            println!("{out}");
-            ExitCode::from(2)
-        }
-    }
+    let report = verify::normal_impact(&setup).map_err(|e| CliError::engine(&e))?;
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&report).unwrap_or_default()
+    );
+    Ok(())
 }

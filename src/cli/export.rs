@@ -1,8 +1,8 @@
 //! The export commands: a filled column for another code (LAMMPS).
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
+use super::CliError;
 use super::simulate::{TestArgs, check_inputs, progress_line};
 use crate::deposit::{self, LammpsDeck};
 
@@ -25,49 +25,35 @@ pub struct LammpsArgs {
     pub quiet: bool,
 }
 
-pub fn run_export(which: &ExportCommand) -> ExitCode {
+pub fn run_export(which: &ExportCommand) -> Result<(), CliError> {
     match which {
         ExportCommand::Lammps(args) => run_export_lammps(args),
     }
 }
 
-fn run_export_lammps(args: &LammpsArgs) -> ExitCode {
-    let (material, inputs) = match args.test.load() {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
-    if let Err(code) = check_inputs(&inputs) {
-        return code;
-    }
+fn run_export_lammps(args: &LammpsArgs) -> Result<(), CliError> {
+    let (material, inputs) = args.test.load()?;
+    check_inputs(&inputs)?;
     let mut progress = progress_line(args.quiet);
-    let exported = deposit::fill_test(&material, &inputs, &mut progress, None)
-        .and_then(|column| Ok((LammpsDeck::new(&column, &inputs, &material)?, column)));
-    match exported {
-        Ok((deck, column)) => {
-            if let Err(e) = deck.write(&args.out) {
-                eprintln!("cannot write {}: {e}", args.out.display());
-                return ExitCode::from(1);
-            }
-            let bodies = column.world.bodies();
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&serde_json::json!({
-                    "out": args.out,
-                    "inputs": inputs,
-                    "clumps": bodies.len(),
-                    "spheres": column.world.spheres().len(),
-                    "mass_kg": bodies.mass.iter().sum::<f64>(),
-                    "time_step_s": column.time_step.dt_s,
-                    "fill": column.fill,
-                    "column_settled": column.column_settled,
-                }))
-                .unwrap_or_default()
-            );
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            println!("{}", serde_json::json!({ "error": e.to_string() }));
-            ExitCode::from(1)
-        }
-    }
+    let (deck, column) = deposit::fill_test(&material, &inputs, &mut progress, None)
+        .and_then(|column| Ok((LammpsDeck::new(&column, &inputs, &material)?, column)))
+        .map_err(|e| CliError::engine(&e))?;
+    deck.write(&args.out)
+        .map_err(|e| CliError::write(&args.out, e))?;
+    let bodies = column.world.bodies();
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&serde_json::json!({
+            "out": args.out,
+            "inputs": inputs,
+            "clumps": bodies.len(),
+            "spheres": column.world.spheres().len(),
+            "mass_kg": bodies.mass.iter().sum::<f64>(),
+            "time_step_s": column.time_step.dt_s,
+            "fill": column.fill,
+            "column_settled": column.column_settled,
+        }))
+        .unwrap_or_default()
+    );
+    Ok(())
 }

@@ -1,9 +1,8 @@
 //! `repose bench fidelity`: the fidelity report's command.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
-use super::load_material;
+use super::{CliError, load_material};
 use crate::bench;
 
 #[derive(Debug, clap::Args)]
@@ -11,10 +10,10 @@ pub struct FidelityBenchArgs {
     /// Material file (JSON).
     #[arg(long)]
     pub material: PathBuf,
-    /// Contact friction angle phi_mu \[deg\].
+    /// Contact friction angle phi_mu [deg].
     #[arg(long, default_value_t = 30.0)]
     pub friction_deg: f64,
-    /// Seeds 1..=N per setting (default 2 with the quick plan, 5 otherwise).
+    /// Seeds 1..=N per setting; default 2 with the quick plan, 5 otherwise.
     #[arg(long)]
     pub seeds: Option<u64>,
     /// quick: a reduced scene with cheap knobs as reference (minutes); full: the real
@@ -35,8 +34,8 @@ pub struct FidelityBenchArgs {
     /// --resume), for a look at a long run midway.
     #[arg(long)]
     pub report_only: bool,
-    /// Fill mass fraction of the settings that do not vary it (default 0.08 quick, 0.15
-    /// otherwise).
+    /// Fill mass fraction [-] of the settings that do not vary it; default 0.08 with the quick
+    /// plan, 0.15 otherwise.
     #[arg(long)]
     pub fill_mass_fraction: Option<f64>,
     /// Looks the campaign plans at its data, this report one of them, fixed before the first:
@@ -44,7 +43,7 @@ pub struct FidelityBenchArgs {
     /// in advance; a campaign that resumes and reports twice plans 2).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub looks: u32,
-    /// Output folder.
+    /// Output folder (fidelity.csv, runs.csv, fidelity.md, fidelity.svg).
     #[arg(long, default_value = "out/fidelity")]
     pub out: PathBuf,
     /// No progress lines on stderr.
@@ -52,11 +51,8 @@ pub struct FidelityBenchArgs {
     pub quiet: bool,
 }
 
-pub fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
-    let (_, material) = match load_material(&args.material) {
-        Ok(m) => m,
-        Err(code) => return code,
-    };
+pub fn run_fidelity_bench(args: &FidelityBenchArgs) -> Result<(), CliError> {
+    let (_, material) = load_material("--material", &args.material)?;
     let mode = if args.quick {
         bench::FidelityMode::Quick
     } else {
@@ -65,8 +61,12 @@ pub fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
     let settings = bench::fidelity_plan(mode, args.fill_mass_fraction);
     for s in &settings {
         if let Some((knob, rule)) = s.fidelity.problems().first() {
-            eprintln!("{knob}: {rule}");
-            return ExitCode::from(2);
+            // Only --fill-mass-fraction reaches the plan's knobs from the command line.
+            let mut e = CliError::input(format!("{knob}: {rule}"));
+            if *knob == "fill_mass_fraction" {
+                e = CliError::field_flag(knob, *rule);
+            }
+            return Err(e);
         }
     }
     let n = args.seeds.unwrap_or(if mode == bench::FidelityMode::Quick {
@@ -75,27 +75,22 @@ pub fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
         5
     });
     if n == 0 {
-        eprintln!("seeds: must be at least 1");
-        return ExitCode::from(2);
+        return Err(CliError::flag("--seeds", "must be at least 1"));
     }
     let seeds: Vec<u64> = (1..=n).collect();
-    if let Err(e) = std::fs::create_dir_all(&args.out) {
-        eprintln!("cannot create {}: {e}", args.out.display());
-        return ExitCode::from(1);
-    }
+    std::fs::create_dir_all(&args.out).map_err(|e| CliError::write(&args.out, e))?;
     let partial = args.out.join("runs.partial.csv");
     let finished = args.out.join("runs.csv");
     let previous = if args.resume || args.report_only {
-        match bench::read_runs(&[&finished, &partial]) {
-            Ok(runs) => runs,
-            Err(e) => {
-                eprintln!(
-                    "--resume: cannot read the recorded runs in {}: {e}",
+        bench::read_runs(&[&finished, &partial]).map_err(|e| {
+            CliError::flag(
+                "--resume",
+                format!(
+                    "cannot read the recorded runs in {}: {e}",
                     args.out.display()
-                );
-                return ExitCode::from(1);
-            }
-        }
+                ),
+            )
+        })?
     } else {
         let _ = std::fs::remove_file(&partial);
         Vec::new()
@@ -103,10 +98,7 @@ pub fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
     if args.resume && !args.report_only && partial.exists() {
         // Fold the crash file into runs.csv, so this run's crash file starts afresh with
         // this build's columns.
-        if let Err(e) = bench::write_runs(&finished, &previous) {
-            eprintln!("--resume: cannot write {}: {e}", finished.display());
-            return ExitCode::from(1);
-        }
+        bench::write_runs(&finished, &previous).map_err(|e| CliError::write(&finished, e))?;
         let _ = std::fs::remove_file(&partial);
     }
     let fingerprint = bench::engine_fingerprint(&material);
@@ -146,23 +138,16 @@ pub fn run_fidelity_bench(args: &FidelityBenchArgs) -> ExitCode {
         planned_looks: args.looks as usize,
     };
     let crash_file = (!args.report_only).then_some(partial.as_path());
-    let report = match bench::run_fidelity(&job, &previous, crash_file, &progress) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("cannot write {}: {e}", partial.display());
-            return ExitCode::from(1);
-        }
-    };
+    let report = bench::run_fidelity(&job, &previous, crash_file, &progress)
+        .map_err(|e| CliError::write(&partial, e))?;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    if let Err(e) = bench::write_fidelity_report(&report, &previous, &args.out, &command) {
-        eprintln!("cannot write the report to {}: {e}", args.out.display());
-        return ExitCode::from(1);
-    }
+    bench::write_fidelity_report(&report, &previous, &args.out, &command)
+        .map_err(|e| CliError::write(&args.out, e))?;
     if !args.report_only {
         // runs.csv now holds every test; an interim report leaves the crash file to the run
         // that may still be appending to it.
         let _ = std::fs::remove_file(&partial);
     }
     print!("{}", bench::fidelity_markdown(&report, &command));
-    ExitCode::SUCCESS
+    Ok(())
 }

@@ -2,11 +2,10 @@
 //! materials.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use clap::Subcommand;
 
-use super::{load_material, read};
+use super::{CliError, invalid_material, load_material, read};
 use crate::material::{self, BundleOptions, BundledMaterial};
 use crate::tables;
 
@@ -14,6 +13,7 @@ use crate::tables;
 pub enum MaterialCommand {
     /// Validate a material file and print every derived quantity (JSON; exit 2 when invalid).
     Check {
+        /// Material file (JSON).
         file: PathBuf,
         /// A human-readable table instead of JSON.
         #[arg(long)]
@@ -21,10 +21,12 @@ pub enum MaterialCommand {
     },
     /// Generate the particle population and compare its grading with the target.
     Population {
+        /// Material file (JSON).
         file: PathBuf,
+        /// Seed of the population's draw.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Fill mass \[kg\]; default the material's test fill mass.
+        /// Fill mass [kg]; default the material's test fill mass.
         #[arg(long)]
         fill_mass_kg: Option<f64>,
         /// A human-readable table instead of JSON.
@@ -54,9 +56,10 @@ pub enum MaterialCommand {
     /// Write the bundled example materials (M1, M2, M3) as JSON into a folder, generated
     /// afresh: with the defaults, bit for bit the committed files.
     Bundle {
+        /// Folder the files (m1.json, m2.json, m3.json) are written to.
         #[arg(long, default_value = "examples/materials")]
         out: PathBuf,
-        /// Only this material (default all three).
+        /// Only this material; default all three.
         #[arg(long, value_enum)]
         only: Option<BundledMaterial>,
         /// Clump templates per material.
@@ -74,16 +77,16 @@ pub enum MaterialCommand {
     /// `repose material bundle` takes the bundled materials' records from
     /// examples/materials/twin/.
     Twin {
-        /// Material file (JSON); or `--bundled`.
+        /// Material file (JSON); this or --bundled is required.
         #[arg(long, conflicts_with = "bundled", required_unless_present = "bundled")]
         material: Option<PathBuf>,
-        /// A bundled material (as embedded in the binary).
+        /// A bundled material (as embedded in the binary); this or --material is required.
         #[arg(long, value_enum)]
         bundled: Option<BundledMaterial>,
-        /// Contact friction angle the tests run at \[deg\].
+        /// Contact friction angle the tests run at [deg].
         #[arg(long, default_value_t = 30.0)]
         friction_deg: f64,
-        /// Lab tests (each of eight directions), 1-32.
+        /// Lab tests (each of eight directions), 1 to 32.
         #[arg(long, default_value_t = 2)]
         tests: usize,
         /// Seed of the first test, the next ones +1 each. Seeds from 1 up to a calibration's
@@ -94,7 +97,7 @@ pub enum MaterialCommand {
         #[arg(long)]
         out: PathBuf,
         /// Also write each test's final deposit into DIR/seed-S (as `repose simulate --out`
-        /// does), to re-measure with `repose measure`.
+        /// does), to re-measure with `repose measure`; default none: the records alone.
         #[arg(long)]
         states: Option<PathBuf>,
         #[command(flatten)]
@@ -102,13 +105,10 @@ pub enum MaterialCommand {
     },
 }
 
-pub fn run_material(which: MaterialCommand) -> ExitCode {
+pub fn run_material(which: MaterialCommand) -> Result<(), CliError> {
     match which {
         MaterialCommand::Check { file, table } => {
-            let text = match read(&file) {
-                Ok(t) => t,
-                Err(code) => return code,
-            };
+            let text = read("FILE", &file)?;
             let (report, _) = material::check(&text);
             if table {
                 print!("{}", tables::check(&report));
@@ -119,9 +119,10 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
                 );
             }
             if report.valid {
-                ExitCode::SUCCESS
+                Ok(())
             } else {
-                ExitCode::from(2)
+                // The report, printed above, is the command's output either way.
+                Err(invalid_material(&file.display().to_string(), &report).with_json(None))
             }
         }
         MaterialCommand::Population {
@@ -130,14 +131,13 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
             fill_mass_kg,
             table,
         } => {
-            let (_, material) = match load_material(&file) {
-                Ok(m) => m,
-                Err(code) => return code,
-            };
+            let (_, material) = load_material("FILE", &file)?;
             let fill = fill_mass_kg.unwrap_or(material.definition.test.fill_mass_kg);
             if !(fill.is_finite() && fill > 0.0) {
-                eprintln!("--fill-mass-kg: must be a positive mass in kg, got {fill}");
-                return ExitCode::from(2);
+                return Err(CliError::flag(
+                    "--fill-mass-kg",
+                    format!("must be a positive mass in kg, got {fill}"),
+                ));
             }
             let population = material.population(fill, seed);
             if table {
@@ -154,7 +154,7 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
                 });
                 println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
             }
-            ExitCode::SUCCESS
+            Ok(())
         }
         MaterialCommand::FromMeshes {
             meshes,
@@ -192,12 +192,10 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
                 min_radius,
             };
             if let Some(problem) = options.problem() {
-                return super::clump::refuse(problem);
+                // The library words its bundle problems as `--flag: why`.
+                return Err(CliError::input(problem));
             }
-            if let Err(e) = std::fs::create_dir_all(&out) {
-                eprintln!("cannot create {}: {e}", out.display());
-                return ExitCode::from(1);
-            }
+            std::fs::create_dir_all(&out).map_err(|e| CliError::write(&out, e))?;
             for (m, name) in [
                 (BundledMaterial::M1, "m1.json"),
                 (BundledMaterial::M2, "m2.json"),
@@ -207,17 +205,11 @@ pub fn run_material(which: MaterialCommand) -> ExitCode {
                     continue;
                 }
                 let path = out.join(name);
-                let json = match material::generated_json(m, &options) {
-                    Ok(json) => json,
-                    Err(problem) => return super::clump::refuse(problem),
-                };
-                if let Err(e) = std::fs::write(&path, json) {
-                    eprintln!("cannot write {}: {e}", path.display());
-                    return ExitCode::from(1);
-                }
+                let json = material::generated_json(m, &options).map_err(CliError::input)?;
+                std::fs::write(&path, json).map_err(|e| CliError::write(&path, e))?;
                 println!("wrote {}", path.display());
             }
-            ExitCode::SUCCESS
+            Ok(())
         }
     }
 }
@@ -231,21 +223,18 @@ fn twin(
     (friction_deg, tests, first_seed, fidelity): (f64, usize, u64, crate::deposit::Fidelity),
     out: &std::path::Path,
     states: Option<&std::path::Path>,
-) -> ExitCode {
-    use super::clump::refuse;
+) -> Result<(), CliError> {
     if !(1..=MAX_TWIN_TESTS).contains(&tests) {
-        return refuse(format!("--tests: between 1 and {MAX_TWIN_TESTS} lab tests"));
+        return Err(CliError::flag(
+            "--tests",
+            format!("between 1 and {MAX_TWIN_TESTS} lab tests"),
+        ));
     }
     let material = match (file, bundled) {
-        (Some(file), _) => match load_material(file) {
-            Ok((_, m)) => m,
-            Err(code) => return code,
-        },
-        (None, Some(m)) => match material::Material::new(material::bundled_material(m)) {
-            Ok(m) => m,
-            Err(e) => return refuse(format!("--bundled: {e}")),
-        },
-        (None, None) => return refuse("--material or --bundled: which material".into()),
+        (Some(file), _) => load_material("--material", file)?.1,
+        (None, Some(m)) => material::Material::new(material::bundled_material(m))
+            .map_err(|e| CliError::flag("--bundled", e.to_string()))?,
+        (None, None) => return Err(CliError::flag("--material or --bundled", "which material")),
     };
     let done = |r: &crate::deposit::TestResult| {
         let phases = [&r.fill, &r.lift, &r.rest];
@@ -268,28 +257,20 @@ fn twin(
             }
         }
     };
-    let records = match crate::deposit::twin_records(
+    let records = crate::deposit::twin_records(
         &material,
         (friction_deg, tests, first_seed),
         fidelity,
         &done,
-    ) {
-        Ok(r) => r,
-        Err(crate::deposit::TwinError::Input { field, rule }) => {
-            return refuse(format!("--{}: {rule}", field.replace('_', "-")));
-        }
-        Err(e) => {
-            eprintln!("{e}");
-            return ExitCode::from(1);
-        }
-    };
+    )
+    .map_err(|e| match e {
+        crate::deposit::TwinError::Input { field, rule } => CliError::field_flag(field, rule),
+        e => CliError::failed(e.to_string()),
+    })?;
     let json = serde_json::to_string_pretty(&records).unwrap_or_default() + "\n";
-    if let Err(e) = std::fs::write(out, json) {
-        eprintln!("cannot write {}: {e}", out.display());
-        return ExitCode::from(1);
-    }
+    std::fs::write(out, json).map_err(|e| CliError::write(out, e))?;
     eprintln!("wrote {}", out.display());
-    ExitCode::SUCCESS
+    Ok(())
 }
 
 fn from_meshes(
@@ -298,55 +279,37 @@ fn from_meshes(
     out: &std::path::Path,
     reports: Option<PathBuf>,
     options: &super::clump::ClumpOptions,
-) -> ExitCode {
-    use super::clump::refuse;
+) -> Result<(), CliError> {
     use crate::mesh::{MeshFormat, clump_mesh};
-    let (_, base_material) = match load_material(base) {
-        Ok(m) => m,
-        Err(code) => return code,
-    };
-    let mut files: Vec<(PathBuf, MeshFormat)> = match std::fs::read_dir(dir) {
-        Ok(entries) => entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter_map(|p| MeshFormat::from_name(&p.display().to_string()).map(|f| (p, f)))
-            .collect(),
-        Err(e) => return refuse(format!("--meshes: cannot read {}: {e}", dir.display())),
-    };
+    let (_, base_material) = load_material("--base", base)?;
+    let mut files: Vec<(PathBuf, MeshFormat)> = std::fs::read_dir(dir)
+        .map_err(|e| CliError::flag("--meshes", format!("cannot read {}: {e}", dir.display())))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter_map(|p| MeshFormat::from_name(&p.display().to_string()).map(|f| (p, f)))
+        .collect();
     files.sort_by(|a, b| a.0.cmp(&b.0));
     if files.is_empty() {
-        return refuse(format!(
-            "--meshes: no .stl, .obj or .ply file in {}",
-            dir.display()
+        return Err(CliError::flag(
+            "--meshes",
+            format!("no .stl, .obj or .ply file in {}", dir.display()),
         ));
     }
     let reports = reports.unwrap_or_else(|| PathBuf::from(format!("{}.reports", out.display())));
-    if let Err(e) = std::fs::create_dir_all(&reports) {
-        eprintln!("cannot create {}: {e}", reports.display());
-        return ExitCode::from(1);
-    }
+    std::fs::create_dir_all(&reports).map_err(|e| CliError::write(&reports, e))?;
     let mut definition = base_material.definition.clone();
     definition.clumps.clear();
     for (path, format) in files {
         let name = path
             .file_stem()
             .map_or_else(|| "grain".into(), |s| s.to_string_lossy().into_owned());
-        let settings = match options.settings(format) {
-            Ok(s) => s,
-            Err(problem) => return refuse(problem),
-        };
-        let answer = match std::fs::read(&path)
+        let settings = options.settings(format)?;
+        let answer = std::fs::read(&path)
             .map_err(|e| e.to_string())
             .and_then(|b| clump_mesh(&b, settings).map_err(|e| e.to_string()))
-        {
-            Ok(a) => a,
-            Err(e) => return refuse(format!("--meshes: {}: {e}", path.display())),
-        };
+            .map_err(|e| CliError::flag("--meshes", format!("{}: {e}", path.display())))?;
         let report = reports.join(format!("{name}.json"));
         let json = serde_json::to_string_pretty(&answer.report).unwrap_or_default();
-        if let Err(e) = std::fs::write(&report, json + "\n") {
-            eprintln!("cannot write {}: {e}", report.display());
-            return ExitCode::from(1);
-        }
+        std::fs::write(&report, json + "\n").map_err(|e| CliError::write(&report, e))?;
         eprintln!(
             "{name}: {} spheres, volume error {:+.3}, Dice {:.3}",
             answer.spheres.len(),
@@ -363,20 +326,16 @@ fn from_meshes(
     let text = serde_json::to_string_pretty(&definition).unwrap_or_default();
     let (report, valid) = material::check(&text);
     if valid.is_none() {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&report).unwrap_or_default()
-        );
-        return ExitCode::from(2);
+        return Err(invalid_material(
+            &format!("the material made of {}", dir.display()),
+            &report,
+        ));
     }
-    if let Err(e) = std::fs::write(out, text + "\n") {
-        eprintln!("cannot write {}: {e}", out.display());
-        return ExitCode::from(1);
-    }
+    std::fs::write(out, text + "\n").map_err(|e| CliError::write(out, e))?;
     eprintln!("wrote {} and {}", out.display(), reports.display());
     println!(
         "{}",
         serde_json::to_string_pretty(&report).unwrap_or_default()
     );
-    ExitCode::SUCCESS
+    Ok(())
 }

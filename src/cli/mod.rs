@@ -1,9 +1,15 @@
 //! Command-line interface: argument parsing and the subcommands' output. A thin shell over
 //! the library: each submodule holds one concern's commands with their arguments.
+//!
+//! The arguments' doc comments are their `--help` text, which clap prints verbatim: units stay
+//! in plain brackets (`[deg]`, not rustdoc's escaped `\[deg\]`), so rustdoc's link check, which
+//! would take `[deg]` for a link, is off for this module.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 mod calibrate;
 mod clump;
 mod engine;
+mod error;
 mod export;
 mod fidelity;
 mod material;
@@ -13,18 +19,34 @@ mod service;
 mod simulate;
 mod stone;
 
+use clap::{Parser, Subcommand, ValueEnum};
 use std::net::SocketAddr;
 use std::path::Path;
-use std::process::ExitCode;
-
-use clap::{Parser, Subcommand, ValueEnum};
 
 use crate::deposit::Fidelity;
 use crate::material::{CheckReport, Material};
 
+pub use error::{CliError, EXIT_FAILED, EXIT_INPUT, ErrorKind};
+
+/// The exit codes and where errors go, after the top-level help.
+const AFTER_HELP: &str = "\
+Units: every length, angle, speed and time flag says its unit in its name (_m, _mm, _deg,
+_m_s, _s, _kg) or in brackets in its help; [-] marks a dimensionless value.
+
+Exit codes:
+  0  success
+  1  a run failed (a simulation, a calibration job, a failed benchmark check, an output that
+     cannot be written, a service that cannot be reached or is unhealthy)
+  2  usage or input error (an unknown flag, a bad or out-of-range value, an input file that
+     cannot be read, an invalid material or mesh)
+
+Errors: one line `error: <flag or field>: <why>` on standard error. Commands whose result is
+JSON on standard output also print the error there as JSON ({\"error\": ..., \"flag\": ...}).
+`repose <command> --help` gives each command's flags, units and defaults.";
+
 /// repose: calibration of DEM contact parameters for natural gravels.
 #[derive(Debug, Parser)]
-#[command(name = "repose", version, about)]
+#[command(name = "repose", version, about, after_help = AFTER_HELP)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -159,9 +181,21 @@ impl FidelityArgs {
     }
 }
 
-/// Runs the parsed command line; returns the process exit code.
-pub fn run(cli: Cli) -> ExitCode {
-    match cli.command {
+/// Runs the parsed command line. An error is for the caller to report
+/// ([`CliError::report`]) and exit with ([`CliError::exit_code`]); its JSON is kept only for
+/// the commands whose result is JSON on standard output.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    let json_output = !matches!(
+        cli.command,
+        Command::Verify { .. }
+            | Command::Bench { .. }
+            | Command::Serve(_)
+            | Command::Worker(_)
+            | Command::Completions { .. }
+            | Command::Plot { .. }
+            | Command::Health { .. }
+    );
+    let result = match cli.command {
         Command::Verify { json } => engine::run_verify(json),
         Command::Impact(args) => engine::run_impact(&args),
         Command::Pendulum(args) => pendulum::pendulum_command(&args),
@@ -183,42 +217,60 @@ pub fn run(cli: Cli) -> ExitCode {
         Command::Bench {
             which: BenchCommand::Fidelity(args),
         } => fidelity::run_fidelity_bench(&args),
-    }
+    };
+    result.map_err(|e| if json_output { e } else { e.with_json(None) })
 }
 
-/// Writes `shell`'s completion script; a reader that closes early (`| head`) ends it quietly.
-fn completions(shell: clap_complete::Shell) -> ExitCode {
+/// Writes `shell`'s completion script; a reader that closes early (`| head`) ends it quietly
+/// (exit 1, no message).
+fn completions(shell: clap_complete::Shell) -> Result<(), CliError> {
     use clap::CommandFactory;
     use std::io::Write;
     let mut script = Vec::new();
     clap_complete::generate(shell, &mut Cli::command(), "repose", &mut script);
-    match std::io::stdout().write_all(&script) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(_) => ExitCode::from(1),
-    }
+    std::io::stdout()
+        .write_all(&script)
+        .map_err(|_| CliError::failed(""))
 }
 
-fn read(file: &Path) -> Result<String, ExitCode> {
-    std::fs::read_to_string(file).map_err(|e| {
-        eprintln!("cannot read {}: {e}", file.display());
-        ExitCode::from(2)
-    })
+/// The text of the input file given as `flag`; unreadable, an input error naming both.
+fn read(flag: &str, file: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(file)
+        .map_err(|e| CliError::flag(flag, format!("cannot read {}: {e}", file.display())))
 }
 
-/// Reads and checks a material file; an invalid one prints its report and gives exit code 2.
-fn load_material(file: &Path) -> Result<(CheckReport, Material), ExitCode> {
-    let text = read(file)?;
+/// Reads and checks the material file given as `flag`. An invalid one is an input error
+/// naming the file and its first bad field (`m2.json: grading[2].passing_pct`); its JSON is
+/// the whole check report.
+fn load_material(flag: &str, file: &Path) -> Result<(CheckReport, Material), CliError> {
+    let text = read(flag, file)?;
     let (report, material) = crate::material::check(&text);
     match material {
         Some(m) => Ok((report, m)),
-        None => {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&report).unwrap_or_default()
-            );
-            Err(ExitCode::from(2))
-        }
+        None => Err(invalid_material(&file.display().to_string(), &report)),
     }
+}
+
+/// The error of a material `name` whose check `report` found problems: the first one's field
+/// path and message, and how many more; the report as its JSON.
+fn invalid_material(name: &str, report: &CheckReport) -> CliError {
+    let (field, message) = match report.errors.first() {
+        Some(first) => {
+            let more = match report.errors.len() - 1 {
+                0 => String::new(),
+                1 => " (and 1 more problem)".to_string(),
+                n => format!(" (and {n} more problems)"),
+            };
+            (
+                format!("{name}: {}", first.path),
+                format!("{}{more}", first.message),
+            )
+        }
+        None => (name.to_string(), "invalid material".to_string()),
+    };
+    let mut e = CliError::input(message);
+    e.field = Some(field);
+    e.with_json(serde_json::to_value(report).ok())
 }
 
 fn init_logging(format: LogFormat) {
@@ -234,14 +286,11 @@ fn init_logging(format: LogFormat) {
     };
 }
 
-fn runtime() -> Result<tokio::runtime::Runtime, ExitCode> {
+fn runtime() -> Result<tokio::runtime::Runtime, CliError> {
     tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
-        .map_err(|e| {
-            eprintln!("cannot start the async runtime: {e}");
-            ExitCode::from(1)
-        })
+        .map_err(|e| CliError::failed(format!("cannot start the async runtime: {e}")))
 }
 
 fn default_workers() -> usize {

@@ -1,11 +1,10 @@
 //! `repose pendulum`: the lab's double pendulum simulated with the material's clumps.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
-use super::load_material;
+use super::{CliError, load_material};
 use crate::material::summarise;
-use crate::pendulum::{DEFAULT_IMPACTS, MAX_IMPACTS, PendulumSetup, run_pendulum};
+use crate::pendulum::{DEFAULT_IMPACTS, MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup, run_pendulum};
 
 #[derive(Debug, clap::Args)]
 pub struct PendulumArgs {
@@ -19,48 +18,52 @@ pub struct PendulumArgs {
     /// Seed of the grains drawn and of their orientations.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// The contact law's coefficient of restitution, in (0, 1].
+    /// The contact law's coefficient of restitution [-], in (0, 1].
     #[arg(long, default_value_t = PendulumSetup::default().restitution)]
     pub restitution: f64,
-    /// Contact friction angle \[deg\].
+    /// Contact friction angle [deg].
     #[arg(long, default_value_t = PendulumSetup::default().friction_deg)]
     pub friction_deg: f64,
-    /// String length, pivot to the grain's centre of mass \[m\].
+    /// String length, pivot to the grain's centre of mass [m].
     #[arg(long, default_value_t = PendulumSetup::default().string_length_m)]
     pub string_length_m: f64,
-    /// A's string from the vertical at release \[deg\].
+    /// A's string from the vertical at release [deg].
     #[arg(long, default_value_t = PendulumSetup::default().release_deg)]
     pub release_deg: f64,
-    /// Where A's simulation starts on its swing \[deg\], at the speed the release gives there;
+    /// Where A's simulation starts on its swing [deg], at the speed the release gives there;
     /// the release's angle simulates the whole swing.
     #[arg(long, default_value_t = PendulumSetup::default().start_deg)]
     pub start_deg: f64,
-    /// Time step as a fraction of the engine's stable limit.
+    /// Time step as a fraction of the engine's stable limit [-].
     #[arg(long, default_value_t = PendulumSetup::default().time_step_fraction)]
     pub time_step_fraction: f64,
     /// The plane condition: the largest angle of a grain's velocity out of the swing plane
-    /// after the impact for it to count \[deg\].
+    /// after the impact for it to count [deg].
     #[arg(long, default_value_t = PendulumSetup::default().max_out_of_plane_deg)]
     pub max_out_of_plane_deg: f64,
     /// The central-impact condition: the largest share of the approach's kinetic energy
     /// carried away as rotation for an impact to count [-]; 1 keeps every impact.
     #[arg(long, default_value_t = PendulumSetup::default().max_spin_share)]
     pub max_spin_share: f64,
-    /// Also calibrate the contact e against the material's pendulum records: `--impacts`
-    /// impacts at each of these contact e (ascending, comma-separated), e.g. 0.5,0.7,0.9,1.
+    /// Also calibrate the contact e [-] against the material's pendulum records: `--impacts`
+    /// impacts at each of these contact e (2 to 20, ascending, in (0, 1], comma-separated),
+    /// e.g. 0.5,0.7,0.9,1; default none: no calibration.
     #[arg(long, value_delimiter = ',')]
     pub calibrate_e: Vec<f64>,
 }
 
-/// Runs the campaign and prints it as JSON; bad input exits 2 with a JSON error naming the
-/// flag.
-pub fn pendulum_command(args: &PendulumArgs) -> ExitCode {
-    let (_, material) = match load_material(&args.material) {
-        Ok(m) => m,
-        Err(code) => return code,
-    };
+/// Runs the campaign and prints it as JSON; bad input is an error naming the flag.
+pub fn pendulum_command(args: &PendulumArgs) -> Result<(), CliError> {
+    let (_, material) = load_material("--material", &args.material)?;
     if !(1..=MAX_IMPACTS).contains(&args.impacts) {
-        return bad("--impacts", &format!("must be in 1..={MAX_IMPACTS}"));
+        return Err(CliError::flag(
+            "--impacts",
+            format!("must be in 1..={MAX_IMPACTS}"),
+        ));
+    }
+    if !args.calibrate_e.is_empty() {
+        let lab = summarise(&material.definition.restitution).summary;
+        check_calibrate_e(&args.calibrate_e, lab.map_or(0, |s| s.n))?;
     }
     let setup = PendulumSetup {
         restitution: args.restitution,
@@ -73,33 +76,39 @@ pub fn pendulum_command(args: &PendulumArgs) -> ExitCode {
         max_spin_share: args.max_spin_share,
         ..PendulumSetup::default()
     };
-    if !args.calibrate_e.is_empty()
-        && summarise(&material.definition.restitution)
-            .summary
-            .is_none()
-    {
-        return bad(
-            "--calibrate-e",
-            "the material has no accepted pendulum record to calibrate against",
-        );
-    }
-    let calibrate_e = &args.calibrate_e;
-    let out = match run_pendulum(&material, &setup, (args.impacts, args.seed), calibrate_e) {
-        Ok(out) => out,
-        // The calibration's own refusals (too few contact e, too few accepted impacts).
-        Err(e)
-            if e.to_string().contains("pendulum calibration")
-                || e.to_string().contains("contact e") =>
-        {
-            return bad("--calibrate-e", &e.to_string());
-        }
-        Err(e) => return bad("pendulum", &e.to_string()),
-    };
+    let out = run_pendulum(
+        &material,
+        &setup,
+        (args.impacts, args.seed),
+        &args.calibrate_e,
+    )
+    .map_err(|e| CliError::engine(&e))?;
     println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
-    ExitCode::SUCCESS
+    Ok(())
 }
 
-fn bad(flag: &str, why: &str) -> ExitCode {
-    println!("{}", serde_json::json!({ "flag": flag, "error": why }));
-    ExitCode::from(2)
+/// What the calibration of the contact e needs of `--calibrate-e`, checked before any impact
+/// runs: 2 to [`MAX_CONTACT_E`] ascending values in (0, 1], and a lab of `lab_records`
+/// accepted records, at least 2, to calibrate against.
+fn check_calibrate_e(contact_e: &[f64], lab_records: usize) -> Result<(), CliError> {
+    let bad = |why: String| Err(CliError::flag("--calibrate-e", why));
+    if !(2..=MAX_CONTACT_E).contains(&contact_e.len()) {
+        return bad(format!(
+            "give 2 to {MAX_CONTACT_E} contact e, got {}",
+            contact_e.len()
+        ));
+    }
+    if let Some(e) = contact_e.iter().find(|&&e| !(e > 0.0 && e <= 1.0)) {
+        return bad(format!("each contact e must be in (0, 1], got {e}"));
+    }
+    if !contact_e.windows(2).all(|w| w[0] < w[1]) {
+        return bad("the contact e must be ascending".to_string());
+    }
+    match lab_records {
+        0 => bad("the material has no accepted pendulum record to calibrate against".to_string()),
+        1 => bad(
+            "the material has 1 accepted pendulum record; calibrating needs 2 or more".to_string(),
+        ),
+        _ => Ok(()),
+    }
 }

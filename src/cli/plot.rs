@@ -2,12 +2,11 @@
 //! (the same drawings the service serves).
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use clap::Subcommand;
 
-use super::clump::ClumpOptions;
-use super::load_material;
+use super::clump::{ClumpOptions, mesh_format};
+use super::{CliError, load_material};
 use crate::calibration::Objective;
 use crate::deposit::{DEFAULT_WINDOW_GRAINS, MeasureConfig, ProfileMode, measure, read_spheres};
 use crate::figures::{self, FigureError};
@@ -25,9 +24,10 @@ pub enum PlotCommand {
         /// The population's seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Fill mass \[kg\]; default the material's test fill mass.
+        /// Fill mass [kg]; default the material's test fill mass.
         #[arg(long)]
         fill_mass_kg: Option<f64>,
+        /// The SVG file written.
         #[arg(long, default_value = "grading.svg")]
         out: PathBuf,
     },
@@ -41,13 +41,15 @@ pub enum PlotCommand {
         /// runs.csv as `repose calibrate` or `GET /v1/jobs/{id}/runs.csv` write it.
         #[arg(long)]
         runs: PathBuf,
-        /// Draw as a calibration with this objective.
+        /// Draw as a calibration with this objective; default none: a sweep (unless a range
+        /// is given, then combined).
         #[arg(long, value_enum)]
         objective: Option<Objective>,
-        /// The calibration's range, LO,HI \[deg\] (default the material's
+        /// The calibration's range, LO,HI [deg] (default the material's
         /// test.friction_range_deg); implies a calibration.
         #[arg(long, value_delimiter = ',')]
         friction_range_deg: Vec<f64>,
+        /// The SVG file written.
         #[arg(long, default_value = "angles.svg")]
         out: PathBuf,
     },
@@ -55,21 +57,23 @@ pub enum PlotCommand {
     /// triangle on each: from spheres.csv of `repose simulate --out`, measured as
     /// `repose measure` does.
     Deposit {
-        /// CSV with header x,y,z,r (metres), the plate centred at the origin, its face at z = 0.
+        /// CSV with header x,y,z,r [m], the plate centred at the origin, its face at z = 0.
         #[arg(long)]
         spheres: PathBuf,
-        /// Grain diameter the window is expressed in (the material's d50) \[m\].
+        /// Grain diameter the window is expressed in (the material's d50) [m].
         #[arg(long)]
         grain_diameter_m: f64,
-        /// alpha1 fitting window, in grain diameters.
+        /// alpha1 fitting window [grain diameters].
         #[arg(long, default_value_t = DEFAULT_WINDOW_GRAINS)]
         window_grains: f64,
+        /// How each direction's profile is taken from the deposit.
         #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
         profile: ProfileMode,
-        /// Diameter of the plate \[mm\] (the material's test.plate_diameter_mm); default none
+        /// Diameter of the plate [mm] (the material's test.plate_diameter_mm); default none
         /// known.
         #[arg(long)]
         plate_diameter_mm: Option<f64>,
+        /// The SVG file written.
         #[arg(long, default_value = "deposit.svg")]
         out: PathBuf,
     },
@@ -78,6 +82,7 @@ pub enum PlotCommand {
         /// Material file (JSON).
         #[arg(long)]
         material: PathBuf,
+        /// The SVG file written.
         #[arg(long, default_value = "shapes.svg")]
         out: PathBuf,
     },
@@ -92,6 +97,7 @@ pub enum PlotCommand {
         format: Option<MeshFormat>,
         #[command(flatten)]
         options: ClumpOptions,
+        /// The SVG file written.
         #[arg(long, default_value = "clump.svg")]
         out: PathBuf,
     },
@@ -100,15 +106,17 @@ pub enum PlotCommand {
         /// Material file (JSON).
         #[arg(long)]
         material: PathBuf,
-        /// The JSON of `repose pendulum`: its accepted impacts' e drawn beside the lab's.
+        /// The JSON of `repose pendulum`: its accepted impacts' e drawn beside the lab's;
+        /// default none: the lab's alone.
         #[arg(long)]
         pendulum: Option<PathBuf>,
+        /// The SVG file written.
         #[arg(long, default_value = "restitution.svg")]
         out: PathBuf,
     },
 }
 
-pub fn run_plot(which: &PlotCommand) -> ExitCode {
+pub fn run_plot(which: &PlotCommand) -> Result<(), CliError> {
     match which {
         PlotCommand::Grading {
             material,
@@ -116,11 +124,11 @@ pub fn run_plot(which: &PlotCommand) -> ExitCode {
             fill_mass_kg,
             out,
         } => drawn(material, out, |m| {
-            grading(
+            Ok(grading(
                 m,
                 fill_mass_kg.unwrap_or(m.definition.test.fill_mass_kg),
                 *seed,
-            )
+            ))
         }),
         PlotCommand::Angles {
             material,
@@ -137,18 +145,18 @@ pub fn run_plot(which: &PlotCommand) -> ExitCode {
             out,
         } => drawn(material, out, |m| restitution(m, pendulum.as_deref())),
         PlotCommand::Shapes { material, out } => drawn(material, out, |m| {
-            figures::shapes_svg(
+            Ok(figures::shapes_svg(
                 &m.definition.name,
                 &m.report().templates,
                 &crate::material::FRAGMENT_SHAPES,
-            )
+            ))
         }),
         PlotCommand::Clump {
             mesh,
             format,
             options,
             out,
-        } => write(out, clump(mesh, *format, options)),
+        } => write(out, clump(mesh, *format, options)?),
         PlotCommand::Deposit {
             spheres,
             grain_diameter_m,
@@ -164,7 +172,7 @@ pub fn run_plot(which: &PlotCommand) -> ExitCode {
                 *window_grains,
                 *profile,
                 *plate_diameter_mm,
-            ),
+            )?,
         ),
     }
 }
@@ -173,12 +181,10 @@ pub fn run_plot(which: &PlotCommand) -> ExitCode {
 fn drawn(
     file: &Path,
     out: &Path,
-    draw: impl FnOnce(&Material) -> Result<String, FigureError>,
-) -> ExitCode {
-    match load_material(file) {
-        Ok((_, m)) => write(out, draw(&m)),
-        Err(code) => code,
-    }
+    draw: impl FnOnce(&Material) -> Result<Result<String, FigureError>, CliError>,
+) -> Result<(), CliError> {
+    let (_, m) = load_material("--material", file)?;
+    write(out, draw(&m)?)
 }
 
 fn angles(
@@ -186,10 +192,10 @@ fn angles(
     runs: &Path,
     objective: Option<Objective>,
     range: &[f64],
-) -> Result<String, FigureError> {
-    let no_data = |e: String| FigureError::NoData(format!("--runs {}: {e}", runs.display()));
-    let text = std::fs::read_to_string(runs).map_err(|e| no_data(e.to_string()))?;
-    let angles = run_angles_from_csv(&text).map_err(no_data)?;
+) -> Result<Result<String, FigureError>, CliError> {
+    let bad = |e: String| CliError::flag("--runs", format!("{}: {e}", runs.display()));
+    let text = std::fs::read_to_string(runs).map_err(|e| bad(e.to_string()))?;
+    let angles = run_angles_from_csv(&text).map_err(bad)?;
     let plan = match (objective, range) {
         (None, []) => AnglesPlan::Sweep { friction_deg: None },
         (objective, [] | [_, _]) => AnglesPlan::Calibration {
@@ -200,41 +206,41 @@ fn angles(
             },
         },
         _ => {
-            return Err(FigureError::NoData(
-                "--friction-range-deg: give two angles, LO,HI".into(),
+            return Err(CliError::flag(
+                "--friction-range-deg",
+                "give two angles, LO,HI",
             ));
         }
     };
-    angles_figure(&material.definition.name, &angles, material, &plan)
+    Ok(angles_figure(
+        &material.definition.name,
+        &angles,
+        material,
+        &plan,
+    ))
 }
 
 fn clump(
     mesh: &Path,
     format: Option<MeshFormat>,
     options: &ClumpOptions,
-) -> Result<String, FigureError> {
+) -> Result<Result<String, FigureError>, CliError> {
     let name = mesh.display().to_string();
-    let refused = |e: String| FigureError::NoData(e);
-    let format = format
-        .or_else(|| MeshFormat::from_name(&name))
-        .ok_or_else(|| {
-            refused(format!(
-                "--format: `{name}` has no .stl, .obj or .ply extension"
-            ))
-        })?;
-    let settings = options.settings(format).map_err(refused)?;
-    let bytes = std::fs::read(mesh).map_err(|e| refused(format!("--mesh: {name}: {e}")))?;
-    let answer = clump_mesh(&bytes, settings).map_err(|e| refused(format!("--mesh: {e}")))?;
-    let mut surface = parse_mesh(&bytes, format, settings.max_triangles)
-        .map_err(|e| refused(format!("--mesh: {e}")))?;
-    check_solid(&mut surface).map_err(|e| refused(format!("--mesh: {e}")))?;
-    figures::clump_svg(
+    let refused = |e: String| CliError::flag("--mesh", e);
+    let format = mesh_format(format, &name)?;
+    let settings = options.settings(format)?;
+    let bytes = std::fs::read(mesh).map_err(|e| refused(format!("cannot read {name}: {e}")))?;
+    let answer = clump_mesh(&bytes, settings).map_err(|e| refused(e.to_string()))?;
+    let mut surface =
+        parse_mesh(&bytes, format, settings.max_triangles).map_err(|e| refused(e.to_string()))?;
+    check_solid(&mut surface).map_err(|e| refused(e.to_string()))?;
+    Ok(figures::clump_svg(
         &name,
         &surface,
         &answer.report.mesh,
         &answer.spheres,
         answer.report.accuracy.volume_error,
-    )
+    ))
 }
 
 fn deposit(
@@ -243,15 +249,16 @@ fn deposit(
     window_grains: f64,
     profile: ProfileMode,
     plate_diameter_mm: Option<f64>,
-) -> Result<String, FigureError> {
+) -> Result<Result<String, FigureError>, CliError> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
-    if !positive(grain_diameter_m) || !plate_diameter_mm.is_none_or(positive) {
-        return Err(FigureError::NoData(
-            "--grain-diameter-m and --plate-diameter-mm must be positive".into(),
-        ));
+    if !positive(grain_diameter_m) {
+        return Err(CliError::flag("--grain-diameter-m", "must be positive"));
+    }
+    if !plate_diameter_mm.is_none_or(positive) {
+        return Err(CliError::flag("--plate-diameter-mm", "must be positive"));
     }
     let balls = read_spheres(spheres)
-        .map_err(|e| FigureError::NoData(format!("--spheres {}: {e}", spheres.display())))?;
+        .map_err(|e| CliError::flag("--spheres", format!("{}: {e}", spheres.display())))?;
     let config = MeasureConfig {
         window_grains,
         mode: profile,
@@ -262,13 +269,13 @@ fn deposit(
         .into_iter()
         .unzip();
     let title = spheres.display().to_string();
-    figures::deposit_svg(
+    Ok(figures::deposit_svg(
         &title,
         &profiles,
         &directions,
         config.plate_radius_m,
         profile,
-    )
+    ))
 }
 
 fn grading(material: &Material, fill_mass_kg: f64, seed: u64) -> Result<String, FigureError> {
@@ -280,18 +287,28 @@ fn grading(material: &Material, fill_mass_kg: f64, seed: u64) -> Result<String, 
     )
 }
 
-fn restitution(material: &Material, pendulum: Option<&Path>) -> Result<String, FigureError> {
-    let report = material
-        .report()
-        .restitution
-        .ok_or_else(|| FigureError::NoData("the material has no restitution data".into()))?;
+/// The restitution figure; a material without restitution data cannot be drawn (a
+/// [`FigureError::NoData`]), an unreadable `--pendulum` file is an input error.
+fn restitution(
+    material: &Material,
+    pendulum: Option<&Path>,
+) -> Result<Result<String, FigureError>, CliError> {
+    let Some(report) = material.report().restitution else {
+        return Ok(Err(FigureError::NoData(
+            "the material has no restitution data".into(),
+        )));
+    };
     let simulated = pendulum.map(simulated_restitution).transpose()?;
-    figures::restitution_svg(&material.definition.name, &report, simulated.as_deref())
+    Ok(figures::restitution_svg(
+        &material.definition.name,
+        &report,
+        simulated.as_deref(),
+    ))
 }
 
 /// The e (energy balance, as the lab's) of the accepted impacts in `repose pendulum`'s JSON.
-fn simulated_restitution(file: &Path) -> Result<Vec<f64>, FigureError> {
-    let no_data = |e: String| FigureError::NoData(format!("--pendulum {}: {e}", file.display()));
+fn simulated_restitution(file: &Path) -> Result<Vec<f64>, CliError> {
+    let no_data = |e: String| CliError::flag("--pendulum", format!("{}: {e}", file.display()));
     let text = std::fs::read_to_string(file).map_err(|e| no_data(e.to_string()))?;
     let campaign: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| no_data(e.to_string()))?;
@@ -306,29 +323,35 @@ fn simulated_restitution(file: &Path) -> Result<Vec<f64>, FigureError> {
         .collect())
 }
 
-/// Writes `svg` to `path` and names it on stderr; exit 1 when it cannot be drawn or written.
-pub(super) fn write(path: &Path, svg: Result<String, FigureError>) -> ExitCode {
-    let written = svg
-        .map_err(|e| e.to_string())
-        .and_then(|s| std::fs::write(path, s).map_err(|e| format!("cannot write: {e}")));
-    match written {
-        Ok(()) => {
-            eprintln!("wrote {}", path.display());
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("{}: {e}", path.display());
-            ExitCode::from(1)
-        }
+/// Writes `svg` to `path` and names it on stderr. A figure with nothing to draw is an input
+/// error (exit 2: the data lacks it); one that fails to draw or cannot be written, a failed
+/// run (exit 1).
+pub(super) fn write(path: &Path, svg: Result<String, FigureError>) -> Result<(), CliError> {
+    let svg = svg.map_err(|e| match e {
+        FigureError::NoData(_) => CliError::input(format!("{}: {e}", path.display())),
+        FigureError::Draw(_) => CliError::failed(format!("{}: {e}", path.display())),
+    })?;
+    std::fs::write(path, svg).map_err(|e| CliError::write(path, e))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
+}
+
+/// [`write`] for a figure beside a command's main output: a failure is named on stderr
+/// (`warning: ...`) and the command goes on.
+pub(super) fn write_or_warn(path: &Path, svg: Result<String, FigureError>) {
+    if let Err(e) = write(path, svg) {
+        eprintln!("warning: {e}");
     }
 }
 
 /// The material's figures (grading of seed 1, restitution) into `dir`, beside a calibration's
 /// CSV files; a figure that cannot be drawn is named on stderr and skipped.
 pub(super) fn material_figures(material: &Material, dir: &Path) {
-    write(
+    write_or_warn(
         &dir.join("grading.svg"),
         grading(material, material.definition.test.fill_mass_kg, 1),
     );
-    write(&dir.join("restitution.svg"), restitution(material, None));
+    let figure =
+        restitution(material, None).unwrap_or_else(|e| Err(FigureError::NoData(e.to_string())));
+    write_or_warn(&dir.join("restitution.svg"), figure);
 }

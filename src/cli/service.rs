@@ -2,9 +2,8 @@
 //! health.
 
 use std::net::SocketAddr;
-use std::process::ExitCode;
 
-use super::{LogFormat, default_workers, init_logging, runtime};
+use super::{CliError, LogFormat, default_workers, init_logging, runtime};
 use crate::service::{
     self, Config, DEFAULT_DB_CONNECTIONS, DEFAULT_LEASE, Database, Limits, RunThreads,
 };
@@ -19,13 +18,13 @@ pub struct ServeArgs {
     /// Address to listen on.
     #[arg(long, env = "REPOSE_BIND", default_value = "127.0.0.1:8080")]
     pub bind: SocketAddr,
-    /// Simulations run at once, and threads in all, by the local worker (default: the
-    /// machine's cores); 0: no local worker (`repose worker` processes serve the queue).
+    /// Simulations run at once, and threads in all, by the local worker; default the machine's
+    /// cores; 0: no local worker (`repose worker` processes serve the queue).
     #[arg(long, env = "REPOSE_WORKERS")]
     pub workers: Option<usize>,
     #[command(flatten)]
     pub worker: WorkerOptions,
-    /// Largest request body \[bytes\].
+    /// Largest request body [bytes].
     #[arg(long, env = "REPOSE_MAX_BODY_BYTES", default_value_t = Limits::default().max_body_bytes)]
     pub max_body_bytes: usize,
     /// Most simulations one job may ask for.
@@ -37,7 +36,7 @@ pub struct ServeArgs {
     /// Most jobs waiting in the queue.
     #[arg(long, env = "REPOSE_MAX_QUEUED_JOBS", default_value_t = Limits::default().max_queued_jobs)]
     pub max_queued_jobs: usize,
-    /// Largest mesh body of POST /v1/clumps \[bytes\].
+    /// Largest mesh body of POST /v1/clumps [bytes].
     #[arg(long, env = "REPOSE_MAX_MESH_BYTES", default_value_t = Limits::default().max_mesh_bytes)]
     pub max_mesh_bytes: usize,
     /// Most triangles a mesh of POST /v1/clumps may have.
@@ -47,7 +46,8 @@ pub struct ServeArgs {
     #[arg(long, env = "REPOSE_MAX_PENDULUM_IMPACTS", default_value_t = Limits::default().max_pendulum_impacts)]
     pub max_pendulum_impacts: usize,
     /// API token: when set, every route but /health needs `Authorization: Bearer <token>`
-    /// (prefer the environment variable: a flag shows in the process list).
+    /// (prefer the environment variable: a flag shows in the process list); default none: no
+    /// token asked.
     #[arg(long, env = "REPOSE_API_TOKEN", hide_env_values = true)]
     pub api_token: Option<String>,
 }
@@ -59,9 +59,10 @@ pub struct WorkerOptions {
     /// while runs wait (auto).
     #[arg(long, env = "REPOSE_RUN_THREADS", value_enum, default_value_t = RunThreads::Shared)]
     pub run_threads: RunThreads,
+    /// Log format on standard error: text lines, or JSON lines for a log collector.
     #[arg(long, env = "REPOSE_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
     pub log_format: LogFormat,
-    /// Lease of a claimed run \[s\]: renewed every third of it (at most every 2 s); a run whose
+    /// Lease of a claimed run [s]: renewed every third of it (at most every 2 s); a run whose
     /// lease expires (its worker was killed) is claimed again by any worker on the database.
     #[arg(long, env = "REPOSE_LEASE_S", default_value_t = DEFAULT_LEASE.as_secs_f64(), value_parser = lease_seconds)]
     pub lease_s: f64,
@@ -84,7 +85,7 @@ pub struct WorkerArgs {
     /// or the SQLite file of a server on this host.
     #[arg(long, env = "REPOSE_DB", default_value = "repose.db", value_parser = Database::from_arg)]
     pub db: Database,
-    /// Simulations run at once, and threads in all (default: the machine's cores).
+    /// Simulations run at once, and threads in all; default the machine's cores.
     #[arg(long, env = "REPOSE_THREADS")]
     pub threads: Option<usize>,
     #[command(flatten)]
@@ -102,7 +103,7 @@ fn lease_seconds(text: &str) -> Result<f64, String> {
     }
 }
 
-pub fn run_serve(args: ServeArgs) -> ExitCode {
+pub fn run_serve(args: ServeArgs) -> Result<(), CliError> {
     init_logging(args.worker.log_format);
     let config = Config {
         database: args.db,
@@ -122,25 +123,14 @@ pub fn run_serve(args: ServeArgs) -> ExitCode {
         lease: args.worker.lease(),
         db_connections: args.worker.db_connections,
     };
-    let rt = match runtime() {
-        Ok(rt) => rt,
-        Err(code) => return code,
-    };
-    match rt.block_on(service::run(config)) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("serve: {e}");
-            ExitCode::from(1)
-        }
-    }
+    let rt = runtime()?;
+    rt.block_on(service::run(config))
+        .map_err(|e| CliError::failed(format!("serve: {e}")))
 }
 
-pub fn run_worker(args: WorkerArgs) -> ExitCode {
+pub fn run_worker(args: WorkerArgs) -> Result<(), CliError> {
     init_logging(args.worker.log_format);
-    let rt = match runtime() {
-        Ok(rt) => rt,
-        Err(code) => return code,
-    };
+    let rt = runtime()?;
     let threads = args.threads.unwrap_or_else(default_workers);
     let run = service::run_worker(
         &args.db,
@@ -149,36 +139,26 @@ pub fn run_worker(args: WorkerArgs) -> ExitCode {
         args.worker.lease(),
         args.worker.db_connections,
     );
-    match rt.block_on(run) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("worker: {e}");
-            ExitCode::from(1)
-        }
-    }
+    rt.block_on(run)
+        .map_err(|e| CliError::failed(format!("worker: {e}")))
 }
 
-pub fn run_health(addr: SocketAddr) -> ExitCode {
+pub fn run_health(addr: SocketAddr) -> Result<(), CliError> {
     let mut addr = addr;
     if addr.ip().is_unspecified() {
         addr.set_ip(std::net::Ipv4Addr::LOCALHOST.into());
     }
-    let rt = match runtime() {
-        Ok(rt) => rt,
-        Err(code) => return code,
-    };
-    match rt.block_on(service::client::request(addr, "GET", "/health", None)) {
-        Ok(r) if r.status == 200 => {
-            println!("{}", r.text());
-            ExitCode::SUCCESS
-        }
-        Ok(r) => {
-            println!("{}", r.text());
-            ExitCode::from(1)
-        }
-        Err(e) => {
-            eprintln!("health: cannot reach {addr}: {e}");
-            ExitCode::from(1)
-        }
+    let rt = runtime()?;
+    let r = rt
+        .block_on(service::client::request(addr, "GET", "/health", None))
+        .map_err(|e| CliError::failed(format!("health: cannot reach {addr}: {e}")))?;
+    println!("{}", r.text());
+    if r.status == 200 {
+        Ok(())
+    } else {
+        Err(CliError::failed(format!(
+            "health: {addr} answered HTTP {}",
+            r.status
+        )))
     }
 }

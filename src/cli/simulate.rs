@@ -1,9 +1,8 @@
 //! The deposit commands: run one cylinder-lift test, re-measure a saved deposit.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
-use super::{FidelityArgs, load_material};
+use super::{CliError, FidelityArgs, load_material};
 use crate::deposit::{
     self, DEFAULT_WINDOW_GRAINS, MeasureConfig, ParticleModel, ProfileMode, ProgressUpdate,
     TestInputs,
@@ -17,12 +16,14 @@ pub struct TestArgs {
     /// Material file (JSON).
     #[arg(long)]
     pub material: PathBuf,
-    /// Contact friction angle phi_mu \[deg\].
+    /// Contact friction angle phi_mu [deg].
     #[arg(long)]
     pub friction_deg: f64,
-    /// Restitution coefficient; default the material's mean.
+    /// The contact law's restitution coefficient [-]; default the material's contact e (its
+    /// calibrated restitution.contact_e, else the mean of its accepted lab records, else 0.9).
     #[arg(long)]
     pub restitution: Option<f64>,
+    /// Seed of the test's grains (drawn, oriented and placed).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Clumps, or their volume-equivalent spheres.
@@ -34,9 +35,9 @@ pub struct TestArgs {
 
 impl TestArgs {
     /// The material and the test's inputs, not yet checked ([`check_inputs`]); an unreadable
-    /// or invalid material gives the exit code.
-    pub fn load(&self) -> Result<(Material, TestInputs), ExitCode> {
-        let (_, material) = load_material(&self.material)?;
+    /// or invalid material is an input error.
+    pub fn load(&self) -> Result<(Material, TestInputs), CliError> {
+        let (_, material) = load_material("--material", &self.material)?;
         let mut inputs = TestInputs::for_material(
             &material,
             self.friction_deg,
@@ -51,15 +52,10 @@ impl TestArgs {
     }
 }
 
-/// Refuses out-of-range inputs with exit code 2, printing the first one named as on the
-/// command line.
-pub fn check_inputs(inputs: &TestInputs) -> Result<(), ExitCode> {
+/// Refuses out-of-range inputs: the first one, named as on the command line.
+pub fn check_inputs(inputs: &TestInputs) -> Result<(), CliError> {
     match inputs.problems().first() {
-        Some((field, rule)) => {
-            let problem = format!("--{}: {rule}", field.replace('_', "-"));
-            println!("{}", serde_json::json!({ "error": problem }));
-            Err(ExitCode::from(2))
-        }
+        Some((field, rule)) => Err(CliError::field_flag(field, *rule)),
         None => Ok(()),
     }
 }
@@ -91,12 +87,13 @@ pub struct SimulateArgs {
     #[command(flatten)]
     pub test: TestArgs,
     /// Folder for the final state (clumps.csv, spheres.csv, spheres.vtk, profiles.csv) and
-    /// its figure (deposit.svg).
+    /// its figure (deposit.svg); default none: the JSON alone.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// alpha1 fitting window, in grain diameters (d50).
+    /// alpha1 fitting window [grain diameters d50].
     #[arg(long, default_value_t = DEFAULT_WINDOW_GRAINS)]
     pub window_grains: f64,
+    /// How each direction's profile is taken from the deposit.
     #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
     pub profile: ProfileMode,
     /// No progress line on stderr.
@@ -106,99 +103,70 @@ pub struct SimulateArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct MeasureArgs {
-    /// CSV with header x,y,z,r (metres), the plate centred at the origin, its face at z = 0.
+    /// CSV with header x,y,z,r [m], the plate centred at the origin, its face at z = 0.
     #[arg(long)]
     pub spheres: PathBuf,
-    /// Grain diameter the window is expressed in (the material's d50) \[m\].
+    /// Grain diameter the window is expressed in (the material's d50) [m].
     #[arg(long)]
     pub grain_diameter_m: f64,
-    /// alpha1 fitting windows to report, in grain diameters.
+    /// alpha1 fitting windows to report [grain diameters] (comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = [DEFAULT_WINDOW_GRAINS])]
     pub window_grains: Vec<f64>,
+    /// How each direction's profile is taken from the deposit.
     #[arg(long, value_enum, default_value_t = ProfileMode::Silhouette)]
     pub profile: ProfileMode,
-    /// Azimuths of the first of the 8 directions to report \[deg\] (0: the directions of
+    /// Azimuths of the first of the 8 directions to report [deg] (0: the directions of
     /// `simulate`; others show how much the choice of directions alone moves the means).
     #[arg(long, value_delimiter = ',', default_values_t = [0.0])]
     pub direction_offset_deg: Vec<f64>,
-    /// Diameter of the plate the deposit stands on \[mm\] (the material's
+    /// Diameter of the plate the deposit stands on [mm] (the material's
     /// test.plate_diameter_mm): alpha2's radius is then the plate's where the deposit covers
     /// it; default none known (every radius is the silhouette's foot).
     #[arg(long)]
     pub plate_diameter_mm: Option<f64>,
 }
 
-pub fn run_simulate(args: &SimulateArgs) -> ExitCode {
-    let (material, mut inputs) = match args.test.load() {
-        Ok(loaded) => loaded,
-        Err(code) => return code,
-    };
+pub fn run_simulate(args: &SimulateArgs) -> Result<(), CliError> {
+    let (material, mut inputs) = args.test.load()?;
     inputs.measure.window_grains = args.window_grains;
     inputs.measure.mode = args.profile;
-    if let Err(code) = check_inputs(&inputs) {
-        return code;
-    }
+    check_inputs(&inputs)?;
     let mut progress = progress_line(args.quiet);
-    match deposit::run_test(&material, &inputs, &mut progress, None) {
-        Ok(result) => {
-            if let Some(dir) = &args.out {
-                if let Err(e) = deposit::write_state(&result, dir) {
-                    eprintln!("cannot write {}: {e}", dir.display());
-                    return ExitCode::from(1);
-                }
-                let title = format!(
-                    "{}, phi_mu {} deg, seed {}",
-                    material.definition.name, inputs.friction_deg, inputs.seed
-                );
-                super::plot::write(
-                    &dir.join("deposit.svg"),
-                    crate::figures::deposit_svg(
-                        &title,
-                        &result.profiles,
-                        &result.directions,
-                        result.inputs.measure.plate_radius_m,
-                        inputs.measure.mode,
-                    ),
-                );
-            }
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&result).unwrap_or_default()
-            );
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            println!("{}", serde_json::json!({ "error": e.to_string() }));
-            ExitCode::from(1)
-        }
+    let result = deposit::run_test(&material, &inputs, &mut progress, None)
+        .map_err(|e| CliError::engine(&e))?;
+    if let Some(dir) = &args.out {
+        deposit::write_state(&result, dir).map_err(|e| CliError::write(dir, e))?;
+        let title = format!(
+            "{}, phi_mu {} deg, seed {}",
+            material.definition.name, inputs.friction_deg, inputs.seed
+        );
+        super::plot::write_or_warn(
+            &dir.join("deposit.svg"),
+            crate::figures::deposit_svg(
+                &title,
+                &result.profiles,
+                &result.directions,
+                result.inputs.measure.plate_radius_m,
+                inputs.measure.mode,
+            ),
+        );
     }
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&result).unwrap_or_default()
+    );
+    Ok(())
 }
 
-pub fn run_measure(args: &MeasureArgs) -> ExitCode {
-    let spheres = match deposit::read_spheres(&args.spheres) {
-        Ok(s) => s,
-        Err(e) => {
-            println!(
-                "{}",
-                serde_json::json!({ "error": format!("--spheres: {e}") })
-            );
-            return ExitCode::from(2);
-        }
-    };
+pub fn run_measure(args: &MeasureArgs) -> Result<(), CliError> {
+    let spheres = deposit::read_spheres(&args.spheres)
+        .map_err(|e| CliError::flag("--spheres", format!("{}: {e}", args.spheres.display())))?;
     let positive = |v: f64| v.is_finite() && v > 0.0;
-    let checks = [
-        (
-            positive(args.grain_diameter_m),
-            "--grain-diameter-m: must be positive",
-        ),
-        (
-            args.plate_diameter_mm.is_none_or(positive),
-            "--plate-diameter-mm: must be positive",
-        ),
-    ];
-    if let Some((_, problem)) = checks.iter().find(|(ok, _)| !ok) {
-        println!("{}", serde_json::json!({ "error": problem }));
-        return ExitCode::from(2);
+    if !positive(args.grain_diameter_m) {
+        return Err(CliError::flag("--grain-diameter-m", "must be positive"));
+    }
+    if !args.plate_diameter_mm.is_none_or(positive) {
+        return Err(CliError::flag("--plate-diameter-mm", "must be positive"));
     }
     let configs = args.window_grains.iter().flat_map(|&w| {
         args.direction_offset_deg
@@ -232,5 +200,5 @@ pub fn run_measure(args: &MeasureArgs) -> ExitCode {
         "{}",
         serde_json::to_string_pretty(&results).unwrap_or_default()
     );
-    ExitCode::SUCCESS
+    Ok(())
 }

@@ -17,6 +17,7 @@ mod calibration_saturating_fit;
 mod cli_calibrate;
 mod cli_clump;
 mod cli_completions;
+mod cli_conventions;
 mod cli_impact;
 mod cli_material;
 mod cli_pendulum;
