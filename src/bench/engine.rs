@@ -11,22 +11,33 @@ use crate::dem::{ClumpTemplate, EngineError, Material, Sphere, World, WorldConfi
 /// Timing of one scene on one thread count.
 #[derive(Debug, Clone, Serialize)]
 pub struct EngineTiming {
+    /// The scene's name.
     pub scene: String,
+    /// Threads of the rayon pool it ran on.
     pub threads: usize,
+    /// Clumps in the scene.
     pub bodies: usize,
+    /// Spheres in the scene.
     pub spheres: usize,
+    /// Steps timed (after the warm-up).
     pub steps: u64,
+    /// Wall time of those steps \[s\].
     pub wall_s: f64,
+    /// Spheres times steps per second of wall time.
     pub sphere_steps_per_s: f64,
     /// Touching contacts (sphere-sphere plus sphere-wall) evaluated per second.
     pub contacts_per_s: f64,
     /// Mean touching contacts per step.
     pub mean_contacts: f64,
+    /// Neighbour-list rebuilds during the timed steps.
     pub neighbor_builds: u64,
     /// Shares of the wall time [-]: broad phase, sphere contacts, wall contacts, integration.
     pub share_broad_phase: f64,
+    /// Share spent on sphere-sphere contacts [-].
     pub share_contacts: f64,
+    /// Share spent on sphere-wall contacts [-].
     pub share_walls: f64,
+    /// Share spent on integration [-].
     pub share_integration: f64,
 }
 

@@ -41,22 +41,35 @@ pub enum CalibrationError {
          be compared with the lab's: simulate more material (fidelity.fill_mass_fraction) or \
          search higher friction angles"
     )]
-    NoDeposit { runs: usize },
+    /// No run left a deposit to measure.
+    NoDeposit {
+        /// Runs simulated.
+        runs: usize,
+    },
     #[error(
         "only {found} friction angle(s) left a deposit; fitting alpha(phi) needs at least 2: \
          simulate more material (fidelity.fill_mass_fraction) or search higher friction angles"
     )]
-    TooFewPoints { found: usize },
+    /// Fewer than two friction angles left a deposit: no curve can be fitted.
+    TooFewPoints {
+        /// Friction angles with a deposit.
+        found: usize,
+    },
     #[error("the search for the best friction angle failed: {0}")]
+    /// The minimiser on the fits failed (argmin's message).
     Search(String),
 }
 
 /// Mean angles at one evaluated friction angle, over the replicates that left a deposit \[deg\].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EvaluatedPoint {
+    /// The friction angle simulated \[deg\].
     pub friction_deg: f64,
+    /// Replicates (seeds) at this angle that left a deposit.
     pub deposit_runs: usize,
+    /// Mean alpha1 over those replicates \[deg\].
     pub alpha1_mean_deg: f64,
+    /// Mean alpha2 over those replicates \[deg\].
     pub alpha2_mean_deg: f64,
 }
 
@@ -64,6 +77,7 @@ pub struct EvaluatedPoint {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CurveReport {
     #[serde(flatten)]
+    /// The curve itself (its shape and coefficients).
     pub curve: Curve,
     /// Standard deviation of a run's mean angle about the fit (seed noise and lack of fit)
     /// \[deg\]; None without residual degrees of freedom.
@@ -76,6 +90,7 @@ pub struct CurveReport {
 pub enum Curve {
     /// c0 + c1 phi + c2 phi^2 + ... (`coefficients`, constant first)
     Polynomial(Polynomial),
+    /// A curve levelling off towards an asymptote ([`LevellingCurve`]).
     Saturating(LevellingCurve),
 }
 
@@ -108,14 +123,19 @@ impl Curve {
 /// `MAX_DEGREE`), and over the runs near the chosen estimate, which it is read from.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FitReport {
+    /// Polynomial degree of the global fits, chosen by AICc (at most `MAX_DEGREE`, 3).
     pub degree: usize,
     /// Runs minus coefficients.
     pub dof: usize,
+    /// alpha1(phi) over every run with a deposit.
     pub alpha1: CurveReport,
+    /// alpha2(phi) over every run with a deposit.
     pub alpha2: CurveReport,
     /// The friction angles the local fit covers \[deg\].
     pub local_span_deg: [f64; 2],
+    /// alpha1(phi) over the runs within `local_span_deg`.
     pub local_alpha1: CurveReport,
+    /// alpha2(phi) over the runs within `local_span_deg`.
     pub local_alpha2: CurveReport,
 }
 
@@ -133,6 +153,7 @@ pub struct Estimate {
     pub at_bound: bool,
     /// The fits at the estimate \[deg\].
     pub fitted_alpha1_deg: f64,
+    /// alpha2's fit at the estimate \[deg\] (alpha1's is `fitted_alpha1_deg`).
     pub fitted_alpha2_deg: f64,
     /// The objective's value there [-].
     pub discrepancy: f64,
@@ -154,13 +175,19 @@ impl Estimate {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
+/// The best friction angle of each of the three objectives (paper Eq. 1 on alpha1, alpha2,
+/// or both).
 pub struct Estimates {
+    /// Matching alpha1 alone.
     pub alpha1: Estimate,
+    /// Matching alpha2 alone.
     pub alpha2: Estimate,
+    /// Matching alpha1 and alpha2 together (the sum of both standardised errors).
     pub combined: Estimate,
 }
 
 impl Estimates {
+    /// The estimate of `objective`.
     pub fn of(&self, objective: Objective) -> &Estimate {
         match objective {
             Objective::Alpha1 => &self.alpha1,
@@ -173,30 +200,43 @@ impl Estimates {
 /// The lab's means and the spreads that standardise the errors \[deg\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LabReport {
+    /// Mean of the lab's alpha1 observations \[deg\].
     pub alpha1_mean_deg: f64,
+    /// Standardising spread of alpha1: sample standard deviation, floored \[deg\].
     pub alpha1_scale_deg: f64,
+    /// Mean of the lab's alpha2 observations \[deg\].
     pub alpha2_mean_deg: f64,
+    /// Standardising spread of alpha2: sample standard deviation, floored \[deg\].
     pub alpha2_scale_deg: f64,
+    /// Lab deposit tests.
     pub tests: usize,
+    /// Angle observations over all tests (directions of a test counted each).
     pub observations: usize,
 }
 
 /// The result of a calibration.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Calibration {
+    /// The objective whose estimate is the answer.
     pub objective: Objective,
     /// The chosen objective's estimate and interval \[deg\] (see [`Estimate::interval_deg`]).
     pub friction_deg: f64,
+    /// The interval of the chosen estimate \[deg\]; None when no angle is consistent with the lab.
     pub interval_deg: Option<[f64; 2]>,
     /// The chosen estimate is identified: inside the range, the lab's angle reached, matched
     /// within a lab standard deviation, and the response resolved there.
     pub identified: bool,
     /// Why it is not, in words (empty when identified).
     pub reasons: Vec<String>,
+    /// The three objectives' estimates.
     pub estimates: Estimates,
+    /// The least-squares fits of alpha1(phi) and alpha2(phi).
     pub fit: FitReport,
+    /// The simulated friction angles with their mean deposit angles.
     pub points: Vec<EvaluatedPoint>,
+    /// The lab's means and spreads.
     pub lab: LabReport,
+    /// How the interval was computed and how far to trust it.
     pub interval: IntervalReport,
     /// The fits themselves, for the design of the next step.
     #[serde(skip)]
@@ -204,6 +244,7 @@ pub struct Calibration {
 }
 
 impl Calibration {
+    /// The estimate of the chosen objective (`objective`).
     pub fn chosen(&self) -> &Estimate {
         self.estimates.of(self.objective)
     }

@@ -23,6 +23,7 @@ impl Polynomial {
         }
     }
 
+    /// The value at `x`.
     pub fn eval(&self, x: f64) -> f64 {
         self.coefficients
             .iter()
@@ -57,9 +58,13 @@ pub enum Shape {
     /// In x, and its coefficients in u = (x - centre) / half in [-1, 1], where it is solved so
     /// the normal equations of a quadratic in degrees stay well conditioned.
     Polynomial {
+        /// The polynomial in x.
         polynomial: Polynomial,
+        /// Centre of the fitted x \[deg\].
         centre: f64,
+        /// Half the span of the fitted x \[deg\].
         half: f64,
+        /// The coefficients in u, constant first.
         u_coefficients: DVector<f64>,
     },
     /// A curve that levels off ([`LevellingCurve`]).
@@ -73,10 +78,15 @@ pub enum Shape {
 /// phi_mu, BENCHMARKS.md 4.3, 13.10) is one exactly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LevellingCurve {
+    /// The friction angle where u = 0: the lowest fitted \[deg\].
     pub start_deg: f64,
+    /// The span of the fitted friction angles, where u = 1 \[deg\].
     pub width_deg: f64,
+    /// c0: the angle at `start_deg` \[deg\].
     pub c0_deg: f64,
+    /// c1: the slope at `start_deg` times `width_deg` \[deg\].
     pub c1_deg: f64,
+    /// kappa: the fall of the log-slope over the width [-] (0: a straight line).
     pub kappa: f64,
 }
 
@@ -238,10 +248,12 @@ impl ResponseFit {
         })
     }
 
+    /// The fitted curve.
     pub fn shape(&self) -> &Shape {
         &self.shape
     }
 
+    /// The fitted angle at friction angle `x` \[deg\].
     pub fn eval(&self, x: f64) -> f64 {
         match &self.shape {
             Shape::Polynomial { polynomial, .. } => polynomial.eval(x),

@@ -31,7 +31,9 @@ const REACH_SCAN: usize = 400;
 /// One angle's checks at an estimate.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct AngleCheck {
+    /// The lab's mean angle \[deg\].
     pub lab_mean_deg: f64,
+    /// The fitted angle at the estimate \[deg\].
     pub fitted_deg: f64,
     /// Lowest and highest fitted angle over the friction range \[deg\].
     pub reachable_deg: [f64; 2],
@@ -51,6 +53,7 @@ pub struct AngleCheck {
     /// The fitted slope at the estimate and its standard error [deg/deg] (None without
     /// residual degrees of freedom).
     pub slope_deg_per_deg: f64,
+    /// Standard error of the fitted slope [deg/deg].
     pub slope_se_deg_per_deg: Option<f64>,
     /// |slope| < [`MIN_SLOPE_SE`] SE (or no SE): the response does not pin the angle.
     pub flat_response: bool,
@@ -67,7 +70,9 @@ pub struct Identification {
     pub misfit_sd: f64,
     /// No angle the objective uses is resolved at the estimate.
     pub flat_response: bool,
+    /// alpha1's checks.
     pub alpha1: AngleCheck,
+    /// alpha2's checks.
     pub alpha2: AngleCheck,
     /// In words, one sentence per failed check.
     pub reasons: Vec<String>,

@@ -29,10 +29,13 @@ pub enum IntervalMethod {
 /// What the interval is and how it was made.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct IntervalReport {
+    /// How the interval was made.
     pub method: IntervalMethod,
+    /// Its coverage [-] (0.95 by default).
     pub confidence: f64,
     /// Distinct seeds with a deposit, and the lab's tests.
     pub seeds: usize,
+    /// Tests in the lab's record.
     pub lab_tests: usize,
     /// At the estimate, the lab mean's share of the variance of the objective's statistic
     /// (the rest is the simulations', the local fit's) [-]; None without residual degrees of

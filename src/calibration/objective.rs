@@ -20,6 +20,7 @@ pub enum Objective {
 }
 
 impl Objective {
+    /// The three objectives, in the order reports list them.
     pub const ALL: [Objective; 3] = [Objective::Alpha1, Objective::Alpha2, Objective::Combined];
 }
 
@@ -31,6 +32,7 @@ pub const MIN_SCALE_DEG: f64 = 0.5;
 /// directions of one deposit are one test, not independent observations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LabTarget {
+    /// The tests, each with its directions' alpha1 and alpha2 \[deg\].
     pub tests: Vec<DepositTest>,
 }
 
@@ -106,6 +108,7 @@ impl LabTarget {
         (s1.std.max(MIN_SCALE_DEG), s2.std.max(MIN_SCALE_DEG))
     }
 
+    /// Observations of alpha1 over all tests (one per direction).
     pub fn observations(&self) -> usize {
         self.tests.iter().map(|t| t.alpha1_deg.len()).sum()
     }

@@ -146,7 +146,9 @@ impl StopReason {
 /// What a calibration does next.
 #[derive(Debug, Clone, PartialEq)]
 pub enum NextStep {
+    /// Simulate these friction angles \[deg\] next.
     Run(Vec<f64>),
+    /// Stop, for this reason.
     Stop(StopReason),
 }
 
@@ -270,6 +272,7 @@ pub fn next_step_with(
 pub struct DesignOutcome {
     /// The calibration of every run, at the stop.
     pub calibration: Calibration,
+    /// Why it stopped.
     pub stop: StopReason,
     /// Every run the design simulated, in order.
     pub runs: Vec<RunAngles>,

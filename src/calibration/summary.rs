@@ -9,12 +9,15 @@ use crate::material::Summary;
 pub struct RunAngles {
     /// Contact friction angle phi_mu \[deg\].
     pub friction_deg: f64,
+    /// The seed of the run's fill.
     pub seed: u64,
     /// alpha1 and alpha2 per observation direction \[deg\] (None where no flank was found).
     pub alpha1_deg: Vec<Option<f64>>,
+    /// alpha2 per direction \[deg\] (None where no flank was found).
     pub alpha2_deg: Vec<Option<f64>>,
     /// Mean angles \[deg\]; None when the run left no deposit.
     pub alpha1_mean_deg: Option<f64>,
+    /// Mean alpha2 \[deg\]; None when the run left no deposit.
     pub alpha2_mean_deg: Option<f64>,
 }
 
@@ -32,10 +35,12 @@ pub struct FrictionSummary {
     pub friction_deg: f64,
     /// Runs at this angle, and how many of them left a deposit.
     pub runs: usize,
+    /// Runs at this angle that left a deposit.
     pub deposit_runs: usize,
     /// Box-plot statistics over every direction of every run with a deposit \[deg\] (as the lab
     /// pools its observations: two deposits x eight directions).
     pub alpha1_deg: Option<Summary>,
+    /// The same for alpha2 \[deg\].
     pub alpha2_deg: Option<Summary>,
 }
 

@@ -19,13 +19,18 @@ use crate::material::DepositTest;
 /// with phi_mu (BENCHMARKS.md 4.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Saturating {
+    /// a: the angle at `start_deg` \[deg\].
     pub base_deg: f64,
+    /// b: what the angle rises by as phi grows without bound \[deg\].
     pub rise_deg: f64,
+    /// phi0: the friction angle the rise starts from \[deg\].
     pub start_deg: f64,
+    /// tau: the friction angle over which the rise covers 1 - 1/e of `rise_deg` \[deg\].
     pub scale_deg: f64,
 }
 
 impl Saturating {
+    /// The angle at friction angle `phi` \[deg\].
     pub fn eval(&self, phi: f64) -> f64 {
         self.base_deg + self.rise_deg * (1.0 - (-(phi - self.start_deg) / self.scale_deg).exp())
     }
@@ -39,7 +44,9 @@ pub const SMOKE_SEED_SHARE: (f64, f64) = (0.2, 0.4);
 /// Mean responses and the seed noise of one test's mean angles about them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SyntheticResponse {
+    /// The mean alpha1 of a test against the friction angle.
     pub alpha1: Saturating,
+    /// The mean alpha2 of a test against the friction angle.
     pub alpha2: Saturating,
     /// Seed-to-seed standard deviation of a test's mean alpha1 and alpha2 \[deg\].
     pub sd_deg: (f64, f64),
@@ -166,6 +173,7 @@ impl SyntheticResponse {
         }
     }
 
+    /// The mean alpha1 and alpha2 at friction angle `phi` \[deg\].
     pub fn mean(&self, phi: f64) -> (f64, f64) {
         (self.alpha1.eval(phi), self.alpha2.eval(phi))
     }
@@ -267,7 +275,9 @@ pub enum SyntheticLab {
     /// about the test's level by `direction_sd_deg` \[deg\], so that the directions of one test
     /// are correlated through their shared level.
     Noisy {
+        /// Lab tests drawn.
         tests: usize,
+        /// Standard deviation of a direction's alpha1 and alpha2 about its test's level \[deg\].
         direction_sd_deg: (f64, f64),
     },
 }
@@ -298,6 +308,7 @@ fn fixed_design_angles(first: &Calibration, range: [f64; 2]) -> Vec<f64> {
 /// How often intervals covered the truth.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CoverageOutcome {
+    /// Synthetic calibrations run.
     pub repetitions: usize,
     /// Repetitions whose calibration succeeded.
     pub calibrated: usize,
@@ -305,10 +316,13 @@ pub struct CoverageOutcome {
     pub covered: [usize; 3],
     /// Median interval width per objective \[deg\].
     pub median_width_deg: [f64; 3],
+    /// Runs of each repetition: the 5 + 2 angles times the replicates.
     pub runs_per_repetition: usize,
 }
 
 impl CoverageOutcome {
+    /// Share of the calibrated repetitions whose interval of objective `k` (alpha1, alpha2,
+    /// combined) held the truth [-].
     pub fn coverage(&self, k: usize) -> f64 {
         self.covered[k] as f64 / self.calibrated.max(1) as f64
     }
@@ -393,20 +407,26 @@ pub fn run_coverage(
 /// What the adaptive design did over many synthetic calibrations.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AdaptiveOutcome {
+    /// Synthetic calibrations run.
     pub repetitions: usize,
     /// Runs each repetition used.
     pub runs: Vec<usize>,
     /// Stops by the target width, the budget, out of reach, and limited by the lab.
     pub stopped_by_target: usize,
+    /// Stops by the run budget.
     pub stopped_by_budget: usize,
+    /// Stops because the lab's angles are out of the response's reach.
     pub stopped_unreachable: usize,
+    /// Stops because the lab's tests, not the runs, limit the interval.
     pub stopped_lab_limited: usize,
     /// Final intervals of the chosen objective that held the truth.
     pub covered: usize,
+    /// Median width of those final intervals \[deg\].
     pub median_width_deg: f64,
 }
 
 impl AdaptiveOutcome {
+    /// Median runs of a repetition.
     pub fn median_runs(&self) -> f64 {
         median(self.runs.iter().map(|&r| r as f64).collect())
     }

@@ -24,6 +24,7 @@ pub struct Bodies {
     /// Their inverses [1/(kg m^2)], and the inverse mass [1/kg] (multiplied, not divided, in
     /// the time loop).
     pub inv_inertia: Vec<Vector3<f64>>,
+    /// Inverse mass [1/kg].
     pub inv_mass: Vec<f64>,
     /// Total force of the current step \[N\].
     pub force: Vec<Vector3<f64>>,
@@ -35,6 +36,7 @@ pub struct Bodies {
     pub sphere_count: Vec<u32>,
     /// Template the body was made from, and the scale it was made at (for output).
     pub template: Vec<u32>,
+    /// Scale from the template's lengths to metres.
     pub scale: Vec<f64>,
     /// Radius of the sphere about the centre of mass that encloses the body \[m\].
     pub reach: Vec<f64>,

@@ -7,7 +7,9 @@ use super::error::EngineError;
 /// One sphere of a clump: centre \[m\] in the clump's frame and radius \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sphere {
+    /// Centre in the clump's frame \[m\].
     pub centre: Vector3<f64>,
+    /// Radius \[m\].
     pub radius: f64,
 }
 

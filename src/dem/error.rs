@@ -11,9 +11,13 @@ pub enum EngineError {
     /// The run became numerically unstable and was stopped.
     #[error("unstable at step {step} (t = {time_s:.6e} s), body {body}: {cause}")]
     Unstable {
+        /// The step it was stopped at.
         step: u64,
+        /// Simulated time then \[s\].
         time_s: f64,
+        /// Index of the body found unstable.
         body: usize,
+        /// What was wrong, in words (a sphere moving more than its radius in a step, ...).
         cause: String,
     },
     /// A phase of a run reached its simulated-time limit without meeting its end criterion; the
@@ -22,5 +26,8 @@ pub enum EngineError {
     TimeLimit(String),
     /// The run was cancelled from outside (through the cancel flag).
     #[error("cancelled at step {step}")]
-    Cancelled { step: u64 },
+    Cancelled {
+        /// The step it stopped at.
+        step: u64,
+    },
 }

@@ -58,6 +58,7 @@ pub struct ContactPair {
     /// 2 sqrt(5/6) B sqrt(2 E*) and 2 sqrt(5/6) B sqrt(8 G*): the damping coefficients divided
     /// by sqrt(m* sqrt(R* delta)), precomputed for the time loop.
     pub damping_normal: f64,
+    /// 2 sqrt(5/6) B sqrt(8 G*), the tangential one.
     pub damping_tangential: f64,
 }
 

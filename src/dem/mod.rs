@@ -2,6 +2,8 @@
 //!
 //! Pure computation: no I/O, no HTTP, SQL or async runtime. SI units throughout.
 
+#![deny(missing_docs)]
+
 mod body;
 mod clump;
 mod contact;

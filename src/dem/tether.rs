@@ -27,6 +27,7 @@ pub struct Tether {
     pub length_m: f64,
     /// Axial stiffness [N/m] and damping [N s/m].
     pub stiffness_n_m: f64,
+    /// Axial damping [N s/m].
     pub damping_n_s_m: f64,
 }
 

@@ -14,16 +14,26 @@ use super::material::Material;
 pub enum WallShape {
     /// Infinite plane through `point` with unit `normal`; spheres are kept on the normal side.
     Plane {
+        /// A point of the plane \[m\].
         point: Vector3<f64>,
+        /// Unit normal, towards the side the spheres are kept on.
         normal: Vector3<f64>,
     },
     /// Horizontal disc (flat face plus rim edge), centre `centre`, radius `radius` \[m\].
-    Disc { centre: Vector3<f64>, radius: f64 },
+    Disc {
+        /// Centre of the disc \[m\].
+        centre: Vector3<f64>,
+        /// Radius \[m\].
+        radius: f64,
+    },
     /// Vertical cylindrical shell of inner radius `radius` \[m\] spanning z in
     /// [base.z, base.z + height], axis through `base`; contacted from inside and at its rims.
     CylinderShell {
+        /// Centre of the bottom rim \[m\].
         base: Vector3<f64>,
+        /// Inner radius \[m\].
         radius: f64,
+        /// Height \[m\].
         height: f64,
     },
 }
@@ -32,7 +42,9 @@ pub enum WallShape {
 /// constant velocity [m/s] (the shape translates; `offset` is the displacement so far \[m\]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wall {
+    /// Its geometry, at the start (before `offset`).
     pub shape: WallShape,
+    /// The solid it is made of (Hertz-Mindlin stiffness).
     pub material: Material,
     /// Friction coefficient mu of particle-wall contacts [-].
     pub friction: f64,

@@ -32,12 +32,16 @@ use crate::material::Material;
 
 /// File names of the export, in the output folder.
 pub const LAMMPS_DATA_FILE: &str = "data.column";
+/// The bodies' masses, centres and inertia, which the deck reads.
 pub const LAMMPS_BODIES_FILE: &str = "bodies.txt";
+/// The LAMMPS input deck.
 pub const LAMMPS_INPUT_FILE: &str = "in.lift";
+/// What the export is and how to run it.
 pub const LAMMPS_README_FILE: &str = "README.txt";
 /// What the deck writes: the final spheres (`x,y,z,r` \[m\], what `repose measure --spheres`
 /// reads) and the bodies' masses as LAMMPS holds them at the start.
 pub const LAMMPS_SPHERES_OUT: &str = "spheres.csv";
+/// The bodies' masses as LAMMPS holds them at the start.
 pub const LAMMPS_BODIES_OUT: &str = "bodies_lammps.txt";
 
 /// One repose contact pair in the terms of LAMMPS' `granular` model.
@@ -46,6 +50,7 @@ pub struct LammpsContact {
     /// Young's modulus \[Pa\] and Poisson's ratio [-] whose same-solid mixing gives the pair's
     /// E* and G*.
     pub youngs_pa: f64,
+    /// Poisson's ratio [-].
     pub poisson: f64,
     /// The e given to `damping coeff_restitution`: the one whose closed-form damping ratio
     /// -ln e / sqrt(pi^2 + ln^2 e) is the pair's B [-]: below the requested e, since the

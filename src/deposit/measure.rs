@@ -25,7 +25,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum ProfileMode {
+    /// What a camera looking along the direction sees: the highest surface over each lateral
+    /// position.
     Silhouette,
+    /// The top surfaces of the spheres within +-22.5 deg of the direction's azimuth, against
+    /// the radial distance.
     Sector,
 }
 
@@ -38,6 +42,7 @@ pub struct MeasureConfig {
     pub window_grains: f64,
     /// Width of a profile bin, in grain diameters.
     pub bin_grains: f64,
+    /// Silhouette (the lab's photographs) or sector profiles.
     pub mode: ProfileMode,
     /// Azimuth of the first of the 8 directions \[deg\].
     pub direction_offset_deg: f64,
@@ -78,8 +83,11 @@ impl MeasureConfig {
 /// are absent).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Profile {
+    /// The direction's azimuth \[deg\].
     pub direction_deg: f64,
+    /// Bin centres: lateral (silhouette) or radial (sector) position \[m\].
     pub s_m: Vec<f64>,
+    /// Height of the profile in each bin \[m\].
     pub h_m: Vec<f64>,
 }
 
@@ -96,7 +104,9 @@ pub enum RadiusSource {
 /// The angles of one direction.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DirectionAngles {
+    /// The direction's azimuth \[deg\].
     pub direction_deg: f64,
+    /// The steepest least-squares slope of the flank over the window \[deg\].
     pub alpha1_deg: f64,
     /// atan(height / radius).
     pub alpha2_deg: f64,
@@ -106,6 +116,7 @@ pub struct DirectionAngles {
     pub radius_m: f64,
     /// The profile's foot \[m\]: the silhouette's (in `Sector` mode the sector profile's).
     pub silhouette_radius_m: f64,
+    /// Whether `radius_m` is the plate's or the profile's foot.
     pub radius_source: RadiusSource,
     /// The least-squares line alpha1 is the slope of, over the steepest window (the whole
     /// flank when it is shorter than the window), for drawing what was measured.
@@ -116,7 +127,9 @@ pub struct DirectionAngles {
 /// the line's heights there `h_m` \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FitLine {
+    /// Lateral positions of the line's ends \[m\].
     pub s_m: [f64; 2],
+    /// The line's heights there \[m\].
     pub h_m: [f64; 2],
 }
 

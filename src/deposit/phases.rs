@@ -24,8 +24,11 @@ pub const LIFT_CHECK_STEPS: u64 = 200;
 /// Wall-clock and simulated time of one phase.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct PhaseTime {
+    /// Wall-clock time of the phase \[s\].
     pub wall_s: f64,
+    /// Time simulated in the phase \[s\].
     pub simulated_s: f64,
+    /// Engine steps of the phase.
     pub steps: u64,
     /// Deepest overlap seen at the phase's checks, as a fraction of the smaller radius [-]
     /// (softened contacts must stay well inside Hertz's small-strain regime).
@@ -37,6 +40,7 @@ pub struct PhaseTime {
     pub sleeping: usize,
     /// Neighbour-list rebuilds in the phase, and per 1,000 of its steps.
     pub rebuilds: u64,
+    /// Rebuilds per 1,000 steps.
     pub rebuilds_per_1000_steps: f64,
 }
 

@@ -48,22 +48,32 @@ pub enum ParticleModel {
 /// Inputs of one test.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TestInputs {
+    /// Contact friction angle, phi = atan(mu) \[deg\]: the parameter the test calibrates.
     pub friction_deg: f64,
+    /// Normal coefficient of restitution of the contacts [-], in (0, 1].
     pub restitution: f64,
+    /// Seed of the fill's random placement and orientation of the grains.
     pub seed: u64,
+    /// Which shortcuts the test takes (fill fraction, stiffness, rest speed, ...).
     pub fidelity: Fidelity,
+    /// Clumps, or volume-equivalent spheres.
     pub particles: ParticleModel,
+    /// How the deposit's profiles and angles are measured.
     pub measure: MeasureConfig,
 }
 
 /// The result of one test.
 #[derive(Debug, Clone, Serialize)]
 pub struct TestResult {
+    /// The inputs, with the plate radius the measurement used.
     pub inputs: TestInputs,
-    /// alpha1 and alpha2 per direction \[deg\] (None where no flank could be measured).
+    /// alpha1 per direction \[deg\] (None where no flank could be measured).
     pub alpha1_deg: Vec<Option<f64>>,
+    /// alpha2 per direction \[deg\] (None where no flank could be measured).
     pub alpha2_deg: Vec<Option<f64>>,
+    /// Mean alpha1 over the directions \[deg\]; None when there is no deposit.
     pub alpha1_mean_deg: Option<f64>,
+    /// Mean alpha2 over the directions \[deg\]; None when there is no deposit.
     pub alpha2_mean_deg: Option<f64>,
     /// Per direction (None where no flank could be measured): both angles, the height, the
     /// radius alpha2 uses, the silhouette's foot and which of the two the radius is (the
@@ -71,22 +81,36 @@ pub struct TestResult {
     pub directions: Vec<Option<DirectionAngles>>,
     /// Set when the material left almost no deposit (angles then mean nothing).
     pub no_deposit: bool,
+    /// Mass of the grains filled in \[kg\].
     pub fill_mass_kg: f64,
     /// The column as the fill placed it, and after it settled (before the lift).
     pub column_placed: ColumnShape,
+    /// The column after it settled (before the lift).
     pub column_settled: ColumnShape,
+    /// Mass of the grains left on the plate at the end \[kg\].
     pub mass_on_plate_kg: f64,
+    /// Mass removed because it could no longer touch the plate \[kg\].
     pub spilled_mass_kg: f64,
+    /// Clumps (grains) left at the end.
     pub clumps: usize,
+    /// Spheres of those clumps.
     pub spheres: usize,
+    /// Contacts at the end, sphere-sphere and sphere-wall.
     pub contacts: usize,
+    /// The time step used \[s\].
     pub time_step_s: f64,
+    /// Rayleigh time of the smallest sphere \[s\].
     pub rayleigh_time_s: f64,
+    /// Shortest undamped Hertz contact time \[s\].
     pub hertz_time_s: f64,
+    /// The fill phase: grains deposited down the cylinder settle.
     pub fill: PhaseTime,
+    /// The lift phase: the cylinder rises off the plate.
     pub lift: PhaseTime,
+    /// The rest phase: the deposit comes to rest.
     pub rest: PhaseTime,
     #[serde(skip)]
+    /// The measured profile of each direction.
     pub profiles: Vec<Profile>,
     /// The final state, for output files.
     #[serde(skip)]
@@ -96,17 +120,22 @@ pub struct TestResult {
 /// One clump of the final state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ClumpState {
+    /// Index of the clump's template in the material's templates.
     pub template: u32,
     /// Factor from template units to metres.
     pub scale: f64,
+    /// Centre of mass \[m\].
     pub position: Vector3<f64>,
+    /// Rotation from the template's frame to the world's.
     pub orientation: UnitQuaternion<f64>,
 }
 
 /// What is left on the plate at the end: clumps, and spheres (centre, radius) \[m\].
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FinalState {
+    /// The clumps left on the plate.
     pub clumps: Vec<ClumpState>,
+    /// Their spheres, as (centre \[m\], radius \[m\]).
     pub spheres: Vec<(Vector3<f64>, f64)>,
 }
 
@@ -230,6 +259,7 @@ pub struct FilledColumn {
     pub spilled_mass_kg: f64,
     /// The column as the fill placed it, and after it settled.
     pub column_placed: ColumnShape,
+    /// The column after it settled (before the lift).
     pub column_settled: ColumnShape,
     /// The fill phase (placement excluded): its times, steps and deepest overlap.
     pub fill: PhaseTime,

@@ -23,6 +23,7 @@ pub const TWIN_FIRST_SEED: u64 = 1_000_001;
 pub struct TwinRecords {
     /// The contact friction angle the tests ran at: the answer a calibration should find \[deg\].
     pub friction_deg: f64,
+    /// The fidelity the tests ran at.
     pub fidelity: Fidelity,
     /// [`simulation_inputs_hash`] of the material simulated: the records belong to it.
     pub material_inputs: String,
@@ -36,10 +37,13 @@ pub struct TwinRecords {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TwinTest {
+    /// The seed of the test's fill.
     pub seed: u64,
     /// Per direction, as the lab's deposit record holds them \[deg\].
     pub alpha1_deg: Vec<f64>,
+    /// alpha2 per direction \[deg\].
     pub alpha2_deg: Vec<f64>,
+    /// Mass left on the plate \[kg\].
     pub mass_on_plate_kg: f64,
 }
 
@@ -47,17 +51,32 @@ pub struct TwinTest {
 #[derive(Debug, thiserror::Error)]
 pub enum TwinError {
     #[error("{field}: {rule}")]
+    /// An input is out of its range.
     Input {
+        /// Which input.
         field: &'static str,
+        /// The rule it breaks.
         rule: &'static str,
     },
     #[error("the test with seed {seed} failed: {source}")]
-    Engine { seed: u64, source: EngineError },
+    /// A test failed in the engine.
+    Engine {
+        /// The test's seed.
+        seed: u64,
+        /// The engine's error.
+        source: EngineError,
+    },
     #[error(
         "the test with seed {seed} left no measurable flank in direction {direction}: a lab \
          record needs every direction"
     )]
-    Unmeasured { seed: u64, direction: usize },
+    /// A test left a direction without a measurable flank.
+    Unmeasured {
+        /// The test's seed.
+        seed: u64,
+        /// Index of the direction.
+        direction: usize,
+    },
 }
 
 /// A hash of everything in `definition` a test's outcome depends on: all but its deposit

@@ -35,9 +35,13 @@ use crate::mesh::{
 /// deviation, cut to `[lowest, 1]`.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ShapeDistribution {
+    /// Mean of I/L, the elongation [-].
     pub elongation_mean: f64,
+    /// Standard deviation of I/L [-].
     pub elongation_sd: f64,
+    /// Mean of S/I, the flatness [-].
     pub flatness_mean: f64,
+    /// Standard deviation of S/I [-].
     pub flatness_sd: f64,
     /// Smallest ratio drawn [-].
     pub lowest: f64,
@@ -113,8 +117,11 @@ const IRREGULARITY: f64 = 0.1;
 /// The three materials of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum BundledMaterial {
+    /// The paper's M1: a coarse gravel with rounded edges, d50 19.7 mm (Table 1).
     M1,
+    /// The paper's M2: a medium gravel with rounded edges, d50 12.4 mm (Table 1).
     M2,
+    /// The paper's M3: a medium gravel with sharp edges, d50 12.6 mm (Table 1).
     M3,
 }
 

@@ -8,9 +8,13 @@ use super::schema::SievePoint;
 /// Derived grading quantities.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GradingSummary {
+    /// Sieve size passed by 10% of the mass \[mm\].
     pub d10_mm: f64,
+    /// Sieve size passed by 30% of the mass \[mm\].
     pub d30_mm: f64,
+    /// Sieve size passed by 50% of the mass (the median size) \[mm\].
     pub d50_mm: f64,
+    /// Sieve size passed by 60% of the mass \[mm\].
     pub d60_mm: f64,
     /// Uniformity coefficient Cu = d60 / d10.
     pub cu: f64,

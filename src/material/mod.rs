@@ -2,6 +2,8 @@
 //! restitution, test geometry), its validation, and the quantities every later step derives
 //! from it. Pure computation: no I/O beyond what callers pass in.
 
+#![deny(missing_docs)]
+
 mod bundled;
 mod grading;
 mod population;
@@ -41,7 +43,9 @@ use crate::dem::{ClumpTemplate, EngineError};
 /// A clump template with the size figures the material report shows.
 #[derive(Debug, Clone, Serialize)]
 pub struct TemplateReport {
+    /// The template's name, as the material gives it.
     pub name: String,
+    /// Spheres of the clump.
     pub spheres: usize,
     /// Volume / sieve size^3 [-]: how much solid a grain of unit sieve size holds.
     pub volume_per_sieve_size_cubed: f64,
@@ -51,6 +55,7 @@ pub struct TemplateReport {
     pub volume_error_estimate: f64,
     /// I / L and S / I of the union of its spheres (Zingg's elongation and flatness) [-].
     pub elongation: f64,
+    /// S / I, Zingg's flatness [-].
     pub flatness: f64,
     /// Sneed and Folk's maximum projection sphericity (S^2 / (L I))^(1/3) [-].
     pub sphericity: f64,
@@ -63,21 +68,30 @@ pub struct TemplateReport {
 /// Deposit statistics over all observations \[deg\].
 #[derive(Debug, Clone, Serialize)]
 pub struct DepositSummary {
+    /// alpha1 over every direction of every lab test.
     pub alpha1_deg: Option<Summary>,
+    /// alpha2 over every direction of every lab test.
     pub alpha2_deg: Option<Summary>,
 }
 
 /// Everything `repose material check` reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct CheckReport {
+    /// The material passed validation (`errors` is empty).
     pub valid: bool,
+    /// Every problem found, each with where it is.
     pub errors: Vec<ValidationError>,
+    /// The material's name, when the file gives one.
     pub name: Option<String>,
+    /// The lab's grading curve: d10, d30, d50, d60, Cu, Cc.
     pub grading: Option<GradingSummary>,
+    /// The lab's pendulum records evaluated, and the statistics of the accepted e.
     pub restitution: Option<RestitutionSummary>,
     /// The contact law's e the simulations use, and its source.
     pub contact_restitution: Option<ContactRestitution>,
+    /// The lab's deposit angles.
     pub deposit: Option<DepositSummary>,
+    /// The clump templates with their size figures.
     pub templates: Vec<TemplateReport>,
 }
 
@@ -87,6 +101,7 @@ pub struct CheckReport {
 pub struct ContactRestitution {
     /// [-]
     pub e: f64,
+    /// Where `e` came from.
     pub source: RestitutionSource,
 }
 
@@ -108,10 +123,13 @@ pub const DEFAULT_RESTITUTION: f64 = 0.9;
 /// A validated material with its templates built.
 #[derive(Debug, Clone)]
 pub struct Material {
+    /// The material as submitted.
     pub definition: MaterialDefinition,
+    /// The lab's grading curve, validated.
     pub grading: Grading,
     /// Templates in the units given (shape only).
     pub templates: Vec<ClumpTemplate>,
+    /// Each template's volume, sieve size and weight, as the population draws them.
     pub sizes: Vec<TemplateSize>,
 }
 

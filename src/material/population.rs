@@ -29,43 +29,59 @@ pub struct TemplateSize {
 /// One grain of a population.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Grain {
+    /// Index of its template in the material's templates.
     pub template: usize,
     /// Factor from template units to metres.
     pub scale_m: f64,
+    /// Its sieve size, drawn log-uniformly within its size class \[mm\].
     pub sieve_size_mm: f64,
+    /// Its mass, the template's volume scaled times the density \[kg\].
     pub mass_kg: f64,
 }
 
 /// The target and numerical percent passing at one lab sieve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SieveComparison {
+    /// Sieve aperture \[mm\].
     pub size_mm: f64,
+    /// The lab's percent passing by mass [%].
     pub target_pct: f64,
+    /// The population's percent passing by mass (grains of smaller sieve size) [%].
     pub numerical_pct: f64,
 }
 
 /// A population and how well it matches the target grading.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Population {
+    /// The seed it was drawn with.
     pub seed: u64,
+    /// The grains, class by class.
     pub grains: Vec<Grain>,
+    /// Total mass of the grains \[kg\].
     pub total_mass_kg: f64,
+    /// Target against numerical percent passing at each lab sieve.
     pub curve: Vec<SieveComparison>,
     /// Largest |numerical - target| over the lab's sieves [percentage points].
     pub max_deviation_pct: f64,
     /// Grading of the numerical curve (at the lab's sieves), and relative errors of d10, d50,
     /// d60, Cu and Cc against the target's.
     pub numerical: Option<GradingSummary>,
+    /// Relative errors of d10, d50, d60, Cu and Cc against the target's.
     pub relative_errors: Option<RelativeErrors>,
 }
 
 /// Relative errors of the numerical grading against the target [-].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RelativeErrors {
+    /// Of d10 [-].
     pub d10: f64,
+    /// Of d50 [-].
     pub d50: f64,
+    /// Of d60 [-].
     pub d60: f64,
+    /// Of the coefficient of uniformity Cu = d60 / d10 [-].
     pub cu: f64,
+    /// Of the coefficient of curvature Cc = d30^2 / (d10 d60) [-].
     pub cc: f64,
 }
 

@@ -25,6 +25,7 @@ pub struct PendulumResult {
     pub e_velocity: f64,
     /// |p_before - p_after| / |p_before|.
     pub momentum_imbalance: f64,
+    /// No filter flagged the record (`flags` is empty): its e counts.
     pub accepted: bool,
     /// Why a record was rejected.
     pub flags: Vec<String>,
@@ -84,7 +85,9 @@ pub fn evaluate(r: &PendulumRecord) -> PendulumResult {
 /// balance for pendulum records; as given for measured values).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RestitutionSummary {
+    /// Every record, evaluated.
     pub records: Vec<PendulumResult>,
+    /// Statistics of the accepted e; None when none was accepted.
     pub summary: Option<Summary>,
 }
 

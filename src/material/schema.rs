@@ -14,7 +14,9 @@ pub const SCHEMA_VERSION: u32 = 1;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialDefinition {
+    /// Version of the material format (see `schemas/material.schema.json`).
     pub schema_version: u32,
+    /// The material's name.
     pub name: String,
     /// Free text, for example where the data come from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -104,7 +106,9 @@ pub struct SievePoint {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClumpShape {
+    /// The shape's name.
     pub name: String,
+    /// Its spheres as centre and radius `[x, y, z, r]`.
     pub spheres: Vec<[f64; 4]>,
     /// Share of grains of this shape (by number); default 1.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -132,7 +136,9 @@ impl ClumpShape {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DepositTest {
+    /// alpha1 seen from each direction \[deg\].
     pub alpha1_deg: Vec<f64>,
+    /// alpha2 seen from each direction \[deg\].
     pub alpha2_deg: Vec<f64>,
 }
 
@@ -159,11 +165,17 @@ pub struct RestitutionData {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PendulumRecord {
+    /// Mass of grain A, the striker \[kg\].
     pub m_a_kg: f64,
+    /// Mass of grain B, the struck grain \[kg\].
     pub m_b_kg: f64,
+    /// A's velocity before the impact [m/s].
     pub v_a_before_m_s: f64,
+    /// B's velocity before the impact [m/s].
     pub v_b_before_m_s: f64,
+    /// A's velocity after the impact [m/s].
     pub v_a_after_m_s: f64,
+    /// B's velocity after the impact [m/s].
     pub v_b_after_m_s: f64,
 }
 

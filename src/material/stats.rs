@@ -6,13 +6,21 @@ use serde::Serialize;
 /// statistics, as numpy's default), min and max.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Summary {
+    /// Number of values.
     pub n: usize,
+    /// Arithmetic mean.
     pub mean: f64,
+    /// Sample standard deviation (n - 1 in the denominator); 0 for one value.
     pub std: f64,
+    /// Median (the 0.5 quantile).
     pub median: f64,
+    /// First quartile (the 0.25 quantile).
     pub q1: f64,
+    /// Third quartile (the 0.75 quantile).
     pub q3: f64,
+    /// Smallest value.
     pub min: f64,
+    /// Largest value.
     pub max: f64,
 }
 

@@ -11,6 +11,7 @@ use super::shape::is_connected;
 pub struct ValidationError {
     /// JSON path of the field, for example `grading[2].passing_pct`.
     pub path: String,
+    /// What is wrong, in words.
     pub message: String,
 }
 

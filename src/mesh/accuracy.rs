@@ -12,6 +12,7 @@ use crate::dem::{DEFAULT_MASS_RESOLUTION, MassProperties, Sphere};
 /// The accuracy of a clump against its mesh.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ClumpAccuracy {
+    /// Spheres of the clump.
     pub spheres: usize,
     /// (V_clump - V_mesh) / V_mesh, the union's volume by grid integration [-].
     pub volume_error: f64,
@@ -20,10 +21,12 @@ pub struct ClumpAccuracy {
     /// Mean and largest distance from the mesh's surface (its vertices and triangle centroids)
     /// to the clump's surface, over the mesh's equivalent diameter [-].
     pub surface_deviation_mean: f64,
+    /// Largest distance, over the equivalent diameter [-].
     pub surface_deviation_max: f64,
     /// 2 |A n B| / (|A| + |B|) of the two solids on a grid of `grid_cells` cubes along the
     /// longest edge [-].
     pub dice: f64,
+    /// Grid cubes along the longest edge of the Dice comparison.
     pub grid_cells: usize,
 }
 

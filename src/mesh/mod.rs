@@ -4,6 +4,8 @@
 //! accurate they are; and generated natural stones (`stone`), the stand-ins for scans. Pure:
 //! bytes in, numbers out.
 
+#![deny(missing_docs)]
+
 mod accuracy;
 mod clump;
 mod icosphere;
@@ -40,7 +42,9 @@ pub use weld::{WELD_TOLERANCE, Welded, weld};
 /// outside once checked.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TriMesh {
+    /// Vertex positions, in the file's unit (metres once scaled).
     pub vertices: Vec<Vector3<f64>>,
+    /// Triangles as indices into `vertices`.
     pub triangles: Vec<[usize; 3]>,
 }
 
@@ -86,32 +90,69 @@ impl TriMesh {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MeshError {
     #[error("cannot read the file as {format}: {message}")]
-    Unreadable { format: String, message: String },
+    /// The file does not parse as its format.
+    Unreadable {
+        /// STL, OBJ or PLY.
+        format: String,
+        /// The parser's message.
+        message: String,
+    },
     #[error("the mesh has no triangles")]
+    /// The mesh has no triangles.
     Empty,
     #[error(
         "the mesh has {triangles} triangles, more than the budget of {max} (decimate it first)"
     )]
-    TooManyTriangles { triangles: usize, max: usize },
+    /// More triangles than the budget allows.
+    TooManyTriangles {
+        /// Triangles of the mesh.
+        triangles: usize,
+        /// The budget.
+        max: usize,
+    },
     #[error("{triangles} triangles have a repeated vertex (zero area)")]
-    Degenerate { triangles: usize },
+    /// Triangles with a repeated vertex.
+    Degenerate {
+        /// How many.
+        triangles: usize,
+    },
     #[error(
         "the mesh is not closed: {edges} boundary edges (edges of only one triangle): fill its \
          holes first"
     )]
-    NotClosed { edges: usize },
+    /// The surface has holes.
+    NotClosed {
+        /// Boundary edges (of only one triangle).
+        edges: usize,
+    },
     #[error("the mesh is not manifold: {edges} edges are shared by more than two triangles")]
-    NonManifold { edges: usize },
+    /// Edges shared by more than two triangles.
+    NonManifold {
+        /// How many.
+        edges: usize,
+    },
     #[error(
         "the triangles are not consistently oriented: {edges} edges are traversed the same way \
          by both of their triangles"
     )]
-    Inconsistent { edges: usize },
+    /// Neighbouring triangles disagree on the orientation.
+    Inconsistent {
+        /// Edges traversed the same way by both their triangles.
+        edges: usize,
+    },
     #[error("the mesh has {shells} separate closed surfaces; give one grain per file")]
-    SeveralShells { shells: usize },
+    /// More than one closed surface.
+    SeveralShells {
+        /// How many.
+        shells: usize,
+    },
     #[error(
         "the mesh encloses no volume ({volume:e} in its unit cubed): it is flat or folded onto \
          itself"
     )]
-    ZeroVolume { volume: f64 },
+    /// The surface encloses no volume.
+    ZeroVolume {
+        /// Its enclosed volume, in the mesh's unit cubed.
+        volume: f64,
+    },
 }

@@ -46,6 +46,7 @@ const SEED: u64 = 21;
 /// An inner pole: its polar ball, and that ball shrunk to stay inside the surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pole {
+    /// The polar ball: centre (a Voronoi vertex inside the surface) and radius \[L\].
     pub ball: Sphere,
     /// The radius less any part beyond the surface: min(radius, centre's distance to the
     /// surface).

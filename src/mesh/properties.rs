@@ -12,7 +12,9 @@ use crate::material::sieve_size_of_points;
 /// What a closed mesh is as a solid, in the mesh's length unit L.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MeshProperties {
+    /// Triangles of the mesh.
     pub triangles: usize,
+    /// Vertices of the mesh.
     pub vertices: usize,
     /// [L^3].
     pub volume: f64,
@@ -24,6 +26,7 @@ pub struct MeshProperties {
     /// Principal moments per unit density, ascending [L^5], and their axes (unit vectors, the
     /// columns in the same order).
     pub principal_moments: [f64; 3],
+    /// The principal axes, unit column vectors in the order of `principal_moments`.
     pub principal_axes: [[f64; 3]; 3],
     /// Diameter of the sphere of the same volume \[L\].
     pub equivalent_diameter: f64,
@@ -34,6 +37,7 @@ pub struct MeshProperties {
     pub dimensions: [f64; 3],
     /// I / L and S / I (Zingg's ratios) [-].
     pub elongation: f64,
+    /// S / I, Zingg's flatness [-].
     pub flatness: f64,
 }
 

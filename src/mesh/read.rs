@@ -17,8 +17,11 @@ use super::{MeshError, TriMesh};
 )]
 #[serde(rename_all = "lowercase")]
 pub enum MeshFormat {
+    /// STL, ASCII or binary.
     Stl,
+    /// Wavefront OBJ.
     Obj,
+    /// PLY (ASCII or binary).
     Ply,
 }
 
@@ -49,7 +52,9 @@ impl MeshFormat {
 )]
 #[serde(rename_all = "lowercase")]
 pub enum LengthUnit {
+    /// Millimetres.
     Mm,
+    /// Metres.
     M,
 }
 

@@ -15,7 +15,9 @@ use super::{
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{field}: {message}")]
 pub struct SettingError {
+    /// The setting's name, as the service's query spells it.
     pub field: &'static str,
+    /// Why it cannot be used.
     pub message: String,
 }
 
@@ -68,10 +70,13 @@ pub fn clump_resolution(
 /// How a clump is made from a mesh.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ClumpSettings {
+    /// The mesh file's format.
     pub format: MeshFormat,
     /// The unit of the mesh's coordinates (and so of every length in the answer).
     pub units: LengthUnit,
+    /// A sphere count or a volume error to reach.
     pub target: ClumpTarget,
+    /// How the spheres are chosen.
     pub selection: Selection,
     /// Grid cubes along the mesh's longest edge (generation and Dice).
     pub resolution: usize,
@@ -84,16 +89,20 @@ pub struct ClumpSettings {
 pub struct ClumpAnswer {
     /// `[x, y, z, r]` per sphere, in the mesh's frame and unit.
     pub spheres: Vec<[f64; 4]>,
+    /// The settings, the mesh's properties and the clump's accuracy.
     pub report: ClumpReport,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
+/// What a clump was made with, of what, and how well it matches.
 pub struct ClumpReport {
+    /// The settings it was made with.
     pub settings: ClumpSettings,
     /// What reading mended (an inside-out mesh turned), in words.
     pub notes: Vec<String>,
     /// The mesh as a solid: exact volume, centroid, inertia, principal axes, shape measures.
     pub mesh: MeshProperties,
+    /// The clump against the mesh: volume, inertia, surface distance.
     pub accuracy: ClumpAccuracy,
 }
 

@@ -14,6 +14,7 @@ pub struct Voxels {
     pub origin: Vector3<f64>,
     /// Edge of a cube \[L\].
     pub h: f64,
+    /// Cubes along x, y and z.
     pub n: [usize; 3],
     /// Inside the mesh, x fastest.
     pub inside: Vec<bool>,
@@ -57,10 +58,12 @@ impl Voxels {
         }
     }
 
+    /// The flat index of cube (i, j, k), x fastest.
     pub fn index(&self, i: usize, j: usize, k: usize) -> usize {
         i + self.n[0] * (j + self.n[1] * k)
     }
 
+    /// The centre of cube `index` \[L\].
     pub fn centre(&self, index: usize) -> Vector3<f64> {
         let i = index % self.n[0];
         let j = (index / self.n[0]) % self.n[1];

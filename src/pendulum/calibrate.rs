@@ -14,7 +14,9 @@ use crate::material::Summary;
 /// The accepted impacts at one contact e.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RestitutionPoint {
+    /// The contact law's e simulated [-].
     pub contact_e: f64,
+    /// Impacts simulated at it.
     pub impacts: usize,
     /// e read off the accepted impacts (from the energy balance, Eq. 4, as the lab's summary
     /// reads its records); None when none was accepted.
@@ -26,17 +28,22 @@ pub struct RestitutionPoint {
 pub struct RestitutionCalibration {
     /// The lab's accepted records: their mean e and its standard error, and their number.
     pub lab_mean: f64,
+    /// Standard error of the lab's mean e [-].
     pub lab_mean_se: f64,
+    /// The lab's accepted records.
     pub lab_records: usize,
+    /// The accepted impacts at each contact e tried.
     pub points: Vec<RestitutionPoint>,
     /// The fitted pendulum e over the contact e searched: its lowest and highest [-].
     pub reachable: [f64; 2],
     /// The contact e whose fitted pendulum e is nearest the lab's mean, and the contact e
     /// consistent with it at 95% (None when none is).
     pub contact_e: f64,
+    /// The contact e consistent with the lab's mean at 95% [-]; None when none is.
     pub interval: Option<[f64; 2]>,
     /// The lab's mean lies within the fitted pendulum's reach (within 2 standard errors).
     pub identified: bool,
+    /// Why the contact e is not identified, in words (empty when it is).
     pub reasons: Vec<String>,
 }
 

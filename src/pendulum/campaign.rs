@@ -29,23 +29,29 @@ pub const MAX_IMPACTS: usize = 10_000;
 /// One of a campaign's grains: a template of the material at the grading's median size.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CampaignGrain {
+    /// Index of its template in the material's templates.
     pub template: usize,
-    /// Sieve size \[mm\] and mass \[kg\].
+    /// Sieve size \[mm\].
     pub size_mm: f64,
+    /// Mass \[kg\].
     pub mass_kg: f64,
 }
 
 /// What a campaign gave.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PendulumCampaign {
+    /// The apparatus and the conditions on an impact.
     pub setup: PendulumSetup,
+    /// The seed of the grains drawn and of their orientations.
     pub seed: u64,
+    /// The grains drawn ([`PENDULUM_GRAINS`] of them).
     pub grains: Vec<CampaignGrain>,
     /// Each impact, with the pair of grains (indices into `grains`) that met.
     pub impacts: Vec<(usize, usize, SimulatedImpact)>,
     /// e of the impacts the lab's filters and the plane condition accept (from the energy
     /// balance, as the lab's summary), and the lab's own records' summary.
     pub simulated: Option<Summary>,
+    /// The summary of the e of the lab's own accepted records.
     pub lab: Option<Summary>,
 }
 
@@ -90,8 +96,10 @@ pub fn run_campaign(
 /// when asked for: what `repose pendulum` prints and a pendulum job stores.
 #[derive(Debug, Clone, Serialize)]
 pub struct PendulumRun {
+    /// The campaign at the setup's contact e.
     #[serde(flatten)]
     pub campaign: PendulumCampaign,
+    /// The calibration of the contact e, when asked for.
     pub calibration: Option<RestitutionCalibration>,
 }
 

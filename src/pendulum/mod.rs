@@ -10,6 +10,8 @@
 //!
 //! Pure computation: no I/O, no service.
 
+#![deny(missing_docs)]
+
 mod calibrate;
 mod campaign;
 
@@ -45,6 +47,7 @@ pub struct PendulumSetup {
     pub start_deg: f64,
     /// The contact law's coefficient of restitution [-] and friction angle \[deg\].
     pub restitution: f64,
+    /// The contact law's friction angle \[deg\].
     pub friction_deg: f64,
     /// The time step as a fraction of the engine's stable limit ([`World::auto_time_step`]).
     /// A sphere pair's e is read within 0.25% at 0.025 whatever the step the contact begins
@@ -86,24 +89,33 @@ impl Default for PendulumSetup {
 /// turned by `orientation` from its principal frame.
 #[derive(Debug, Clone, Copy)]
 pub struct PendulumGrain<'a> {
+    /// The clump template.
     pub template: &'a ClumpTemplate,
+    /// Factor from the template's lengths to metres.
     pub scale_m: f64,
+    /// Rotation of the grain from its template's principal frame.
     pub orientation: UnitQuaternion<f64>,
 }
 
 /// What one simulated impact gave, read as the lab reads its impacts.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SimulatedImpact {
+    /// Mass of grain A, the striker \[kg\].
     pub m_a_kg: f64,
+    /// Mass of grain B, the struck grain \[kg\].
     pub m_b_kg: f64,
     /// Centre-of-mass velocities just before the first contact and just after the last
     /// separation [m/s].
     pub v_a_before_m_s: [f64; 3],
+    /// B's centre-of-mass velocity just before the first contact [m/s].
     pub v_b_before_m_s: [f64; 3],
+    /// A's centre-of-mass velocity just after the last separation [m/s].
     pub v_a_after_m_s: [f64; 3],
+    /// B's centre-of-mass velocity just after the last separation [m/s].
     pub v_b_after_m_s: [f64; 3],
     /// From the first contact to the last separation \[s\], and the separate contacts in it.
     pub contact_duration_s: f64,
+    /// Separate contacts between the first contact and the last separation.
     pub contacts: usize,
     /// The larger of the two grains' velocity angles out of the swing plane after \[deg\].
     pub out_of_plane_deg: f64,
@@ -112,7 +124,9 @@ pub struct SimulatedImpact {
     pub lever_arm_m: f64,
     /// Kinetic energy of translation before, and of translation and of rotation after \[J\].
     pub translational_before_j: f64,
+    /// Kinetic energy of translation after \[J\].
     pub translational_after_j: f64,
+    /// Kinetic energy of rotation after \[J\].
     pub rotational_after_j: f64,
     /// The engine's mechanical energy (kinetic, gravity, contacts, strings) lost from just
     /// before the first contact to just after the last separation \[J\].
@@ -120,6 +134,7 @@ pub struct SimulatedImpact {
     /// The record the lab would have written (the velocities' x components), and what the
     /// lab's evaluation makes of it.
     pub record: PendulumRecord,
+    /// The lab's evaluation of `record` (Eqs. 2-4).
     pub result: PendulumResult,
     /// The lab's record filters, its plane condition and the central-impact condition
     /// ([`PendulumSetup::max_spin_share`]) all pass.

@@ -18,7 +18,9 @@ use crate::material::{self, CheckReport, Material};
 /// What every handler shares.
 #[derive(Clone)]
 pub struct AppState {
+    /// The job and material store.
     pub store: Store,
+    /// The host's limits on requests and queue.
     pub limits: Limits,
     /// This process's worker (none with `--workers 0`: workers on other processes serve
     /// the queue).
@@ -40,6 +42,7 @@ type CachedMaterial = (String, Arc<Material>);
 const MATERIAL_CACHE: usize = 16;
 
 impl AppState {
+    /// The state of an API process; no material is cached yet.
     pub fn new(
         store: Store,
         limits: Limits,
@@ -276,8 +279,11 @@ pub async fn cancel_job(state: &AppState, id: &str) -> Result<JobRow, ApiError> 
 /// Progress of a job.
 #[derive(Debug, Clone, Serialize)]
 pub struct Progress {
+    /// Runs finished (succeeded or failed).
     pub runs_done: i64,
+    /// Runs the job plans in all.
     pub runs_total: i64,
+    /// Finished runs that failed.
     pub runs_failed: usize,
     /// Simulations in flight on any worker, with their phase as of their last heartbeat.
     pub running: Vec<QueuedProgress>,
@@ -287,14 +293,19 @@ pub struct Progress {
 }
 
 #[derive(Debug, Clone, Serialize)]
+/// The routes of one job, as paths.
 pub struct Links {
     #[serde(rename = "self")]
+    /// The job itself (`GET`).
     pub this: String,
+    /// Its finished runs as CSV.
     pub runs_csv: String,
+    /// Its result as CSV.
     pub summary_csv: String,
     /// Pendulum jobs only: their impacts.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub impacts_csv: Option<String>,
+    /// Cancels it (`POST`).
     pub cancel: String,
 }
 
@@ -313,24 +324,38 @@ impl Links {
 /// `GET /v1/jobs/{id}`.
 #[derive(Debug, Clone, Serialize)]
 pub struct JobView {
+    /// The job's id.
     pub id: String,
+    /// The material it simulates.
     pub material_id: String,
+    /// `sweep`, `calibration` or `pendulum`.
     pub kind: String,
+    /// `queued`, `running`, `succeeded`, `failed` or `cancelled`.
     pub status: String,
+    /// The request as checked and stored (None if it no longer parses).
     pub request: Option<JobSpec>,
+    /// Why it failed, when it did.
     pub error: Option<String>,
+    /// A cancellation was asked for.
     pub cancel_requested: bool,
+    /// When it was submitted (UTC, RFC 3339).
     pub created_at: String,
+    /// When its first run was claimed.
     pub started_at: Option<String>,
+    /// When it ended.
     pub finished_at: Option<String>,
     /// The worker process that took the job's last design step (`<host>-pid<N>-<hex>`, as
     /// its logs name it); runs.csv names the worker of each run.
     pub worker: Option<String>,
+    /// Runs done, failed and in flight, and the time left.
     pub progress: Progress,
+    /// The job's result (`JobSummary` as JSON) once it succeeded.
     pub summary: Option<Value>,
+    /// Its routes.
     pub links: Links,
 }
 
+/// The view of a stored job: its row, with progress and an estimate of the time left.
 pub async fn job_view(state: &AppState, job: JobRow) -> Result<JobView, ApiError> {
     let runs = state.store.run_times(&job.id).await?;
     let walls: Vec<f64> = runs

@@ -112,7 +112,9 @@ pub enum RunThreads {
 }
 
 #[derive(Debug, Clone, PartialEq, Eq)]
+/// How a `repose serve` or `repose worker` process runs.
 pub struct Config {
+    /// Where the store lives.
     pub database: Database,
     /// Address to listen on; port 0 picks a free one (tests).
     pub bind: SocketAddr,
@@ -121,6 +123,7 @@ pub struct Config {
     pub workers: usize,
     /// How those threads are shared among the simulations.
     pub run_threads: RunThreads,
+    /// The host's limits on requests and queue.
     pub limits: Limits,
     /// When set, every route but `/health` needs `Authorization: Bearer <token>`.
     pub api_token: Option<String>,

@@ -10,11 +10,14 @@ use super::db::StoreError;
 /// One problem of a request, at a JSON path (`fidelity.stiffness_scale`, `grading[2].size_mm`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FieldError {
+    /// The JSON path of the field, or the parameter's name.
     pub field: String,
+    /// What is wrong with it, in words.
     pub message: String,
 }
 
 impl FieldError {
+    /// A problem `message` at `field`.
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             field: field.into(),
@@ -28,11 +31,14 @@ impl FieldError {
 pub struct LimitExceeded {
     /// Name of the limit (`max_runs_per_job`, ...), as `repose serve --help` spells it.
     pub limit: &'static str,
+    /// The limit's value.
     pub max: u64,
+    /// What the request asked for, when it is a number.
     pub requested: Option<u64>,
 }
 
 #[derive(Debug, thiserror::Error)]
+/// Why a request failed, with the HTTP status it maps to ([`ApiError::status`]).
 pub enum ApiError {
     /// 400: the body is not JSON (or not UTF-8), or a query parameter cannot be read.
     #[error("{}", .0.message)]
@@ -58,8 +64,11 @@ pub enum ApiError {
     /// 413 (body), 422 (runs, spheres) or 429 (queue).
     #[error("{}", .error.message)]
     Limit {
+        /// 413, 422 or 429.
         status: StatusCode,
+        /// The field that exceeds it, and the message.
         error: FieldError,
+        /// Which limit, its value and what was asked.
         limit: LimitExceeded,
     },
     /// 500: something the client cannot fix.
@@ -71,10 +80,12 @@ pub enum ApiError {
 }
 
 impl ApiError {
+    /// 400 at `field`.
     pub fn malformed(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self::Malformed(FieldError::new(field, message))
     }
 
+    /// 422 with one problem at `field`.
     pub fn invalid(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self::Invalid(vec![FieldError::new(field, message)])
     }
@@ -99,10 +110,12 @@ impl ApiError {
         }
     }
 
+    /// 404 for `field`.
     pub fn not_found(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self::NotFound(FieldError::new(field, message))
     }
 
+    /// The HTTP status of the error.
     pub fn status(&self) -> StatusCode {
         match self {
             Self::Malformed(_) => StatusCode::BAD_REQUEST,

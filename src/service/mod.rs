@@ -8,6 +8,8 @@
 //! store) and `results` (summaries, CSV). The calibration's mathematics is in
 //! [`crate::calibration`], pure.
 
+#![deny(missing_docs)]
+
 pub mod app;
 pub mod client;
 pub mod config;
@@ -37,12 +39,16 @@ pub use worker::Worker;
 #[derive(Debug, thiserror::Error)]
 pub enum ServiceError {
     #[error(transparent)]
+    /// The store could not open or failed.
     Store(#[from] StoreError),
     #[error("cannot build the simulation pool: {0}")]
+    /// The simulation thread pool could not be built.
     Pool(#[from] rayon::ThreadPoolBuildError),
     #[error("cannot listen: {0}")]
+    /// The listener could not bind or serve.
     Io(#[from] std::io::Error),
     #[error("the worker could not start: {0}")]
+    /// The worker could not start, with the reason.
     Worker(String),
 }
 

@@ -18,8 +18,11 @@ pub const DIRECTIONS: usize = 8;
 /// The job's summary, stored when it succeeds.
 #[derive(Debug, Clone, Serialize)]
 pub struct JobSummary {
+    /// The job's kind.
     pub kind: JobKind,
+    /// Runs stored, succeeded or failed.
     pub runs: usize,
+    /// Runs that left no deposit (or failed): no angles.
     pub no_deposit_runs: usize,
     /// Per friction angle, ascending: box-plot statistics of alpha1 and alpha2 (paper Figure 3).
     pub frictions: Vec<FrictionSummary>,
@@ -46,11 +49,15 @@ pub struct JobSummary {
 /// How a calibration's adaptive design went.
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignReport {
+    /// The design's settings (budget, points, target width, ...).
     pub settings: DesignSettings,
+    /// Runs the design used.
     pub runs_used: usize,
     /// The first design, then each step, in the order they ran.
     pub steps: Vec<DesignStep>,
+    /// Why the design stopped.
     pub stop: StopReason,
+    /// That, in words, with the numbers.
     pub stop_text: String,
 }
 
@@ -60,9 +67,12 @@ pub struct DesignReport {
 /// steps had `replicates`) runs every seed at every angle.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct DesignStep {
+    /// The batch's friction angles \[deg\].
     pub friction_deg: Vec<f64>,
+    /// First and last seed of the batch.
     pub seeds: [u64; 2],
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Seeds per angle (a calibration's step); None: every seed at every angle.
     pub replicates: Option<u64>,
 }
 
@@ -109,11 +119,14 @@ impl DesignStep {
 /// A calibration's answer and the design that led to it.
 #[derive(Debug, Clone)]
 pub struct CalibrationOutcome {
+    /// The analysis of the job's runs.
     pub calibration: Calibration,
+    /// How the adaptive design went.
     pub design: DesignReport,
 }
 
 impl JobSummary {
+    /// A job's summary from its stored runs (and a calibration's outcome, if any).
     pub fn new(kind: JobKind, runs: &[RunRow], outcome: Option<CalibrationOutcome>) -> Self {
         let angles = angles(runs);
         let (calibration, design) =
@@ -136,10 +149,13 @@ impl JobSummary {
 /// The answer of a finished calibration, as `summary.csv` repeats it on every row.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct Answer {
+    /// The chosen friction angle \[deg\].
     pub friction_deg: f64,
     /// Identified: the 95% interval; not: the angles consistent with the lab (None: none).
     pub interval_deg: Option<[f64; 2]>,
+    /// The data pin the estimate ([`Calibration::identified`]).
     pub identified: bool,
+    /// Why they do not, in words (empty when identified).
     pub reasons: Vec<String>,
     /// What the interval is made of (absent in jobs stored before it was reported).
     #[serde(default)]
@@ -426,16 +442,22 @@ pub(super) fn into_string(w: csv::Writer<Vec<u8>>) -> Result<String, csv::Error>
 /// flags are drawn), or a sweep's friction angles (None: the runs').
 #[derive(Debug, Clone, PartialEq)]
 pub enum AnglesPlan {
+    /// A calibration: its fit and estimate are drawn.
     Calibration {
+        /// The objective whose estimate is drawn.
         objective: Objective,
+        /// The range searched \[deg\].
         friction_range_deg: [f64; 2],
     },
+    /// A sweep.
     Sweep {
+        /// The friction angles planned \[deg\] (None: the runs').
         friction_deg: Option<Vec<f64>>,
     },
 }
 
 impl AnglesPlan {
+    /// How a job of `spec` is drawn.
     pub fn of(spec: &JobSpec) -> Self {
         match &spec.plan {
             Plan::Calibration {

@@ -21,11 +21,17 @@ pub enum ImpactTarget {
 /// Parameters of a binary impact.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ImpactSetup {
+    /// A free sphere or a fixed wall.
     pub target: ImpactTarget,
+    /// Radius of the sphere(s) \[m\].
     pub radius_m: f64,
+    /// Solid density [kg/m^3].
     pub density: f64,
+    /// Young's modulus E \[Pa\].
     pub youngs_pa: f64,
+    /// Poisson's ratio nu [-].
     pub poisson: f64,
+    /// The contact law's normal coefficient of restitution [-].
     pub restitution: f64,
     /// Approach speed [m/s].
     pub speed_m_s: f64,
@@ -52,15 +58,19 @@ impl ImpactSetup {
 /// What a binary impact measured, with the Hertz values.
 #[derive(Debug, Clone, Serialize)]
 pub struct ImpactReport {
+    /// What was run.
     pub setup: ImpactSetup,
     /// Relative separation speed after / approach speed before.
     pub realised_restitution: f64,
+    /// From first touch to separation, as simulated \[s\].
     pub contact_duration_s: f64,
+    /// Deepest overlap, as simulated \[m\].
     pub peak_overlap_m: f64,
     /// Undamped Hertz contact duration \[s\].
     pub hertz_contact_duration_s: f64,
     /// Undamped Hertz peak overlap \[m\].
     pub hertz_peak_overlap_m: f64,
+    /// The time step used \[s\].
     pub time_step_s: f64,
 }
 

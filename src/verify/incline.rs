@@ -16,6 +16,7 @@ const G: f64 = 9.81;
 /// What the block did on the incline.
 #[derive(Debug, Clone, Serialize)]
 pub struct InclineReport {
+    /// The plane's angle from the horizontal \[deg\].
     pub incline_deg: f64,
     /// Friction coefficient of the block on the plane [-].
     pub friction: f64,

@@ -2,6 +2,8 @@
 //! small scene and compares what it measures with theory. `repose verify` prints these checks
 //! and the regression tests in `tests/` assert them.
 
+#![deny(missing_docs)]
+
 mod impact;
 mod incline;
 mod invariance;
@@ -31,11 +33,15 @@ pub struct Check {
     pub benchmark: String,
     /// What is measured.
     pub quantity: String,
+    /// The engine's value, in the quantity's unit.
     pub measured: f64,
+    /// The theory's value, in the same unit.
     pub theory: f64,
     /// |measured - theory| / |theory| (absolute error when theory is 0).
     pub relative_error: f64,
+    /// Largest relative error that passes [-].
     pub tolerance: f64,
+    /// `relative_error` is within `tolerance`.
     pub pass: bool,
 }
 

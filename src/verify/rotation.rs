@@ -11,6 +11,7 @@ use crate::dem::{ClumpTemplate, EngineError, Material, Sphere, World, WorldConfi
 /// What the free-rotation runs measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct FreeRotationReport {
+    /// Engine steps run.
     pub steps: u64,
     /// Largest |E(t) - E(0)| / E(0) seen [-].
     pub energy_drift: f64,
@@ -19,6 +20,7 @@ pub struct FreeRotationReport {
     /// Times of the first two flips of the intermediate-axis spin \[s\], engine and Euler's
     /// equations (RK4).
     pub flip_times_engine: FlipTimes,
+    /// The same from Euler's equations (RK4) \[s\].
     pub flip_times_euler: FlipTimes,
 }
 

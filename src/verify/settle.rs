@@ -23,7 +23,9 @@ pub const FORCE_CHAIN_FACTOR: f64 = 10.0;
 /// What the settling run measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct SettleReport {
+    /// Spheres settled.
     pub spheres: usize,
+    /// Engine steps run.
     pub steps: u64,
     /// Largest sphere-sphere or sphere-wall overlap at rest / radius [-].
     pub max_overlap_fraction: f64,

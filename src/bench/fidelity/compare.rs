@@ -39,35 +39,54 @@ pub fn tost_z(looks: usize) -> f64 {
 /// One setting's line of the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SettingRow {
+    /// The setting's label (the first row is the reference).
     pub setting: String,
+    /// Its [`Fidelity::stiffness_scale`](crate::deposit::Fidelity::stiffness_scale) [-].
     pub stiffness_scale: f64,
+    /// Its time step as a fraction of the stable limit [-].
     pub time_step_fraction: f64,
+    /// Its share of the test's fill mass [-].
     pub fill_mass_fraction: f64,
+    /// Its lift speed [m/s].
     pub lift_speed_m_s: f64,
+    /// Its rest speed [m/s].
     pub rest_speed_m_s: f64,
+    /// Its cap on spheres per clump (None: the templates as they are).
     pub spheres_per_clump: Option<u32>,
     /// Tests run / with a measured deposit.
     pub runs: usize,
+    /// Tests with a measured deposit.
     pub measured: usize,
     /// Median wall time of one test \[s\] and mean steps.
     pub wall_s: f64,
+    /// Mean engine steps of one test.
     pub steps: f64,
+    /// Mean over the tests of their mean alpha1 \[deg\].
     pub alpha1_mean_deg: Option<f64>,
+    /// Mean over the tests of their mean alpha2 \[deg\].
     pub alpha2_mean_deg: Option<f64>,
     /// Seed-to-seed standard deviation of the tests' mean angles \[deg\].
     pub alpha1_sd_deg: Option<f64>,
+    /// The same for alpha2 \[deg\].
     pub alpha2_sd_deg: Option<f64>,
     /// Change of the mean angles against the reference \[deg\].
     pub d_alpha1_deg: Option<f64>,
+    /// The same for alpha2 \[deg\].
     pub d_alpha2_deg: Option<f64>,
     /// The same over 32 directions, from the tests measured so ([`DENSE_DIRECTION_SETS`]):
     /// how many, their means and sds, and the changes against the reference's \[deg\].
     pub dense_measured: usize,
+    /// Mean alpha1 over 32 directions \[deg\].
     pub alpha1_dense_mean_deg: Option<f64>,
+    /// Mean alpha2 over 32 directions \[deg\].
     pub alpha2_dense_mean_deg: Option<f64>,
+    /// Seed-to-seed standard deviation of alpha1 over 32 directions \[deg\].
     pub alpha1_dense_sd_deg: Option<f64>,
+    /// Seed-to-seed standard deviation of alpha2 over 32 directions \[deg\].
     pub alpha2_dense_sd_deg: Option<f64>,
+    /// Change of the 32-direction alpha1 against the reference's \[deg\].
     pub d_alpha1_dense_deg: Option<f64>,
+    /// Change of the 32-direction alpha2 against the reference's \[deg\].
     pub d_alpha2_dense_deg: Option<f64>,
     /// The directions (8 or 32) of the comparison the verdict uses, by a rule fixed before the
     /// data: 32 when every measured test of the row and of the reference has its 32-direction
@@ -77,17 +96,21 @@ pub struct SettingRow {
     pub error_deg: Option<f64>,
     /// Each angle's standard error of its change, sqrt(sd^2 / n + sd_ref^2 / n_ref) \[deg\].
     pub alpha1_se_deg: Option<f64>,
+    /// The same for alpha2 \[deg\].
     pub alpha2_se_deg: Option<f64>,
     /// Each angle's |d| + z SE \[deg\] ([`tost_z`] of the planned looks): the change is shown
     /// within [`ACCEPTED_ERROR_DEG`] at 5% when this is under it.
     pub alpha1_tost_bound_deg: Option<f64>,
+    /// The same for alpha2 \[deg\].
     pub alpha2_tost_bound_deg: Option<f64>,
     /// Tests per side that would show both changes within [`ACCEPTED_ERROR_DEG`] if the changes
     /// and sds stay as measured; none when already shown, or when a change is 0.5 deg or more.
     pub equivalence_tests_per_side: Option<usize>,
     /// Shown equivalent: both TOST bounds under [`ACCEPTED_ERROR_DEG`].
     pub accepted: bool,
+    /// On the Pareto front of (wall time, error): no other row is both faster and closer.
     pub pareto: bool,
+    /// `reference`, equivalent, shifted, not shown, or why the row failed, in words.
     pub verdict: String,
 }
 

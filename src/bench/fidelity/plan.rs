@@ -70,6 +70,7 @@ fn real_stiffness(fidelity: Fidelity) -> Fidelity {
 pub struct Setting {
     /// What differs from the reference.
     pub label: String,
+    /// The shortcuts the setting takes.
     pub fidelity: Fidelity,
 }
 

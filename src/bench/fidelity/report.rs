@@ -14,18 +14,24 @@ use super::runs::{FidelityJob, RunRecord, collect_runs, write_runs};
 /// The report: the reference's spread and one row per setting (the reference first).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FidelityReport {
+    /// The material's name.
     pub material: String,
+    /// The contact friction angle of every test \[deg\].
     pub friction_deg: f64,
+    /// The seeds each setting ran.
     pub seeds: Vec<u64>,
     /// The engine fingerprint the runs were keyed with.
     pub fingerprint: String,
+    /// One row per setting, the reference first.
     pub rows: Vec<SettingRow>,
+    /// Every test, as recorded.
     pub runs: Vec<RunRecord>,
     /// The cheapest setting whose changes are shown within `ACCEPTED_ERROR_DEG` (both TOST
     /// bounds under it), if any.
     pub choice: Option<String>,
     /// The looks the campaign planned, and the z its verdicts tested at ([`tost_z`]).
     pub planned_looks: usize,
+    /// The one-sided z of the equivalence tests at this look [-].
     pub tost_z: f64,
 }
 

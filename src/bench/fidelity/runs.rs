@@ -25,31 +25,46 @@ pub struct RunRecord {
     /// ([`run_key`]): a resumed report reuses a test only if its key matches, whatever the
     /// setting's label (the same knobs in two plans are the same test).
     pub key: String,
+    /// The setting's label in the plan.
     pub setting: String,
+    /// The seed of the test's fill.
     pub seed: u64,
     /// "ok", or "failed" with the engine's reason in `error`.
     pub status: String,
+    /// The engine's reason when it failed (empty when ok).
     pub error: String,
+    /// Mean alpha1 over the lab's 8 directions \[deg\]; None without a deposit.
     pub alpha1_mean_deg: Option<f64>,
+    /// Mean alpha2 over the lab's 8 directions \[deg\]; None without a deposit.
     pub alpha2_mean_deg: Option<f64>,
     /// The means over [`DENSE_DIRECTION_SETS`] x 8 directions ([`dense_mean_angles`]; absent
     /// in records of older builds).
     #[serde(default)]
     pub alpha1_dense_mean_deg: Option<f64>,
     #[serde(default)]
+    /// The same for alpha2 \[deg\].
     pub alpha2_dense_mean_deg: Option<f64>,
+    /// The test left no deposit to measure.
     pub no_deposit: bool,
+    /// Spheres simulated.
     pub spheres: usize,
+    /// Engine steps over the fill, lift and rest.
     pub steps: u64,
+    /// Time simulated over the three phases \[s\].
     pub simulated_s: f64,
+    /// Wall time of the three phases \[s\].
     pub wall_s: f64,
 }
 
 /// What a report runs: every setting of `settings` on every seed.
 pub struct FidelityJob<'a> {
+    /// The material tested.
     pub material: &'a Material,
+    /// The fidelity settings compared, the reference first.
     pub settings: &'a [Setting],
+    /// The contact friction angle of every test \[deg\].
     pub friction_deg: f64,
+    /// The seeds each setting runs.
     pub seeds: &'a [u64],
     /// The engine's behaviour fingerprint ([`engine_fingerprint`](crate::deposit::engine_fingerprint)), part of every run's key.
     pub fingerprint: &'a str,

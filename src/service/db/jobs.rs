@@ -12,6 +12,7 @@ pub struct StepCommit<'a> {
     pub from_step: i64,
     /// `[DesignStep]` as JSON, the new step included.
     pub design: &'a str,
+    /// Runs the job plans in all, after this step.
     pub runs_total: usize,
     /// The engine fingerprint the job is pinned to.
     pub engine: &'a str,
@@ -59,6 +60,7 @@ impl Store {
         Ok(done.rows_affected() == 1)
     }
 
+    /// The job of `id`, or None.
     pub async fn job(&self, id: &str) -> Result<Option<JobRow>, StoreError> {
         let sql = sqlx::AssertSqlSafe(format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = $1"));
         let row = sqlx::query(sql).bind(id).fetch_optional(&self.pool).await?;

@@ -80,22 +80,35 @@ impl Dialect {
 }
 
 #[derive(Debug, thiserror::Error)]
+/// Why a store operation failed.
 pub enum StoreError {
     #[error("database: {0}")]
+    /// The database refused a query or the connection failed.
     Sql(#[from] sqlx::Error),
     #[error("database migration: {0}")]
+    /// The schema migration at open failed.
     Migrate(#[from] sqlx::migrate::MigrateError),
     #[error("stored JSON of {what} is unreadable: {message}")]
-    Corrupt { what: String, message: String },
+    /// A stored JSON column does not parse.
+    Corrupt {
+        /// Which row and column.
+        what: String,
+        /// The parser's message.
+        message: String,
+    },
 }
 
 /// A stored material.
 #[derive(Debug, Clone, Serialize)]
 pub struct MaterialRow {
+    /// The material's id (assigned at registration).
     pub id: String,
+    /// The material's name, as submitted.
     pub name: String,
     #[serde(skip)]
+    /// The submitted material as JSON.
     pub json: String,
+    /// When it was stored (UTC, RFC 3339).
     pub created_at: String,
     /// The materials check's report as JSON, stored at registration (None for materials
     /// stored before it was kept, and in lists).
@@ -106,18 +119,31 @@ pub struct MaterialRow {
 /// A stored job.
 #[derive(Debug, Clone)]
 pub struct JobRow {
+    /// The job's id.
     pub id: String,
+    /// The material it simulates ([`MaterialRow::id`]).
     pub material_id: String,
+    /// `sweep`, `calibration` or `pendulum`.
     pub kind: String,
+    /// The request as submitted (`JobRequest`), as JSON.
     pub request: String,
+    /// One of [`STATUSES`].
     pub status: String,
+    /// Why it failed, when it did.
     pub error: Option<String>,
+    /// A cancellation was asked for.
     pub cancel_requested: bool,
+    /// Runs (friction angle and seed) the job plans in all.
     pub runs_total: i64,
+    /// Runs finished so far.
     pub runs_done: i64,
+    /// The `JobSummary` as JSON, once the job has succeeded.
     pub summary: Option<String>,
+    /// When it was submitted (UTC, RFC 3339, the database's clock).
     pub created_at: String,
+    /// When its first run was claimed.
     pub started_at: Option<String>,
+    /// When it ended (succeeded, failed or cancelled).
     pub finished_at: Option<String>,
     /// The worker process that took the job's last design step.
     pub lease_owner: Option<String>,
@@ -132,17 +158,25 @@ pub struct JobRow {
 /// A finished simulation as stored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunRow {
+    /// The contact friction angle simulated \[deg\].
     pub friction_deg: f64,
+    /// The seed of the random packing.
     pub seed: u64,
     /// `succeeded` or `failed`.
     pub status: String,
     /// The `TestResult` as JSON, when it succeeded.
     pub result: Option<String>,
+    /// Mean alpha1 of the deposit \[deg\]; None when it failed or left no deposit.
     pub alpha1_mean_deg: Option<f64>,
+    /// Mean alpha2 of the deposit \[deg\]; None when it failed or left no deposit.
     pub alpha2_mean_deg: Option<f64>,
+    /// The run left no deposit to measure; None when it failed.
     pub no_deposit: Option<bool>,
+    /// Mass left on the plate \[kg\].
     pub mass_on_plate_kg: Option<f64>,
+    /// Mass that fell off the plate \[kg\].
     pub spilled_mass_kg: Option<f64>,
+    /// Why the run failed, when it did.
     pub error: Option<String>,
     /// Wall time of the simulation \[s\].
     pub wall_s: f64,
@@ -151,6 +185,7 @@ pub struct RunRow {
     /// The engine fingerprint and repose version that computed it (None for runs stored
     /// before they were recorded).
     pub engine: Option<String>,
+    /// The repose version that computed it ([`crate::VERSION`]).
     pub repose_version: Option<String>,
     /// The worker process that computed it (None for runs stored before this was recorded).
     pub worker: Option<String>,
@@ -160,6 +195,7 @@ pub struct RunRow {
 pub const STATUSES: [&str; 5] = ["queued", "running", "succeeded", "failed", "cancelled"];
 
 #[derive(Debug, Clone)]
+/// The store: a pool of connections to SQLite or PostgreSQL, and its dialect.
 pub struct Store {
     pool: AnyPool,
     dialect: Dialect,
@@ -328,6 +364,7 @@ impl Store {
         Ok(())
     }
 
+    /// The material of `id`, or None.
     pub async fn material(&self, id: &str) -> Result<Option<MaterialRow>, StoreError> {
         let row =
             sqlx::query("SELECT id, name, json, created_at, report FROM materials WHERE id = $1")

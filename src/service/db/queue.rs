@@ -18,8 +18,11 @@ use super::{RunRow, Store, StoreError};
 /// A run a worker claimed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClaimedRun {
+    /// The job the run belongs to.
     pub job_id: String,
+    /// Its contact friction angle \[deg\].
     pub friction_deg: f64,
+    /// Its seed.
     pub seed: u64,
     /// How many times it has been claimed, this claim included.
     pub claims: i64,
@@ -57,7 +60,9 @@ fn claimed_run(r: &sqlx::any::AnyRow) -> Result<ClaimedRun, sqlx::Error> {
 /// A run in flight, as its last heartbeat left it.
 #[derive(Debug, Clone, Serialize)]
 pub struct QueuedProgress {
+    /// Its contact friction angle \[deg\].
     pub friction_deg: f64,
+    /// Its seed.
     pub seed: u64,
     /// `starting`, `fill`, `lift` or `rest`.
     pub phase: String,
@@ -70,10 +75,15 @@ pub struct QueuedProgress {
 /// A live worker process.
 #[derive(Debug, Clone, Serialize)]
 pub struct WorkerEntry {
+    /// The process's name (`<host>-pid<N>-<hex>`).
     pub name: String,
+    /// The engine fingerprint it computes with.
     pub engine: String,
+    /// Simulation threads it runs.
     pub threads: i64,
+    /// When it registered (UTC, RFC 3339).
     pub started_at: String,
+    /// When its registration lapses unless renewed (UTC, RFC 3339).
     pub expires_at: String,
 }
 
@@ -81,7 +91,10 @@ pub struct WorkerEntry {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RunStored {
     /// Stored; this many of the job's runs are left in the queue.
-    Stored { left: i64 },
+    Stored {
+        /// Runs of the job still queued.
+        left: i64,
+    },
     /// The run had left the queue (its job was cancelled or failed, or another worker that
     /// claimed it after this one's lease expired stored it first): nothing written.
     NotWanted,

@@ -41,9 +41,13 @@ pub const DEFAULT_BUDGET_ANGLES: u32 = 15;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+/// What a job does.
 pub enum JobKind {
+    /// Deposit tests at listed friction angles, no calibration.
     Sweep,
+    /// An adaptive calibration of the friction angle against the lab's deposit angles.
     Calibration,
+    /// A double-pendulum campaign (the contact e), optionally calibrated.
     Pendulum,
 }
 
@@ -51,7 +55,9 @@ pub enum JobKind {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JobRequest {
+    /// The stored material to simulate.
     pub material_id: String,
+    /// Sweep (the default), calibration or pendulum.
     pub kind: Option<JobKind>,
     /// Sweep: the friction angles \[deg\] (a list); pendulum: the contact friction angle \[deg\]
     /// (a number).
@@ -63,6 +69,7 @@ pub struct JobRequest {
     pub objective: Option<Objective>,
     /// Calibration: the range searched \[deg\] (default the material's `test.friction_range_deg`).
     pub friction_range_deg: Option<[f64; 2]>,
+    /// Calibration: friction angles of the first design, spread over the range.
     pub design_points: Option<u32>,
     /// Calibration: angles added by each adaptive step (`refine_points` is its former name).
     #[serde(alias = "refine_points")]
@@ -81,10 +88,16 @@ pub struct JobRequest {
     pub restitution: Option<f64>,
     /// Pendulum: the apparatus and the conditions on an impact (`PendulumSetup`).
     pub string_length_m: Option<f64>,
+    /// Pendulum: A's release angle from the vertical \[deg\].
     pub release_deg: Option<f64>,
+    /// Pendulum: A's string angle where its simulation starts \[deg\].
     pub start_deg: Option<f64>,
+    /// Pendulum: the time step as a fraction of the engine's stable limit [-].
     pub time_step_fraction: Option<f64>,
+    /// Pendulum: largest angle out of the swing plane for an impact to count \[deg\].
     pub max_out_of_plane_deg: Option<f64>,
+    /// Pendulum: largest share of the kinetic energy carried away as rotation for an impact to
+    /// count [-].
     pub max_spin_share: Option<f64>,
     /// Pendulum: calibrate the contact e against the material's pendulum records at these
     /// contact e (ascending).
@@ -94,26 +107,37 @@ pub struct JobRequest {
 /// What a job simulates, normalised: every default filled in. Stored as the job's `request`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JobSpec {
+    /// Runs per friction angle.
     pub replicates: u32,
+    /// The cylinder-lift test's shortcuts, every knob filled in.
     pub fidelity: Fidelity,
     #[serde(flatten)]
+    /// What the runs are, by kind.
     pub plan: Plan,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
+/// A job's runs by kind, with its kind's settings (serialised with a `kind` tag).
 pub enum Plan {
+    /// Deposit tests at fixed friction angles.
     Sweep {
         /// \[deg\], rounded to 1e-3.
         friction_deg: Vec<f64>,
     },
+    /// An adaptive calibration ([`crate::calibration`]).
     Calibration {
+        /// The objective whose estimate is the answer.
         objective: Objective,
+        /// The friction angles searched \[deg\].
         friction_range_deg: [f64; 2],
+        /// Friction angles of the first design.
         design_points: u32,
         #[serde(alias = "refine_points")]
+        /// Friction angles each adaptive step adds.
         step_points: u32,
         #[serde(default = "default_target_interval")]
+        /// Stop once the chosen interval is narrower \[deg\].
         target_interval_deg: f64,
         /// None in jobs stored before the adaptive design: today's default budget.
         #[serde(default)]
@@ -129,6 +153,7 @@ fn default_target_interval() -> f64 {
 }
 
 impl JobSpec {
+    /// The job's kind.
     pub fn kind(&self) -> JobKind {
         match self.plan {
             Plan::Sweep { .. } => JobKind::Sweep,

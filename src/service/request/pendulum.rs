@@ -14,15 +14,25 @@ use crate::service::error::FieldError;
 /// A pendulum job's work, every default filled in (stored in the job's request).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PendulumWork {
+    /// Impacts of the campaign (and of each calibration point).
     pub impacts: u32,
+    /// The seed of the grains drawn and of their orientations.
     pub seed: u64,
+    /// The contact law's coefficient of restitution [-].
     pub restitution: f64,
+    /// The contact law's friction angle \[deg\].
     pub friction_deg: f64,
+    /// Pivot to centre of mass \[m\].
     pub string_length_m: f64,
+    /// A's release angle from the vertical \[deg\].
     pub release_deg: f64,
+    /// A's string angle where its simulation starts \[deg\].
     pub start_deg: f64,
+    /// The time step as a fraction of the engine's stable limit [-].
     pub time_step_fraction: f64,
+    /// Largest angle out of the swing plane for an impact to count \[deg\].
     pub max_out_of_plane_deg: f64,
+    /// Largest share of the kinetic energy carried away as rotation for an impact to count [-].
     pub max_spin_share: f64,
     /// Empty: no calibration of the contact e.
     #[serde(default)]

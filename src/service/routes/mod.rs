@@ -187,7 +187,9 @@ async fn read_body(req: Request, max: usize, limit: &'static str) -> Result<Byte
 /// Paging of list routes: `limit` (1..=1000, default 50) and `offset` (default 0).
 #[derive(Debug, Clone, Copy, serde::Serialize)]
 pub struct Page {
+    /// Items on the page (1..=1000).
     pub limit: i64,
+    /// Items skipped before it.
     pub offset: i64,
 }
 

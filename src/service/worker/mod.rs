@@ -143,6 +143,7 @@ impl Worker {
         &self.name
     }
 
+    /// Simulation threads this worker runs in all.
     pub fn threads(&self) -> usize {
         self.threads
     }
