@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-# BENCHMARKS.md 13.5: for each template of a material, the undamped Hertz duration of a contact at
+# BENCHMARKS.md 8.2: for each template of a material, the undamped Hertz duration of a contact at
 # its tip spheres with the clump's effective mass there (rotation included, bounded from below by
 # the lever arm over the smallest principal inertia), against the Rayleigh time of its smallest
 # sphere, which sets the step. Mass properties by Monte Carlo (seeded). Usage:

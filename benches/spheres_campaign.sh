@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# BENCHMARKS.md 13.2: the deposit against the spheres per clump, M2 at 15% of the fill.
+# BENCHMARKS.md 7.4: the deposit against the spheres per clump, M2 at 15% of the fill.
 # `benches/spheres_campaign.sh DIR` writes M2 at 5, 10, 20, 40 spheres (and 20 with a 0.12 L
 # radius floor) into DIR, then runs two lanes (seeds 3, 5, ... and 4, 6, ...), each seed over
 # 10 and 20 spheres (and 5 while the seed is at most 22), one test at a time on one thread, one

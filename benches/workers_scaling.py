@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Runs per hour of one sweep served by one process or by worker processes (BENCHMARKS.md 11).
+"""Runs per hour of one sweep served by one process or by worker processes (BENCHMARKS.md 13.1).
 
 The sweep: bundled M2, friction 25/35/45 deg x 2 seeds at 8% of the fill (six runs, as in
-BENCHMARKS 8.8). Each configuration starts its processes on a fresh database, waits until its
+BENCHMARKS 13.3). Each configuration starts its processes on a fresh database, waits until its
 workers have registered (their engine fingerprint computed), submits the sweep, and reads the
 job's started_at and finished_at (the database's clock) and the runs' own wall times.
 

@@ -1,4 +1,4 @@
-//! A bounded load test of a running `repose serve` on loopback (BENCHMARKS.md 9.2).
+//! A bounded load test of a running `repose serve` on loopback (BENCHMARKS.md 12.7).
 //!
 //! `cargo run --release --example api_load -- ADDR [SECONDS] [POLLERS] [SUBMITTERS]`
 //! (defaults 60 s, 32, 4) against a server on a fresh database, for example

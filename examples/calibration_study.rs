@@ -1,4 +1,4 @@
-//! The synthetic study of BENCHMARKS.md section 7: coverage of the calibration's 95% interval
+//! The synthetic study of BENCHMARKS.md A.5: coverage of the calibration's 95% interval
 //! with the fixed 5 + 2 design, and the runs the adaptive design needs to reach a 2 deg
 //! interval, on responses shaped like M2's with a known answer (no DEM run).
 //!

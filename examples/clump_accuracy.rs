@@ -1,5 +1,5 @@
 //! Accuracy of clumps made from meshes against the sphere count, for both selection rules
-//! (BENCHMARKS.md 10): `cargo run --release --example clump_accuracy -- [MAX_SPHERES] > FILE.csv`
+//! (BENCHMARKS.md 7.5-7.6): `cargo run --release --example clump_accuracy -- [MAX_SPHERES] > FILE.csv`
 //! writes one row per shape, rule and count (1..=MAX_SPHERES, default 40): volume error,
 //! principal-moment errors, surface deviation (mean, max, over d_eq), Dice, and the wall time
 //! of generating the largest clump (greedy: the first n of its spheres are the clump of n). The shapes are those of the tests (tests/common/meshes.rs).

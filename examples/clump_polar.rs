@@ -1,6 +1,6 @@
 //! The grid's maximal balls against the power crust's inner polar balls (Amenta, Choi and
 //! Kolluri 2001) as the candidates of the same most-volume greedy, on the shapes of
-//! examples/clump_accuracy.rs, with the same accuracy measures (issue 21; BENCHMARKS.md 10.1):
+//! examples/clump_accuracy.rs, with the same accuracy measures (issue 21; BENCHMARKS.md 7.5):
 //!
 //!     cargo run --release --example clump_polar -- [MAX_SPHERES] [EXTRA] > FILE.csv
 //!

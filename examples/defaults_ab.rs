@@ -1,11 +1,11 @@
 //! The defaults of one engine version on many seeds, for an A/B equivalence check between two
-//! builds (BENCHMARKS.md 8).
+//! builds (BENCHMARKS.md 4.1, 5.3).
 //!
 //! `cargo run --release --example defaults_ab -- run MATERIAL FILL FIRST LAST OUT.csv`
 //! runs seeds FIRST..=LAST of the cylinder-lift test at the defaults and `FILL` of the fill
 //! mass, `RAYON_NUM_THREADS` (default 2) at once, each on one thread, and writes one row per
 //! test. `... compare A.csv B.csv` prints B's change against A per angle, on 8 and 32
-//! directions, with the equivalence bound |d| + 1.645 SE (BENCHMARKS.md 5.11).
+//! directions, with the equivalence bound |d| + 1.645 SE (BENCHMARKS.md 5.2).
 
 use std::io::Write;
 use std::time::Instant;

@@ -1,4 +1,4 @@
-//! The plans as they stood while the default time step was 0.2 (BENCHMARKS.md 4.2, 5.8-5.10),
+//! The plans as they stood while the default time step was 0.2 (BENCHMARKS.md 5.6, 5.8-5.5),
 //! re-read from stored tests with today's verdict rule: every setting at today's default time
 //! step (0.4) is moved to 0.2, a setting that then repeats an earlier one is dropped, and the
 //! full and candidates plans get today's defaults as their time-step row. Today's plans compare
@@ -6,7 +6,7 @@
 //! the engine fingerprint's two tiny tests (a few seconds), printed first so a reader can check
 //! that the stored tests are this engine's:
 //! `cargo run --release --example fidelity_at_time_step_0_2 -- MATERIAL RUNS_CSV SEEDS`
-//! (BENCHMARKS.md 5.11).
+//! (BENCHMARKS.md 5.2).
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -18,7 +18,7 @@ use repose::bench::{
 use repose::deposit::Fidelity;
 use repose::material;
 
-/// The default time step fraction before BENCHMARKS.md 5.10.
+/// The default time step fraction before BENCHMARKS.md 5.5.
 const TIME_STEP_FRACTION_THEN: f64 = 0.2;
 
 /// `mode`'s settings with the default time step of then.

@@ -1,11 +1,11 @@
 //! What the lab-limited stop saves, and whether the intervals it stops at still cover (issue
-//! 35, item 3; BENCHMARKS.md 14.3): the adaptive design with and without the stop, and the
+//! 35, item 3; BENCHMARKS.md 9.3): the adaptive design with and without the stop, and the
 //! fixed 5 + 2 design, against noisy labs of 2 and 5 tests (`SyntheticLab::m2_twin_like`), no
 //! DEM run.
 //!
 //! `cargo run --release --example lab_limited_stop [CASES] [TRUTH_DEG] [RESPONSE]` (default
 //! 1000 cases a row, truth 30 deg, the full-size M2 response `m2-full`, or `m2-like` the 15%
-//! fill one of BENCHMARKS.md section 7; the adaptive design's target 2 deg, budget 15 runs a
+//! fill one of BENCHMARKS.md A.5; the adaptive design's target 2 deg, budget 15 runs a
 //! replicate). One
 //! row per lab, replicates and design (the stop's gain at 0, 0.1, 0.2 and the default):
 //! median and mean runs, the chosen (combined) interval's

@@ -1,6 +1,6 @@
 //! Coverage of the calibration's 95% interval with a lab like a real one (issue 35, item 1):
 //! lab tests drawn with the DEM's own between-test scatter and M2's twin direction scatter
-//! (`SyntheticLab::m2_twin_like`), against the noiseless lab of BENCHMARKS.md section 7, the
+//! (`SyntheticLab::m2_twin_like`), against the noiseless lab of BENCHMARKS.md A.5, the
 //! fixed 5 + 2 design (no DEM run).
 //!
 //! `cargo run --release --example lab_noise_coverage [CASES] [TRUTH_DEG] [RESPONSE] [LAYOUT]`

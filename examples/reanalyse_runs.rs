@@ -1,6 +1,6 @@
 //! The calibration of this build on the runs of an earlier job: `runs.csv` (as `repose
 //! calibrate` writes it) against the bundled M2's lab records, without simulating again. Used
-//! for BENCHMARKS.md 14.1, to show what an interval rule changes on the same runs.
+//! for BENCHMARKS.md 9.5, to show what an interval rule changes on the same runs.
 //!
 //! `cargo run --release --example reanalyse_runs RUNS_CSV`
 

@@ -1,4 +1,4 @@
-//! Twin calibrations on the engine itself (issue 35, item 5; BENCHMARKS.md 14.5): CASES
+//! Twin calibrations on the engine itself (issue 35, item 5; BENCHMARKS.md 9.2): CASES
 //! calibrations of the bundled material at the smoke fidelity, each against its own twin lab
 //! (2 tests x 8 directions simulated at the known TRUTH_DEG, seeds 2,000,000 + 2 case and + 1),
 //! by the service's adaptive design (5 angles, steps of 2, 2 replicates, a budget of 30 runs,

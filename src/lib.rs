@@ -123,6 +123,7 @@
 //! assert!((estimate.friction_deg - truth_deg).abs() < 2.0);
 //! assert!(lo < estimate.friction_deg && estimate.friction_deg < hi);
 //! ```
+#![deny(missing_docs)]
 
 pub mod bench;
 pub mod calibration;

@@ -1,7 +1,5 @@
 //! Human-readable tables (`--table`) of the material reports.
 
-#![deny(missing_docs)]
-
 use std::fmt::Write;
 
 use crate::material::{CheckReport, Population, Summary};

@@ -1,8 +1,6 @@
 //! Benchmarks: the engine's speed, and the fidelity report (speed against error of the
 //! cylinder-lift test's shortcuts).
 
-#![deny(missing_docs)]
-
 mod engine;
 mod fidelity;
 

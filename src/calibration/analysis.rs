@@ -424,10 +424,10 @@ pub(crate) struct LocalFit {
 /// inner edge of the window, as a curve that levels off ([`ResponseFit::fit_saturating`];
 /// a line over fewer than 4 angles). A polynomial over the whole range is biased where the
 /// response bends (alpha1 rises steeply, then levels off): the synthetic study of
-/// BENCHMARKS.md section 7 finds whole-range quadratics covering the truth in 70-80% of cases,
+/// BENCHMARKS.md A.5 finds whole-range quadratics covering the truth in 70-80% of cases,
 /// not 95%. A local quadratic still was where the bend or the plateau lies inside the window
 /// (M2's alpha2 at its knee: 68-87% with noisy labs), where the levelling curve covers
-/// 92-94% (BENCHMARKS.md 14.5).
+/// 92-94% (BENCHMARKS.md 9.2).
 fn local_fit(
     data: &RunMeans,
     objective: Objective,

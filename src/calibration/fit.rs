@@ -75,7 +75,7 @@ pub enum Shape {
 /// the fitted angles: c0 the angle at start_deg \[deg\], c1 / width_deg the slope there
 /// [deg/deg], kappa the fall of the log-slope across the width [-]. A straight line at kappa =
 /// 0 and near a quadratic at small kappa; a response that levels off (alpha1 and alpha2 against
-/// phi_mu, BENCHMARKS.md 4.3, 13.10) is one exactly.
+/// phi_mu, BENCHMARKS.md 8.3, 10.2) is one exactly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct LevellingCurve {
     /// The friction angle where u = 0: the lowest fitted \[deg\].

@@ -1,6 +1,6 @@
 //! Whether the runs identify a friction angle: an estimate is a number only where the fitted
 //! response reaches the lab's angle, matches it, and changes enough with friction there to pin
-//! it. alpha1 levels off with phi_mu (BENCHMARKS.md 4.3), so a lab angle above the plateau has
+//! it. alpha1 levels off with phi_mu (BENCHMARKS.md 8.3), so a lab angle above the plateau has
 //! a closest point but no answer.
 
 use serde::Serialize;
@@ -46,7 +46,7 @@ pub struct AngleCheck {
     /// mean \[deg\]: the extreme's variance plus the lab mean's, a test's scatter pooled from
     /// the runs and the lab as the interval's is (None without residual degrees of freedom).
     /// With the lab's own noise left out, a 2-test lab's alpha2 above M2's plateau stopped
-    /// 13-19% of synthetic calibrations at 30 deg as unreachable (BENCHMARKS.md 14.3).
+    /// 13-19% of synthetic calibrations at 30 deg as unreachable (BENCHMARKS.md 9.3).
     pub reach_gap_se_deg: Option<f64>,
     /// |fitted - lab mean| over the lab's standard deviation [-].
     pub misfit_sd: f64,

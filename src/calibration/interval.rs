@@ -3,9 +3,9 @@
 //! number of seeds. A seed bootstrap (seeds drawn with replacement, the lab's tests drawn
 //! whole) was used from 10 seeds at every angle until it was measured against a lab with a
 //! real lab's noise: two tests give three distinct means, and it covered 70-87% where the
-//! inversion covers 95-96% (BENCHMARKS.md 14.2). A resampled interval drawn about the fit
+//! inversion covers 95-96% (BENCHMARKS.md 9.4). A resampled interval drawn about the fit
 //! (runs drawn with its residual variance) covered 88% at 2 replicates where the inversion
-//! covers 93% (BENCHMARKS.md section 7): about a fit that misses, resamples stay as narrow
+//! covers 93% (BENCHMARKS.md A.5): about a fit that misses, resamples stay as narrow
 //! as its slope.
 
 use serde::{Deserialize, Serialize};
@@ -160,7 +160,7 @@ const INVERSION_GRID: usize = 2000;
 /// angle + 1 / lab tests), on the pooled degrees of freedom (Student's pooled two-sample
 /// t, here with a regression on one side). The lab's own spread alone rests on one degree of
 /// freedom with the paper's two tests, and an interval built on it (by Welch-Satterthwaite's
-/// degrees of freedom) covered 85-92% of noisy synthetic labs (BENCHMARKS.md 14.1). For the
+/// degrees of freedom) covered 85-92% of noisy synthetic labs (BENCHMARKS.md 9.5). For the
 /// combined objective the statistic is Eq. 1's gradient, (f1 - L1) f1' / s1^2 + (f2 - L2) f2'
 /// / s2^2, with the slopes taken as known. None without residual degrees of freedom.
 struct Consistency<'a> {

@@ -7,8 +7,6 @@
 //! Pure computation: what a job's runs measured goes in, numbers come out; the service and the
 //! `calibrate` command store and schedule the runs.
 
-#![deny(missing_docs)]
-
 mod analysis;
 mod fit;
 mod identify;

@@ -5,10 +5,10 @@
 //! restarted job derives the same angles and finds its runs instead of recomputing them.
 //!
 //! Every run has a seed of its own ([`step_runs`]). Two tests with one seed share their grain
-//! population and start, and stay alike across the range (BENCHMARKS.md 14.4: alpha1 by 0.2
+//! population and start, and stay alike across the range (BENCHMARKS.md 9.6: alpha1 by 0.2
 //! of its variance, alpha2 by 0.4, from 10 to 40 deg), so runs that share seeds across angles
 //! share an error in their fitted level that their residuals do not show, and the interval
-//! covered 87-94% where it covers 92-97% with a seed per run (BENCHMARKS.md 14.5).
+//! covered 87-94% where it covers 92-97% with a seed per run (BENCHMARKS.md 9.2).
 
 use serde::{Deserialize, Serialize};
 
@@ -22,7 +22,7 @@ use super::summary::RunAngles;
 
 /// The design stops as limited by the lab once more runs, however many, could narrow an
 /// identified estimate's interval by less than this fraction [-]
-/// ([`crate::calibration::IntervalForecast::runs_could_narrow_by`]). BENCHMARKS.md 14.3
+/// ([`crate::calibration::IntervalForecast::runs_could_narrow_by`]). BENCHMARKS.md 9.3
 /// measures the runs it saves and the coverage of the intervals it stops at.
 pub const LAB_LIMITED_GAIN: f64 = 0.3;
 
@@ -157,9 +157,9 @@ pub enum NextStep {
 /// estimate and at its interval's ends (a c-optimal criterion, Atkinson, Donev & Tobias ch. 10:
 /// the interval is where the fitted response is read against the lab). At the estimate alone
 /// the adaptive design reached a 2 deg interval from a noiseless lab in 87 runs against 93
-/// (BENCHMARKS.md section 7), but against a lab of 2-5 noisy tests, where the interval stays
+/// (BENCHMARKS.md A.5), but against a lab of 2-5 noisy tests, where the interval stays
 /// 10-30 deg wide, its intervals covered 0.92-0.95 against 0.94-0.96 with the interval's ends
-/// (BENCHMARKS.md 14.5). Candidates lie inside the window every local fit spans (the estimate
+/// (BENCHMARKS.md 9.2). Candidates lie inside the window every local fit spans (the estimate
 /// +/- `LOCAL_MIN_HALF_WIDTH` of the range), where the fit that reads the estimate uses
 /// them.
 pub fn next_step(

@@ -1,6 +1,6 @@
 //! Synthetic responses with a known answer, to measure what the calibration claims without a
 //! DEM run: how often its interval covers the true friction angle, and how many runs the
-//! adaptive design needs against the fixed design it replaced (BENCHMARKS.md section 7).
+//! adaptive design needs against the fixed design it replaced (BENCHMARKS.md A.5).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -16,7 +16,7 @@ use super::summary::RunAngles;
 use crate::material::DepositTest;
 
 /// a + b (1 - exp(-(phi - phi0) / tau)) \[deg\]: a rise that levels off, as alpha1 and alpha2 do
-/// with phi_mu (BENCHMARKS.md 4.3).
+/// with phi_mu (BENCHMARKS.md 8.3).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Saturating {
     /// a: the angle at `start_deg` \[deg\].
@@ -37,7 +37,7 @@ impl Saturating {
 }
 
 /// The share of a test's variance a seed carries across friction angles, alpha1 and alpha2:
-/// the mean correlation over 20 seeds at 10-40 deg at the smoke fidelity (BENCHMARKS.md 14.4),
+/// the mean correlation over 20 seeds at 10-40 deg at the smoke fidelity (BENCHMARKS.md 9.6),
 /// the only fidelity it was measured at, taken for the others too.
 pub const SMOKE_SEED_SHARE: (f64, f64) = (0.2, 0.4);
 
@@ -54,12 +54,12 @@ pub struct SyntheticResponse {
     pub correlation: f64,
     /// The share of that variance a seed carries at every friction angle, for alpha1 and
     /// alpha2 [-]: a seed's grain population and start make its heaps alike across the range
-    /// (BENCHMARKS.md 14.4).
+    /// (BENCHMARKS.md 9.6).
     pub seed_share: (f64, f64),
 }
 
 impl SyntheticResponse {
-    /// M2 at the defaults (15% fill, BENCHMARKS.md 4.3): alpha1 20.2 deg at 10 deg levelling
+    /// M2 at the defaults (15% fill, BENCHMARKS.md 8.3): alpha1 20.2 deg at 10 deg levelling
     /// off near 27, alpha2 20.3 levelling off near 23; seed sd 1.5 and 1.0 deg (the 97 default
     /// tests: 1.4 and 1.0), correlation 0.5.
     pub fn m2_like() -> Self {
@@ -82,7 +82,7 @@ impl SyntheticResponse {
         }
     }
 
-    /// M2 at full size and the default fidelity, the bundled stones' clumps (BENCHMARKS.md 13.7
+    /// M2 at full size and the default fidelity, the bundled stones' clumps (BENCHMARKS.md 10.1
     /// and 13.4: the main job's six tests and the twin's two, fitted by least squares): alpha1
     /// 26.9 deg at 10 deg rising almost linearly to 38.5 at 45 (0.33 deg per deg), alpha2 20.8
     /// levelling off at 28 from 20 deg on. A test's sd: alpha1 1.7 deg, the least its eight
@@ -109,12 +109,12 @@ impl SyntheticResponse {
         }
     }
 
-    /// M1 at full size and the default fidelity (BENCHMARKS.md 13.10: 2 seeds at 10, 20, 30
+    /// M1 at full size and the default fidelity (BENCHMARKS.md 10.2: 2 seeds at 10, 20, 30
     /// and 45 deg and the twin's 2 at 30, fitted by least squares): alpha1 21.3 deg at 10 deg
     /// levelling off at 29.0 from 20 deg, the knee's scale (here 4 deg) not resolved by the
     /// curve's 10 deg spacing; alpha2 19.9 rising to 26.9 on a scale of 10 deg. A test's sd
     /// 1.4 and 1.7 deg (the residuals' on 8 degrees of freedom), their correlation 0.22 (the
-    /// curve's residuals, BENCHMARKS.md 14.2).
+    /// curve's residuals, BENCHMARKS.md 9.4).
     pub fn m1_full_size() -> Self {
         Self {
             alpha1: Saturating {
@@ -135,7 +135,7 @@ impl SyntheticResponse {
         }
     }
 
-    /// M3 at full size and the default fidelity (BENCHMARKS.md 13.10: one seed at 10, 20 and
+    /// M3 at full size and the default fidelity (BENCHMARKS.md 10.2: one seed at 10, 20 and
     /// 45 deg and the twin's 2 at 30): alpha1 24.2 deg at 10 deg levelling off at 35.3 from 20
     /// deg (the knee's scale taken as M1's, 4 deg); alpha2 22.1 rising to 28.4 on a scale of
     /// 6.8 deg. A test's sd: alpha1 1.8 deg (the residuals' on 3 degrees of freedom); alpha2 1.0
@@ -268,7 +268,7 @@ impl SyntheticResponse {
 pub enum SyntheticLab {
     /// Two mirror-image tests whose means are the response at the truth exactly: the lab
     /// mean has no variance, and a study measures the simulations' share of the uncertainty
-    /// alone (the study of BENCHMARKS.md section 7).
+    /// alone (the study of BENCHMARKS.md A.5).
     Exact,
     /// `tests` tests drawn as the DEM's own are: a test's mean angles scatter about the
     /// response as a simulated test's do (`sd_deg`, `correlation`), and its eight directions
@@ -341,7 +341,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 pub enum SeedLayout {
     /// A seed per run, as the service's calibrations run ([`step_runs`]).
     PerRun,
-    /// Seeds 1..=replicates at every angle, as calibrations ran before BENCHMARKS.md 14.5 and
+    /// Seeds 1..=replicates at every angle, as calibrations ran before BENCHMARKS.md 9.2 and
     /// sweeps still run: a seed's shared part ([`SyntheticResponse::seed_share`]) is then in
     /// every angle's runs.
     SharedAcrossAngles,

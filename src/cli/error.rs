@@ -28,10 +28,12 @@ pub enum ErrorKind {
 /// Why a command failed: the flag or field at fault, if one is, and the reason.
 #[derive(Debug, Clone)]
 pub struct CliError {
+    /// Which exit code it gives: an input error or a failed run.
     pub kind: ErrorKind,
     /// The flag (`--impacts`), argument (`FILE`) or a file's field (`m.json: grading[2].size_mm`)
     /// the error is about.
     pub field: Option<String>,
+    /// Why, in words.
     pub message: String,
     /// The error as JSON for standard output, printed by the commands whose result is JSON
     /// (`None`: nothing, because the command already printed its own report).

@@ -49,10 +49,12 @@ JSON on standard output also print the error there as JSON ({\"error\": ..., \"f
 #[command(name = "repose", version, about, after_help = AFTER_HELP)]
 pub struct Cli {
     #[command(subcommand)]
+    /// The subcommand to run.
     pub command: Command,
 }
 
 #[derive(Debug, Subcommand)]
+/// The subcommands.
 pub enum Command {
     /// Run the engine's analytic benchmark suite and print each check.
     Verify {
@@ -72,16 +74,19 @@ pub enum Command {
     /// Export a test's filled column for another code (LAMMPS) to run its lift and rest.
     Export {
         #[command(subcommand)]
+        /// Which export.
         which: export::ExportCommand,
     },
     /// Material definitions: validation, derived quantities, populations.
     Material {
         #[command(subcommand)]
+        /// Which material command.
         which: material::MaterialCommand,
     },
     /// Performance benchmarks.
     Bench {
         #[command(subcommand)]
+        /// Which benchmark.
         which: BenchCommand,
     },
     /// Run the calibration service: REST API, job queue (SQLite or PostgreSQL) and a worker
@@ -109,6 +114,7 @@ pub enum Command {
     /// The paper's figures as SVG (grading, angles, restitution, a deposit, shapes, a clump).
     Plot {
         #[command(subcommand)]
+        /// Which figure.
         which: plot::PlotCommand,
     },
     /// Ask a running service for GET /health (exit 0 when healthy): the Docker healthcheck.
@@ -120,6 +126,7 @@ pub enum Command {
 }
 
 #[derive(Debug, Subcommand)]
+/// The performance benchmarks.
 pub enum BenchCommand {
     /// Sphere-steps per second of the engine on 1 and 2 threads, with a per-phase breakdown.
     Engine(engine::EngineBenchArgs),
@@ -130,8 +137,11 @@ pub enum BenchCommand {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+/// How the service writes its logs.
 pub enum LogFormat {
+    /// Human-readable lines.
     Text,
+    /// One JSON object a line.
     Json,
 }
 
@@ -167,6 +177,7 @@ pub struct FidelityArgs {
 }
 
 impl FidelityArgs {
+    /// The engine's fidelity these flags give.
     pub fn fidelity(&self) -> Fidelity {
         Fidelity {
             stiffness_scale: self.stiffness_scale,

@@ -312,7 +312,7 @@ fn carry_state<T>(
 /// found on a cell grid, and only their spheres are compared. On a column of 3,408 M2 clumps of 9
 /// spheres (radii 2.1-8.4 mm), a sphere grid sized by the largest sphere visited about 680
 /// spheres around each sphere, some 2e7 visits per build, against about 5e5 body visits and 3e5
-/// sphere comparisons here (BENCHMARKS.md 8.3). Bodies whose allowance is half the skin (the
+/// sphere comparisons here (BENCHMARKS.md 3.5). Bodies whose allowance is half the skin (the
 /// slow ones) find their slow partners in the 27 cells around them; each fast body searches as
 /// far as its allowance reaches, apart. A body's spheres are contiguous and bodies are numbered
 /// in sphere order, so listing each body's pairs with higher bodies, sphere by sphere, gives the

@@ -2,8 +2,6 @@
 //!
 //! Pure computation: no I/O, no HTTP, SQL or async runtime. SI units throughout.
 
-#![deny(missing_docs)]
-
 mod body;
 mod clump;
 mod contact;

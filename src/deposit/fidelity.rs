@@ -1,6 +1,6 @@
 //! The fidelity knobs of the cylinder-lift test: the shortcuts a run may take (softened
 //! stiffness, time-step fraction, less fill, fewer spheres per clump, freezing), their
-//! defaults and their ranges. BENCHMARKS.md 4-5 measure each against its error.
+//! defaults and their ranges. BENCHMARKS.md 4 and 5 measure each against its error.
 
 use serde::{Deserialize, Serialize};
 
@@ -28,7 +28,7 @@ pub struct Fidelity {
     #[serde(default)]
     pub sleep_speed_m_s: Option<f64>,
     /// Candidate places tried per grain by the fill, the lowest kept (`fill_column`): more give
-    /// a denser column that settles sooner (BENCHMARKS.md 8) [-].
+    /// a denser column that settles sooner (BENCHMARKS.md 8.6) [-].
     #[serde(default = "default_fill_candidates")]
     pub fill_candidates: u32,
 }
@@ -38,17 +38,17 @@ fn default_fill_candidates() -> u32 {
 }
 
 /// The fill's candidates per grain by default: 64 place M2's full fill at a packing fraction of
-/// 0.42 (8, the fill before: 0.33; 256: 0.46 at 4x the cost), BENCHMARKS.md 8.
+/// 0.42 (8, the fill before: 0.33; 256: 0.46 at 4x the cost), BENCHMARKS.md 8.6.
 pub const FILL_CANDIDATES: u32 = 64;
 
 /// Most candidates per grain a fill may try (the fill's cost grows in proportion) [-].
 pub const MAX_FILL_CANDIDATES: u32 = 4096;
 
 impl Default for Fidelity {
-    /// Defaults (BENCHMARKS.md section 4): E scaled to 1e-2 (5e8 Pa for gravel): at 1e-3 the
+    /// Defaults (BENCHMARKS.md 5.6): E scaled to 1e-2 (5e8 Pa for gravel): at 1e-3 the
     /// angular M3 grains' tip spheres overlap beyond the guard's 25% in 2 of 4 tests, while M2's
     /// angles do not move beyond the seed-to-seed spread from 1e-3 to 1e-1; dt = 0.4 of the
-    /// critical step (section 5.10: against 0.2, 2.1x fewer steps and the angles within 0.5
+    /// critical step (BENCHMARKS.md 5.5: against 0.2, 2.1x fewer steps and the angles within 0.5
     /// deg, resolved on 50 tests against 97); the full fill; a lift at 0.05 m/s (slow against
     /// the grains' free-fall speed over a grain diameter, sqrt(2 g d50) ~ 0.5 m/s, so the
     /// cylinder does not drag the material); rest below 0.01 m/s.

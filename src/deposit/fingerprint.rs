@@ -25,7 +25,7 @@ pub(crate) fn short_hash(bytes: &[u8]) -> String {
 /// mm about a 35 deg cone of 0.1 m, heights scattered by up to 3 mm, seeded) in both profile
 /// modes, over windows of 2, 4 and 6 grains of d50 = 12.4 * 1e-3 m: the tiny tests' deposits
 /// are too small for most of alpha1's windows, so a change of the window's rules would not
-/// show in them (BENCHMARKS.md 13.4).
+/// show in them (BENCHMARKS.md 10.3).
 fn measurement_probe() -> Vec<[u64; 2]> {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let (r, base) = (0.002, 0.1);

@@ -293,7 +293,7 @@ fn angles(p: &Profile, config: &MeasureConfig) -> Option<DirectionAngles> {
 /// 45/`sets` deg from the last (4 sets: 32 directions 11.25 deg apart), or None unless every
 /// direction has a flank. Their expected values over seeds are those of the 8 directions'
 /// means, without most of the noise of which 8 directions a test happens to look along
-/// (BENCHMARKS.md 4.4): a comparison of two settings needs fewer tests with them.
+/// (BENCHMARKS.md 8.5): a comparison of two settings needs fewer tests with them.
 pub fn dense_mean_angles(
     spheres: &[(Vector3<f64>, f64)],
     centre: (f64, f64),

@@ -1,8 +1,6 @@
 //! The virtual cylinder-lift deposit test (paper section 3.1): measurement of the deposit
 //! angles alpha1 and alpha2.
 
-#![deny(missing_docs)]
-
 mod export_lammps;
 mod fidelity;
 mod fill;

@@ -168,7 +168,7 @@ fn poses(world: &World) -> Vec<(Vector3<f64>, UnitQuaternion<f64>)> {
 /// rolling or twisting resistance, barely damps) moves no other grain. So does a grain caged in
 /// the heap that rocks or spins about an axis through its contacts: on a full-size M2 fill one
 /// grain inside the settled column turned by up to 0.6 rad per 50 ms window for 2 s simulated
-/// with its centre in place (BENCHMARKS 8.14), which the rotation times the reach of 8.5 took for
+/// with its centre in place (BENCHMARKS A.11), which the rotation times the reach of 8.5 took for
 /// up to 3 mm of travel. Net over a window, not the speed at an instant: grains held in the heap
 /// vibrate in place on their contacts (on a 15% M2 fill: a grain of the bottom layer whose centre
 /// moved 2.5e-5 m and turned 5e-3 rad back and forth in every 5 ms for a second, its place

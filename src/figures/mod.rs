@@ -8,8 +8,6 @@
 //! Every figure has axes with ticks and units, a legend entry for every mark and line, and its
 //! flags written on it.
 
-#![deny(missing_docs)]
-
 mod angles;
 mod boxes;
 mod clump;

@@ -2,8 +2,6 @@
 //! restitution, test geometry), its validation, and the quantities every later step derives
 //! from it. Pure computation: no I/O beyond what callers pass in.
 
-#![deny(missing_docs)]
-
 mod bundled;
 mod grading;
 mod population;

@@ -153,7 +153,7 @@ pub struct RestitutionData {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub values: Vec<f64>,
     /// The contact law's e the deposit tests simulate with, when it was calibrated to the
-    /// pendulum (`repose pendulum --calibrate-e`, BENCHMARKS.md 15.2) [-], in (0, 1]. Without
+    /// pendulum (`repose pendulum --calibrate-e`, BENCHMARKS.md 11.1) [-], in (0, 1]. Without
     /// it they take the mean of the records and values, as the paper does
     /// ([`crate::material::Material::contact_restitution`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]

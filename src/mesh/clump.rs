@@ -13,7 +13,7 @@
 //!   surface by more than h), and each step takes the one that covers the most volume not yet
 //!   covered: the paper's reduction of the polar balls to the N that cover the most. More
 //!   accurate per sphere than the maximal balls on the stones, the ellipsoid and the L-prism,
-//!   not on the box (BENCHMARKS.md 10.1). If the sample has no tetrahedralisation or no ball
+//!   not on the box (BENCHMARKS.md 7.5). If the sample has no tetrahedralisation or no ball
 //!   survives, the maximal balls stand in.
 //! - [`Selection::MostVolume`]: the same greedy on the grid's maximal balls (no neighbour's
 //!   ball contains them: centred on the medial axis, which the polar balls also approximate).

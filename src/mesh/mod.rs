@@ -4,8 +4,6 @@
 //! accurate they are; and generated natural stones (`stone`), the stand-ins for scans. Pure:
 //! bytes in, numbers out.
 
-#![deny(missing_docs)]
-
 mod accuracy;
 mod clump;
 mod icosphere;

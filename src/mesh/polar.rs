@@ -5,7 +5,7 @@
 //!    mesh is sampled by area alone, which keeps an 82,000-triangle ellipsoid's 40-sphere clump
 //!    at 5 s instead of 28 s), then `extra` points drawn uniformly by area on its triangles
 //!    with a fixed seed (the same sample every run). [`DEFAULT_SAMPLES`] = 4000 as measured
-//!    (BENCHMARKS.md 10.1): sparser samples score better in volume by balls that poke out
+//!    (BENCHMARKS.md 7.5): sparser samples score better in volume by balls that poke out
 //!    nearly to the tolerance, denser ones worse and slower; at 4000 the chosen balls poke out
 //!    by 0.05-0.24 h on average, near the grid's maximal balls.
 //! 2. Its Voronoi diagram, cell by cell, by the meshless Voronoi algorithm (Ray, Sokolov,
@@ -23,7 +23,7 @@
 //! 4. Tolerance: a polar ball holds no sample, so it pokes out of the surface only between
 //!    samples; [`polar_balls`] discards one whose radius exceeds its centre's exact distance to
 //!    the surface by more than `tolerance` (one grid cube h in [`generate_clump`](super::generate_clump),
-//!    as measured: BENCHMARKS.md 10.1) and keeps the others whole, so every kept ball lies
+//!    as measured: BENCHMARKS.md 7.5) and keeps the others whole, so every kept ball lies
 //!    inside the surface grown by h, as the maximal balls do.
 //!
 //! All lengths are in the mesh's unit.

@@ -1,7 +1,7 @@
 //! The contact law's e whose simulated pendulum reproduces the lab's mean e: the accepted
 //! impacts' e read at several contact e, a least-squares line (or quadratic) through them, its
 //! crossing of the lab's mean found by argmin, and the interval of contact e at which the fit
-//! is consistent with the lab's mean by a t test (the friction's inversion, BENCHMARKS.md 14).
+//! is consistent with the lab's mean by a t test (the friction's inversion, BENCHMARKS.md 9).
 
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};

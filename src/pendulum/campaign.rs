@@ -19,7 +19,7 @@ use crate::material::{Material, RestitutionData, Summary, summarise};
 pub const PENDULUM_GRAINS: usize = 4;
 
 /// Impacts of a campaign when none is asked for: about 3% of random impacts of M2's clumps
-/// pass the central-impact condition (BENCHMARKS.md 15.2), so 400 give about a dozen accepted,
+/// pass the central-impact condition (BENCHMARKS.md 11.1), so 400 give about a dozen accepted,
 /// in under a minute on 2 cores.
 pub const DEFAULT_IMPACTS: usize = 400;
 

@@ -10,8 +10,6 @@
 //!
 //! Pure computation: no I/O, no service.
 
-#![deny(missing_docs)]
-
 mod calibrate;
 mod campaign;
 
@@ -43,7 +41,7 @@ pub struct PendulumSetup {
     /// speed the release gives there (the swing before is a pendulum's alone: no contact, and
     /// no torque on a grain hung by its centre of mass); `release_deg` simulates the whole swing.
     /// From 1 deg, each of 200 impacts of M2's grains read e within 0.0005 of the whole
-    /// swing's, 13.6x faster (BENCHMARKS.md 15.1).
+    /// swing's, 13.6x faster (BENCHMARKS.md 11.3).
     pub start_deg: f64,
     /// The contact law's coefficient of restitution [-] and friction angle \[deg\].
     pub restitution: f64,
@@ -51,7 +49,7 @@ pub struct PendulumSetup {
     pub friction_deg: f64,
     /// The time step as a fraction of the engine's stable limit ([`World::auto_time_step`]).
     /// A sphere pair's e is read within 0.25% at 0.025 whatever the step the contact begins
-    /// on, and within 2.4% at 0.2 (e 0.5; BENCHMARKS.md 15.1): the impact is the whole scene.
+    /// on, and within 2.4% at 0.2 (e 0.5; BENCHMARKS.md 11.3): the impact is the whole scene.
     pub time_step_fraction: f64,
     /// How long after a separation without a new contact the impact counts as over \[s\]: a
     /// turning clump can strike again.
@@ -62,10 +60,10 @@ pub struct PendulumSetup {
     /// Largest share of the approach's kinetic energy that the two grains carry away as
     /// rotation for the impact to count, the central-impact condition [-]; 1 keeps every
     /// impact. A grain seen spinning after the impact was struck off its centre, and an
-    /// eccentric impact reads far below the contact law's e (BENCHMARKS.md 15.1); the lab's
+    /// eccentric impact reads far below the contact law's e (BENCHMARKS.md 11.3); the lab's
     /// tracking sees the spin where it cannot see the lever arm. The paper states only the
     /// plane condition: 0.02 is this project's choice, the share under which M2's clumps read
-    /// the contact law's e with the lab's spread (BENCHMARKS.md 15.2).
+    /// the contact law's e with the lab's spread (BENCHMARKS.md 11.1).
     pub max_spin_share: f64,
 }
 

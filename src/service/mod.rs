@@ -8,8 +8,6 @@
 //! store) and `results` (summaries, CSV). The calibration's mathematics is in
 //! [`crate::calibration`], pure.
 
-#![deny(missing_docs)]
-
 pub mod app;
 pub mod client;
 pub mod config;

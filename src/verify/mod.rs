@@ -2,8 +2,6 @@
 //! small scene and compares what it measures with theory. `repose verify` prints these checks
 //! and the regression tests in `tests/` assert them.
 
-#![deny(missing_docs)]
-
 mod impact;
 mod incline;
 mod invariance;

@@ -145,7 +145,7 @@ pub fn voxel_properties(m: &TriMesh, n: usize) -> (f64, Vector3<f64>, Matrix3<f6
     (volume, centre, Matrix3::identity() * about.trace() - about)
 }
 
-/// The five shapes of the clump benchmarks (BENCHMARKS.md 10), by name: an ellipsoid 30 x 20 x
+/// The five shapes of the clump benchmarks (BENCHMARKS.md 7.5-7.6), by name: an ellipsoid 30 x 20 x
 /// 10 mm, a box of the same, the L-prism, two stones [m].
 pub fn clump_bench_shapes() -> [(&'static str, TriMesh); 5] {
     [

@@ -196,7 +196,7 @@ pub fn tiny_fidelity() -> Value {
 }
 
 /// About 5-8 s per run: 250 soft M2 grains that heap (measured angles). At 6% of the fill (190
-/// grains) some seeds leave no deposit (BENCHMARKS.md 5.1), which starves the twin's
+/// grains) some seeds leave no deposit (BENCHMARKS.md A.2), which starves the twin's
 /// calibration of data.
 pub fn heap_fidelity() -> Value {
     json!({

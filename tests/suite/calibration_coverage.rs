@@ -1,16 +1,16 @@
 //! Coverage of the calibration's 95% interval on synthetic responses with a known answer
 //! (empirical tier: a frequentist check of a claimed confidence level, no DEM). Three response
-//! shapes, each a rise that levels off: M2 at 15% of the fill (BENCHMARKS.md 4.3; truth 18 deg),
+//! shapes, each a rise that levels off: M2 at 15% of the fill (BENCHMARKS.md 8.3; truth 18 deg),
 //! M2 at full size (alpha2 rising over a 4 deg scale from 10 deg, then level; truths 12 deg,
 //! near the lower bound, 15 deg, its knee, and 30 deg, the paper's answer) and M3 at full size (alpha1 level from 25 deg; truth 30
-//! deg, on its plateau), fitted to the measured curves (BENCHMARKS.md 13.10, 14.5). All carry a
+//! deg, on its plateau), fitted to the measured curves (BENCHMARKS.md 10.2, 9.2). All carry a
 //! seed's effect shared across angles as measured (0.2 of alpha1's variance, 0.4 of alpha2's,
-//! BENCHMARKS.md 14.4). The lab is a real lab's: the paper's two tests drawn with the DEM's own
+//! BENCHMARKS.md 9.6). The lab is a real lab's: the paper's two tests drawn with the DEM's own
 //! between-test scatter and M2's twin direction scatter (`SyntheticLab::m2_twin_like`), so its
 //! mean misses the truth's response by as much as a lab's does. The interval is the inversion
 //! of a t test on the local fit (a curve that levels off) with the scatter of a test pooled
 //! from the runs and the lab; every run has a seed of its own, as the service's calibrations
-//! run. 1000 cases a cell, the cases of BENCHMARKS.md 14.5's table (0.937-0.972 in these
+//! run. 1000 cases a cell, the cases of BENCHMARKS.md 9.2's table (0.937-0.972 in these
 //! cells). The test fails below 0.93 or above 0.99 for any objective, and unless a seed per run
 //! covers better than seeds shared across angles.
 

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use repose::calibration::{LevellingCurve, ResponseFit, Saturating, Shape};
 
-/// M2's full-size alpha2 (BENCHMARKS.md 14.5): a rise of 7.28 deg over a 4 deg scale from 10 deg.
+/// M2's full-size alpha2 (BENCHMARKS.md 9.2): a rise of 7.28 deg over a 4 deg scale from 10 deg.
 const ALPHA2: Saturating = Saturating {
     base_deg: 20.77,
     rise_deg: 7.28,
@@ -90,7 +90,7 @@ fn the_linearised_standard_error_matches_the_spread_over_draws() {
     }
 }
 
-/// M2's full-size alpha1 (BENCHMARKS.md 14.5): nearly a line over the range.
+/// M2's full-size alpha1 (BENCHMARKS.md 9.2): nearly a line over the range.
 const ALPHA1: Saturating = Saturating {
     base_deg: 26.85,
     rise_deg: 39.36,

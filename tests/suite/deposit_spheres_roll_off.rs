@@ -1,7 +1,7 @@
 //! Volume-equivalent spheres roll off the plate: the "spheres matching the grading" baseline of
 //! the paper (section 3.1 of PAPER.md) leaves almost no deposit under Hertz-Mindlin without
 //! rolling resistance, and the result says so with `no_deposit` and no mean angle, while the
-//! clumps of the same grains, scene and seed heap. Empirical tier (BENCHMARKS.md 4.3: at 15% of
+//! clumps of the same grains, scene and seed heap. Empirical tier (BENCHMARKS.md 8.3: at 15% of
 //! the fill 99.3% of M2's spheres rolled off); reduced scene: M2 at 8% of the fill with the
 //! quick plan's cheap knobs, on which every seed tried heaps with clumps.
 

@@ -3,7 +3,7 @@
 //! closed forms), errors that shrink as spheres are added and a volume-error target met (by the
 //! maximal balls and the power crust; tests/suite/mesh_polar.rs has the power crust's own), and the
 //! maximal-ball rule at least as accurate as the largest-first rule per sphere (empirical tier:
-//! the measurement of BENCHMARKS.md 10 that chose it).
+//! the measurement of BENCHMARKS.md 7.5 that chose it).
 
 use crate::common::meshes;
 

@@ -4,7 +4,7 @@
 //! cube h. Determinism: the same spheres twice, and on one thread as on many (errors shrinking
 //! with the count and targets: tests/suite/mesh_clump.rs). Degenerate samples (a cube's symmetric corners and faces, a tetrahedron,
 //! a flat sheet) give a clump or no poles, never a panic. Empirical tier: on the stones the
-//! power crust beats the grid's maximal balls at 10 spheres, by the margin BENCHMARKS.md 10.1
+//! power crust beats the grid's maximal balls at 10 spheres, by the margin BENCHMARKS.md 7.5
 //! measured at 80 cubes (-0.109 / -0.112 against -0.148 / -0.154): by at least 0.02, about
 //! half that gap, here at 40 cubes.
 

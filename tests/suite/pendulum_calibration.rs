@@ -1,5 +1,5 @@
 //! The contact e calibrated to a lab's pendulum (`pendulum::calibrate_restitution`). Analytic
-//! tier: for spheres the pendulum reads the contact law's e (BENCHMARKS.md 15.1), so the
+//! tier: for spheres the pendulum reads the contact law's e (BENCHMARKS.md 11.3), so the
 //! calibrated contact e is the lab's mean within 0.5% and its interval holds it; a lab's mean
 //! above what the searched contact e can read is not identified and has no interval.
 

@@ -79,7 +79,7 @@ fn the_pendulum_s_e_spreads_less_for_rounder_clumps() {
 
 /// Empirical: the central-impact condition (`max_spin_share`, 2% of the approach's energy
 /// left as rotation) keeps the impacts whose normal passes near both centres, and those read
-/// nearly the contact law's e (BENCHMARKS.md 15.2), where all impacts of the same dimers read
+/// nearly the contact law's e (BENCHMARKS.md 11.1), where all impacts of the same dimers read
 /// far less; with the condition off (1) more impacts count, and lower ones.
 #[test]
 fn the_central_impact_condition_keeps_impacts_that_read_the_contact_e() {

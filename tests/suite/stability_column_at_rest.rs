@@ -147,7 +147,7 @@ fn dense_column_stays_at_rest_for_1e5_steps() {
 /// holds at the deposit's default time step, 0.4 of the Rayleigh time. What fails at 0.4 with
 /// e = 0.3 is the damping: a viscous damper of ratio zeta lowers velocity Verlet's stable step
 /// (omega dt < 2 (sqrt(1 + zeta^2) - zeta): 0.70 of the undamped limit at e = 0.3, 0.97 at
-/// e = 0.9). Measured on this column (BENCHMARKS.md 6): e = 0.5 holds at 0.4, e = 0.9 at 0.4, 0.5
+/// e = 0.9). Measured on this column (BENCHMARKS.md 6.1): e = 0.5 holds at 0.4, e = 0.9 at 0.4, 0.5
 /// and 0.6. About 27 s on one core.
 #[test]
 fn dense_column_at_the_deposit_restitution_holds_at_its_time_step() {

@@ -9,7 +9,7 @@ use crate::deposit::Fidelity;
 pub enum FidelityMode {
     /// A reduced scene (8% of the fill: 6% is too little to heap on every seed) at the cheap
     /// knobs of [`QUICK_BASE`] as the reference, and one knob at a time moved to its default
-    /// (stiffer, slower lift), to a finer step (0.2, the default before BENCHMARKS.md 5.10) or
+    /// (stiffer, slower lift), to a finer step (0.2, the default before BENCHMARKS.md 5.5) or
     /// further (fewer spheres, higher rest threshold, freezing): minutes, to rerun after every
     /// engine change.
     Quick,
@@ -38,7 +38,7 @@ pub enum FidelityMode {
 
 /// The quick plan's reference: the cheapest combination of the first quick report (a tenth of
 /// the default stiffness, the default time step, four times the lift speed: 87% fewer steps
-/// than the defaults of then, whose time step was half as long, BENCHMARKS.md 5.4).
+/// than the defaults of then, whose time step was half as long, BENCHMARKS.md A.4).
 pub const QUICK_BASE: Fidelity = Fidelity {
     stiffness_scale: 1e-3,
     time_step_fraction: 0.4,
@@ -50,7 +50,7 @@ pub const QUICK_BASE: Fidelity = Fidelity {
     fill_candidates: crate::deposit::FILL_CANDIDATES,
 };
 
-/// The default time step fraction before BENCHMARKS.md 5.10, half today's: the full plan's
+/// The default time step fraction before BENCHMARKS.md 5.5, half today's: the full plan's
 /// reference keeps it (finer than the defaults, and its tests of then are reused), and the
 /// quick plan moves its step to it.
 const FINER_TIME_STEP_FRACTION: f64 = 0.2;

@@ -15,7 +15,7 @@ use crate::material::Material;
 /// Every test is also measured along this many sets of the 8 directions (32 directions): on a
 /// 15% deposit of M2 a test's 8-direction mean alpha1 differs from its 32-direction mean by sd
 /// 0.6 deg (up to 1.4 on a bad deposit), reading noise the 32 directions mostly remove
-/// (BENCHMARKS.md 4.4).
+/// (BENCHMARKS.md 8.5).
 pub const DENSE_DIRECTION_SETS: usize = 4;
 
 /// One test of the report.

@@ -54,7 +54,7 @@ pub struct WorldConfig {
     /// Freezing of bodies at rest (None: every body is integrated every step).
     pub sleep: Option<SleepConfig>,
     /// A world with fewer spheres runs its steps on one thread, whatever the pool: its steps
-    /// are too short for the parallel regions to repay waking another thread (BENCHMARKS 8.12).
+    /// are too short for the parallel regions to repay waking another thread (BENCHMARKS 3.4).
     /// Results do not depend on it (they do not depend on the thread count).
     pub parallel_min_spheres: usize,
 }
