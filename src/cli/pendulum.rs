@@ -76,6 +76,9 @@ pub fn pendulum_command(args: &PendulumArgs) -> Result<(), CliError> {
         max_spin_share: args.max_spin_share,
         ..PendulumSetup::default()
     };
+    if let Some(p) = setup.problems().first() {
+        return Err(CliError::field_flag(p.field, p.rule));
+    }
     let out = run_pendulum(
         &material,
         &setup,

@@ -360,37 +360,90 @@ fn touching_offset(a: &PendulumGrain, b: &PendulumGrain) -> f64 {
 }
 
 fn validate(setup: &PendulumSetup) -> Result<(), EngineError> {
-    let bad = |field: &str, why: &str| {
-        Err(EngineError::InvalidInput(format!(
-            "pendulum {field}: {why}"
-        )))
-    };
-    if !(setup.string_length_m > 0.0 && setup.string_length_m <= 10.0) {
-        return bad("string_length_m", "must be in (0, 10] m");
+    match setup.problems().first() {
+        Some(p) => Err(EngineError::InvalidInput(format!(
+            "pendulum {}: {}",
+            p.field, p.rule
+        ))),
+        None => Ok(()),
     }
-    if !(setup.release_deg > 0.0 && setup.release_deg <= 60.0) {
-        return bad("release_deg", "must be in (0, 60] deg");
+}
+
+/// A field of a [`PendulumSetup`] out of its range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetupProblem {
+    /// The field, named as in the struct (`release_deg`).
+    pub field: &'static str,
+    /// Its value, in the field's unit.
+    pub value: f64,
+    /// The range it breaks, in words (`must be in (0, 60] deg`).
+    pub rule: &'static str,
+}
+
+impl PendulumSetup {
+    /// Every field out of its range, in the struct's order (none for a setup the engine
+    /// runs), so that a caller names its own flag or request field.
+    pub fn problems(&self) -> Vec<SetupProblem> {
+        let rules: [(&'static str, f64, bool, &'static str); 9] = [
+            (
+                "string_length_m",
+                self.string_length_m,
+                self.string_length_m > 0.0 && self.string_length_m <= 10.0,
+                "must be in (0, 10] m",
+            ),
+            (
+                "release_deg",
+                self.release_deg,
+                self.release_deg > 0.0 && self.release_deg <= 60.0,
+                "must be in (0, 60] deg",
+            ),
+            (
+                "start_deg",
+                self.start_deg,
+                self.start_deg > 0.0 && self.start_deg <= self.release_deg,
+                "must be in (0, release_deg] deg",
+            ),
+            (
+                "restitution",
+                self.restitution,
+                self.restitution > 0.0 && self.restitution <= 1.0,
+                "must be in (0, 1]",
+            ),
+            (
+                "friction_deg",
+                self.friction_deg,
+                (0.0..90.0).contains(&self.friction_deg),
+                "must be in [0, 90) deg",
+            ),
+            (
+                "time_step_fraction",
+                self.time_step_fraction,
+                self.time_step_fraction > 0.0 && self.time_step_fraction <= 1.0,
+                "must be in (0, 1]",
+            ),
+            (
+                "quiet_after_s",
+                self.quiet_after_s,
+                self.quiet_after_s > 0.0 && self.quiet_after_s <= 1.0,
+                "must be in (0, 1] s",
+            ),
+            (
+                "max_out_of_plane_deg",
+                self.max_out_of_plane_deg,
+                (0.0..=90.0).contains(&self.max_out_of_plane_deg),
+                "must be in [0, 90] deg",
+            ),
+            (
+                "max_spin_share",
+                self.max_spin_share,
+                (0.0..=1.0).contains(&self.max_spin_share),
+                "must be in [0, 1]",
+            ),
+        ];
+        rules
+            .into_iter()
+            .filter(|(_, _, ok, _)| !ok)
+            .map(|(field, value, _, rule)| SetupProblem { field, value, rule })
+            .collect()
     }
-    if !(setup.start_deg > 0.0 && setup.start_deg <= setup.release_deg) {
-        return bad("start_deg", "must be in (0, release_deg] deg");
-    }
-    if !(setup.restitution > 0.0 && setup.restitution <= 1.0) {
-        return bad("restitution", "must be in (0, 1]");
-    }
-    if !(setup.friction_deg >= 0.0 && setup.friction_deg < 90.0) {
-        return bad("friction_deg", "must be in [0, 90) deg");
-    }
-    if !(setup.time_step_fraction > 0.0 && setup.time_step_fraction <= 1.0) {
-        return bad("time_step_fraction", "must be in (0, 1]");
-    }
-    if !(setup.quiet_after_s > 0.0 && setup.quiet_after_s <= 1.0) {
-        return bad("quiet_after_s", "must be in (0, 1] s");
-    }
-    if !(setup.max_out_of_plane_deg >= 0.0 && setup.max_out_of_plane_deg <= 90.0) {
-        return bad("max_out_of_plane_deg", "must be in [0, 90] deg");
-    }
-    if !(setup.max_spin_share >= 0.0 && setup.max_spin_share <= 1.0) {
-        return bad("max_spin_share", "must be in [0, 1]");
-    }
-    Ok(())
 }

@@ -39,13 +39,21 @@ fn bad_options_name_their_flag() {
     assert_eq!(o.status.code(), Some(2));
     let e: serde_json::Value = serde_json::from_slice(&o.stdout).expect("error JSON");
     assert_eq!(e["flag"], "--impacts");
-    let o = pendulum(&["--release-deg", "80"]);
-    assert_eq!(o.status.code(), Some(2));
-    let e: serde_json::Value = serde_json::from_slice(&o.stdout).expect("error JSON");
-    assert!(
-        e["error"]
-            .as_str()
-            .is_some_and(|s| s.contains("release_deg")),
-        "{e}"
-    );
+    // The setup's ranges are checked before the run and named as their flags.
+    for (flag, value) in [
+        ("--release-deg", "80"),
+        ("--start-deg", "20"),
+        ("--string-length-m", "0"),
+        ("--max-spin-share", "1.5"),
+    ] {
+        let o = pendulum(&[flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag}");
+        let e: serde_json::Value = serde_json::from_slice(&o.stdout).expect("error JSON");
+        assert_eq!(e["flag"], flag, "{e}");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            stderr.contains(&format!("error: {flag}: must be in")),
+            "{stderr}"
+        );
+    }
 }

@@ -92,15 +92,8 @@ pub(super) fn reject_pendulum_fields(request: &JobRequest, errors: &mut Vec<Fiel
 }
 
 /// A value in its range, or the range's rule.
-fn in_range(errors: &mut Vec<FieldError>, field: &str, value: f64, ok: bool, rule: &str) -> f64 {
-    if !ok {
-        errors.push(FieldError::new(field, format!("{rule} (got {value})")));
-    }
-    value
-}
-
 /// The pendulum's plan, every problem of its fields added to `errors`: each field's range is
-/// the engine's (`simulate_impact` would refuse it), checked here so that the field is named.
+/// the engine's own ([`PendulumSetup::problems`]), checked here so that the field is named.
 pub(super) fn pendulum_plan(
     request: &JobRequest,
     material: &Material,
@@ -143,101 +136,32 @@ pub(super) fn pendulum_plan(
             format!("must be in 1..={MAX_IMPACTS}"),
         ));
     }
-    type Rule = (
-        &'static str,
-        Option<f64>,
-        f64,
-        fn(f64) -> bool,
-        &'static str,
-    );
-    let rules: [Rule; 7] = [
-        (
-            "restitution",
-            request.restitution,
-            d.restitution,
-            |e| e > 0.0 && e <= 1.0,
-            "must be in (0, 1]",
-        ),
-        (
-            "friction_deg",
-            Some(friction),
-            d.friction_deg,
-            |phi| (0.0..90.0).contains(&phi),
-            "must be in [0, 90) deg",
-        ),
-        (
-            "string_length_m",
-            request.string_length_m,
-            d.string_length_m,
-            |l| l > 0.0 && l <= 10.0,
-            "must be in (0, 10] m",
-        ),
-        (
-            "release_deg",
-            request.release_deg,
-            d.release_deg,
-            |a| a > 0.0 && a <= 60.0,
-            "must be in (0, 60] deg",
-        ),
-        (
-            "time_step_fraction",
-            request.time_step_fraction,
-            d.time_step_fraction,
-            |f| f > 0.0 && f <= 1.0,
-            "must be in (0, 1]",
-        ),
-        (
-            "max_out_of_plane_deg",
-            request.max_out_of_plane_deg,
-            d.max_out_of_plane_deg,
-            |a| (0.0..=90.0).contains(&a),
-            "must be in [0, 90] deg",
-        ),
-        (
-            "max_spin_share",
-            request.max_spin_share,
-            d.max_spin_share,
-            |s| (0.0..=1.0).contains(&s),
-            "must be in [0, 1]",
-        ),
-    ];
-    let [
-        restitution,
-        friction_deg,
-        string_length_m,
-        release_deg,
-        time_step_fraction,
-        max_out_of_plane_deg,
-        max_spin_share,
-    ] = rules.map(|(name, given, default, ok, rule)| {
-        let v = given.unwrap_or(default);
-        in_range(errors, name, v, ok(v), rule)
-    });
-    let start_deg = request.start_deg.unwrap_or(d.start_deg.min(release_deg));
-    in_range(
-        errors,
-        "start_deg",
-        start_deg,
-        start_deg > 0.0 && start_deg <= release_deg,
-        "must be in (0, release_deg] deg",
-    );
-    let calibrate_e = request.calibrate_e.clone().unwrap_or_default();
-    if request.calibrate_e.is_some() {
-        errors.extend(contact_e_problems(&calibrate_e, material));
-    }
-    Plan::Pendulum(PendulumWork {
+    let release_deg = request.release_deg.unwrap_or(d.release_deg);
+    let work = PendulumWork {
         impacts,
         seed: request.seed.unwrap_or(1),
-        restitution,
-        friction_deg,
-        string_length_m,
+        restitution: request.restitution.unwrap_or(d.restitution),
+        friction_deg: friction,
+        string_length_m: request.string_length_m.unwrap_or(d.string_length_m),
         release_deg,
-        start_deg,
-        time_step_fraction,
-        max_out_of_plane_deg,
-        max_spin_share,
-        calibrate_e,
-    })
+        start_deg: request.start_deg.unwrap_or(d.start_deg.min(release_deg)),
+        time_step_fraction: request.time_step_fraction.unwrap_or(d.time_step_fraction),
+        max_out_of_plane_deg: request
+            .max_out_of_plane_deg
+            .unwrap_or(d.max_out_of_plane_deg),
+        max_spin_share: request.max_spin_share.unwrap_or(d.max_spin_share),
+        calibrate_e: request.calibrate_e.clone().unwrap_or_default(),
+    };
+    for p in work.setup().problems() {
+        errors.push(FieldError::new(
+            p.field,
+            format!("{} (got {})", p.rule, p.value),
+        ));
+    }
+    if request.calibrate_e.is_some() {
+        errors.extend(contact_e_problems(&work.calibrate_e, material));
+    }
+    Plan::Pendulum(work)
 }
 
 /// The contact e of a calibration: 2 to [`MAX_CONTACT_E`], each in (0, 1], ascending; and a
