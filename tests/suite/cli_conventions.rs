@@ -188,6 +188,43 @@ fn cli_conventions_flags_say_their_units() {
     }
 }
 
+/// `calibrate`'s optional flags leave their defaults to the service's request; the defaults
+/// their help writes in words are the service's constants.
+#[test]
+fn cli_conventions_calibrate_help_states_the_service_s_defaults() {
+    use repose::service::request::{
+        DEFAULT_BUDGET_ANGLES, DEFAULT_DESIGN_POINTS, DEFAULT_REPLICATES, DEFAULT_STEP_POINTS,
+        DEFAULT_TARGET_INTERVAL_DEG,
+    };
+    let text = help(&["calibrate"]);
+    let described = |flag: &str| {
+        options(&text)
+            .into_iter()
+            .find(|(f, _, _)| f == flag)
+            .unwrap_or_else(|| panic!("calibrate: no {flag}"))
+            .2
+    };
+    for (flag, default) in [
+        ("--replicates", format!("default {DEFAULT_REPLICATES}")),
+        (
+            "--design-points",
+            format!("default {DEFAULT_DESIGN_POINTS}"),
+        ),
+        ("--step-points", format!("default {DEFAULT_STEP_POINTS}")),
+        (
+            "--target-interval-deg",
+            format!("default {DEFAULT_TARGET_INTERVAL_DEG}"),
+        ),
+        (
+            "--max-runs",
+            format!("default {DEFAULT_BUDGET_ANGLES} x replicates"),
+        ),
+    ] {
+        let help = described(flag);
+        assert!(help.contains(&default), "{flag}: {help} lacks {default}");
+    }
+}
+
 #[test]
 fn cli_conventions_a_bad_value_exits_2_naming_the_flag_on_stderr() {
     let m2 = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/materials/m2.json");
