@@ -4,7 +4,10 @@ use std::path::PathBuf;
 
 use super::{CliError, load_material};
 use crate::material::summarise;
-use crate::pendulum::{DEFAULT_IMPACTS, MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup, run_pendulum};
+use crate::pendulum::{
+    ContactEProblem, DEFAULT_IMPACTS, MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup,
+    contact_e_problems, run_pendulum,
+};
 
 #[derive(Debug, clap::Args)]
 pub struct PendulumArgs {
@@ -94,24 +97,19 @@ pub fn pendulum_command(args: &PendulumArgs) -> Result<(), CliError> {
 /// runs: 2 to [`MAX_CONTACT_E`] ascending values in (0, 1], and a lab of `lab_records`
 /// accepted records, at least 2, to calibrate against.
 fn check_calibrate_e(contact_e: &[f64], lab_records: usize) -> Result<(), CliError> {
-    let bad = |why: String| Err(CliError::flag("--calibrate-e", why));
-    if !(2..=MAX_CONTACT_E).contains(&contact_e.len()) {
-        return bad(format!(
-            "give 2 to {MAX_CONTACT_E} contact e, got {}",
-            contact_e.len()
-        ));
-    }
-    if let Some(e) = contact_e.iter().find(|&&e| !(e > 0.0 && e <= 1.0)) {
-        return bad(format!("each contact e must be in (0, 1], got {e}"));
-    }
-    if !contact_e.windows(2).all(|w| w[0] < w[1]) {
-        return bad("the contact e must be ascending".to_string());
-    }
-    match lab_records {
-        0 => bad("the material has no accepted pendulum record to calibrate against".to_string()),
-        1 => bad(
-            "the material has 1 accepted pendulum record; calibrating needs 2 or more".to_string(),
-        ),
-        _ => Ok(()),
-    }
+    let why = match contact_e_problems(contact_e, lab_records).first() {
+        None => return Ok(()),
+        Some(ContactEProblem::Count(n)) => format!("give 2 to {MAX_CONTACT_E} contact e, got {n}"),
+        Some(ContactEProblem::OutOfRange { e, .. }) => {
+            format!("each contact e must be in (0, 1], got {e}")
+        }
+        Some(ContactEProblem::NotAscending { .. }) => "the contact e must be ascending".to_string(),
+        Some(ContactEProblem::TooFewRecords(0)) => {
+            "the material has no accepted pendulum record to calibrate against".to_string()
+        }
+        Some(ContactEProblem::TooFewRecords(_)) => {
+            "the material has 1 accepted pendulum record; calibrating needs 2 or more".to_string()
+        }
+    };
+    Err(CliError::flag("--calibrate-e", why))
 }

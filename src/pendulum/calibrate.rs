@@ -50,6 +50,58 @@ pub struct RestitutionCalibration {
 /// Contact e tried at most.
 pub const MAX_CONTACT_E: usize = 20;
 
+/// What is wrong with the contact e a calibration is asked for, against a lab of
+/// `lab_records` accepted records; each caller words it for its own flag or field.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ContactEProblem {
+    /// Not 2 to [`MAX_CONTACT_E`] values: how many were given.
+    Count(usize),
+    /// The value at `index` is outside (0, 1].
+    OutOfRange {
+        /// Its place in the list.
+        index: usize,
+        /// The value \[-\].
+        e: f64,
+    },
+    /// The value at `index` (in range) does not exceed the one before it.
+    NotAscending {
+        /// Its place in the list.
+        index: usize,
+    },
+    /// The lab has fewer than 2 accepted records to calibrate against: how many.
+    TooFewRecords(usize),
+}
+
+/// Every problem of a calibration's contact e, in this order: the count, each value out of
+/// (0, 1], each value not ascending, the lab's records.
+pub fn contact_e_problems(contact_e: &[f64], lab_records: usize) -> Vec<ContactEProblem> {
+    let in_range = |e: f64| e > 0.0 && e <= 1.0;
+    let mut problems = Vec::new();
+    if !(2..=MAX_CONTACT_E).contains(&contact_e.len()) {
+        problems.push(ContactEProblem::Count(contact_e.len()));
+    }
+    problems.extend(
+        contact_e
+            .iter()
+            .enumerate()
+            .filter(|&(_, &e)| !in_range(e))
+            .map(|(index, &e)| ContactEProblem::OutOfRange { index, e }),
+    );
+    problems.extend(
+        (1..contact_e.len())
+            .filter(|&i| {
+                in_range(contact_e[i])
+                    && contact_e[i].partial_cmp(&contact_e[i - 1])
+                        != Some(std::cmp::Ordering::Greater)
+            })
+            .map(|index| ContactEProblem::NotAscending { index }),
+    );
+    if lab_records < 2 {
+        problems.push(ContactEProblem::TooFewRecords(lab_records));
+    }
+    problems
+}
+
 /// Grid of the interval's inversion over the searched contact e.
 const INVERSION_GRID: usize = 1000;
 

@@ -14,7 +14,8 @@ mod calibrate;
 mod campaign;
 
 pub use calibrate::{
-    MAX_CONTACT_E, RestitutionCalibration, RestitutionPoint, calibrate_restitution,
+    ContactEProblem, MAX_CONTACT_E, RestitutionCalibration, RestitutionPoint,
+    calibrate_restitution, contact_e_problems,
 };
 pub use campaign::{
     CampaignGrain, DEFAULT_IMPACTS, MAX_IMPACTS, PENDULUM_GRAINS, PendulumCampaign, PendulumRun,

@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 use super::sweep::calibration_only;
 use super::{FrictionDeg, JobRequest, Plan};
 use crate::material::{Material, summarise};
-use crate::pendulum::{DEFAULT_IMPACTS, MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup};
+use crate::pendulum::{
+    ContactEProblem, DEFAULT_IMPACTS, MAX_CONTACT_E, MAX_IMPACTS, PendulumSetup, contact_e_problems,
+};
 use crate::service::error::FieldError;
 
 /// A pendulum job's work, every default filled in (stored in the job's request).
@@ -159,45 +161,38 @@ pub(super) fn pendulum_plan(
         ));
     }
     if request.calibrate_e.is_some() {
-        errors.extend(contact_e_problems(&work.calibrate_e, material));
+        errors.extend(calibrate_e_problems(&work.calibrate_e, material));
     }
     Plan::Pendulum(work)
 }
 
 /// The contact e of a calibration: 2 to [`MAX_CONTACT_E`], each in (0, 1], ascending; and a
 /// material with 2 accepted pendulum records or more to calibrate against.
-fn contact_e_problems(contact_e: &[f64], material: &Material) -> Vec<FieldError> {
-    let mut errors = Vec::new();
-    if !(2..=MAX_CONTACT_E).contains(&contact_e.len()) {
-        errors.push(FieldError::new(
-            "calibrate_e",
-            format!("must list 2 to {MAX_CONTACT_E} contact e"),
-        ));
-    }
-    for (i, &e) in contact_e.iter().enumerate() {
-        if !(e > 0.0 && e <= 1.0) {
-            errors.push(FieldError::new(
-                format!("calibrate_e[{i}]"),
-                "a contact e must be in (0, 1]",
-            ));
-        } else if i > 0 && e.partial_cmp(&contact_e[i - 1]) != Some(std::cmp::Ordering::Greater) {
-            errors.push(FieldError::new(
-                format!("calibrate_e[{i}]"),
-                "the contact e must ascend",
-            ));
-        }
-    }
+fn calibrate_e_problems(contact_e: &[f64], material: &Material) -> Vec<FieldError> {
     let records = summarise(&material.definition.restitution)
         .summary
         .map_or(0, |s| s.n);
-    if records < 2 {
-        errors.push(FieldError::new(
-            "calibrate_e",
-            format!(
-                "the material has {records} accepted pendulum records: 2 or more are needed to \
-                 calibrate the contact e against"
+    contact_e_problems(contact_e, records)
+        .into_iter()
+        .map(|problem| match problem {
+            ContactEProblem::Count(_) => FieldError::new(
+                "calibrate_e",
+                format!("must list 2 to {MAX_CONTACT_E} contact e"),
             ),
-        ));
-    }
-    errors
+            ContactEProblem::OutOfRange { index, .. } => FieldError::new(
+                format!("calibrate_e[{index}]"),
+                "a contact e must be in (0, 1]",
+            ),
+            ContactEProblem::NotAscending { index } => {
+                FieldError::new(format!("calibrate_e[{index}]"), "the contact e must ascend")
+            }
+            ContactEProblem::TooFewRecords(records) => FieldError::new(
+                "calibrate_e",
+                format!(
+                    "the material has {records} accepted pendulum records: 2 or more are \
+                     needed to calibrate the contact e against"
+                ),
+            ),
+        })
+        .collect()
 }
