@@ -42,19 +42,18 @@ pub struct CliError {
 
 impl CliError {
     fn new(kind: ErrorKind, field: Option<String>, message: String) -> Self {
-        let mut json = serde_json::json!({ "error": match &field {
-            Some(f) => format!("{f}: {message}"),
-            None => message.clone(),
-        }});
-        if let Some(f) = field.as_deref().filter(|f| f.starts_with("--")) {
-            json["flag"] = f.into();
-        }
-        Self {
+        let mut error = Self {
             kind,
             field,
             message,
-            json: Some(json),
+            json: None,
+        };
+        let mut json = serde_json::json!({ "error": error.to_string() });
+        if let Some(f) = error.field.as_deref().filter(|f| f.starts_with("--")) {
+            json["flag"] = f.into();
         }
+        error.json = Some(json);
+        error
     }
 
     /// A bad value of `flag` (written as on the command line, `--fill-mass-fraction`).
@@ -106,10 +105,7 @@ impl CliError {
 
     /// The one line for standard error: `error: <field>: <why>`.
     pub fn line(&self) -> String {
-        match &self.field {
-            Some(f) => format!("error: {f}: {}", self.message),
-            None => format!("error: {}", self.message),
-        }
+        format!("error: {self}")
     }
 
     /// Prints the JSON (if any) on standard output and the line on standard error.
